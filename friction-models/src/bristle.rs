@@ -1,0 +1,46 @@
+//! The exact bristle update shared by Dahl, LuGre and the observers built on them.
+
+/// `sgn` with `sgn(0) = 0` (SPEC §2).
+#[inline]
+pub fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Exact solution over `dt` of `ż = v − σ0 |v| z / g + k` with `v`, `g` and the correction `k`
+/// held: `z(dt) = z_ss + (z(0) − z_ss) e^{−a dt}` with `a = σ0|v|/g`, `z_ss = (v + k)/a`;
+/// `z(dt) = z(0) + (v + k) dt` when `a = 0`.
+///
+/// Stable for any `dt ≥ 0` and any stiffness: the result always lies between `z(0)` and `z_ss`.
+/// `exp_m1` keeps it accurate when `a dt` is tiny.
+#[inline]
+pub fn advance_exact_with_correction(
+    velocity: f64,
+    state: f64,
+    dt: f64,
+    sigma0: f64,
+    g: f64,
+    correction: f64,
+) -> f64 {
+    let rate = sigma0 * velocity.abs() / g;
+    let drive = velocity + correction;
+    let x = rate * dt;
+    if x < 1e-12 {
+        return state + (drive - rate * state) * dt;
+    }
+    let z_ss = drive / rate;
+    // z_ss + (z0 − z_ss) e^{−x}  ==  z0 − (z0 − z_ss)(1 − e^{−x})
+    state + (state - z_ss) * (-x).exp_m1()
+}
+
+/// Exact update of the bristle equation `ż = v − σ0 |v| z / g` with `v` and `g` held
+/// (SPEC §2): `z(dt) = z_ss + (z(0) − z_ss) exp(−σ0|v|dt/g)`, `z_ss = g sgn(v)/σ0`.
+#[inline]
+pub fn advance_exact(velocity: f64, state: f64, dt: f64, sigma0: f64, g: f64) -> f64 {
+    advance_exact_with_correction(velocity, state, dt, sigma0, g, 0.0)
+}

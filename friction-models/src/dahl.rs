@@ -1,0 +1,66 @@
+//! The Dahl model (thesis eq. 1–2, SPEC §2).
+
+use crate::check::{non_negative, positive};
+use crate::error::Result;
+use crate::traits::FrictionModel;
+
+/// Unchecked Dahl parameters; [`DahlParams::check`] turns them into a [`Dahl`] model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DahlParams {
+    /// Bristle stiffness `σ0` (N/m, or N·m/rad for a rotary joint), > 0.
+    pub sigma0: f64,
+    /// Coulomb level `fc`, > 0.
+    pub coulomb: f64,
+    /// Viscous coefficient `fv`, ≥ 0.
+    pub viscous: f64,
+}
+
+impl DahlParams {
+    /// Validates the parameters.
+    ///
+    /// # Errors
+    /// [`crate::FrictionError::InvalidParameter`] naming the first bad field.
+    pub fn check(self) -> Result<Dahl> {
+        positive("Dahl", "sigma0", self.sigma0)?;
+        positive("Dahl", "coulomb", self.coulomb)?;
+        non_negative("Dahl", "viscous", self.viscous)?;
+        Ok(Dahl { p: self })
+    }
+}
+
+/// The Dahl model `ż = v − (σ0/fc)|v| z`, `F = σ0 z + fv v` (thesis eq. 1–2).
+///
+/// The state is the bristle deflection `z`; with `|z(0)| ≤ fc/σ0` it stays in that bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dahl {
+    p: DahlParams,
+}
+
+impl Dahl {
+    /// The validated parameters.
+    pub fn params(&self) -> &DahlParams {
+        &self.p
+    }
+}
+
+impl FrictionModel for Dahl {
+    fn force(&self, velocity: f64, state: f64) -> f64 {
+        self.p.sigma0 * state + self.p.viscous * velocity
+    }
+
+    fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
+        velocity - self.p.sigma0 / self.p.coulomb * velocity.abs() * state
+    }
+
+    fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
+        crate::bristle::advance_exact(velocity, state, dt, self.p.sigma0, self.p.coulomb)
+    }
+
+    fn steady_state(&self, velocity: f64) -> f64 {
+        crate::bristle::sgn(velocity) * self.p.coulomb / self.p.sigma0
+    }
+
+    fn is_dynamic(&self) -> bool {
+        true
+    }
+}

@@ -1,0 +1,140 @@
+//! Static friction maps (SPEC §2, thesis §2.2).
+
+use crate::bristle::sgn;
+use crate::check::{non_negative, positive};
+use crate::error::{FrictionError, Result};
+use crate::traits::FrictionModel;
+
+/// Unchecked Coulomb + viscous parameters, `F = fc sgn(v) + fv v`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoulombViscousParams {
+    /// Coulomb level `fc`, ≥ 0 (0 gives pure viscous friction).
+    pub coulomb: f64,
+    /// Viscous coefficient `fv`, ≥ 0 (0 gives pure Coulomb friction).
+    pub viscous: f64,
+}
+
+impl CoulombViscousParams {
+    /// Validates the parameters.
+    ///
+    /// # Errors
+    /// [`FrictionError::InvalidParameter`] naming the first bad field.
+    pub fn check(self) -> Result<CoulombViscous> {
+        non_negative("CoulombViscous", "coulomb", self.coulomb)?;
+        non_negative("CoulombViscous", "viscous", self.viscous)?;
+        Ok(CoulombViscous { p: self })
+    }
+}
+
+/// `F = fc sgn(v) + fv v` with `sgn(0) = 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoulombViscous {
+    p: CoulombViscousParams,
+}
+
+impl CoulombViscous {
+    /// The validated parameters.
+    pub fn params(&self) -> &CoulombViscousParams {
+        &self.p
+    }
+}
+
+impl FrictionModel for CoulombViscous {
+    #[inline]
+    fn force(&self, velocity: f64, _state: f64) -> f64 {
+        self.p.coulomb * sgn(velocity) + self.p.viscous * velocity
+    }
+    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
+        0.0
+    }
+    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
+        state
+    }
+    fn steady_state(&self, _velocity: f64) -> f64 {
+        0.0
+    }
+    fn is_dynamic(&self) -> bool {
+        false
+    }
+}
+
+/// Unchecked Stribeck parameters,
+/// `F = g(v) sgn(v) + fv v`, `g(v) = fc + (fs − fc) exp(−|v/vs|^δ)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StribeckParams {
+    /// Coulomb level `fc`, > 0.
+    pub coulomb: f64,
+    /// Stiction level `fs ≥ fc`.
+    pub stiction: f64,
+    /// Stribeck velocity `vs`, > 0.
+    pub stribeck_velocity: f64,
+    /// Stribeck exponent `δ` (2 in SPEC §2), > 0.
+    pub exponent: f64,
+    /// Viscous coefficient `fv`, ≥ 0.
+    pub viscous: f64,
+}
+
+impl StribeckParams {
+    /// Validates the parameters.
+    ///
+    /// # Errors
+    /// [`FrictionError::InvalidParameter`] naming the first bad field.
+    pub fn check(self) -> Result<Stribeck> {
+        const M: &str = "Stribeck";
+        positive(M, "coulomb", self.coulomb)?;
+        positive(M, "stiction", self.stiction)?;
+        if self.stiction < self.coulomb {
+            return Err(FrictionError::InvalidParameter {
+                model: M,
+                name: "stiction",
+                value: self.stiction,
+                reason: "must be at least the Coulomb level",
+            });
+        }
+        positive(M, "stribeck_velocity", self.stribeck_velocity)?;
+        positive(M, "exponent", self.exponent)?;
+        non_negative(M, "viscous", self.viscous)?;
+        Ok(Stribeck { p: self })
+    }
+}
+
+/// Stiction with the Stribeck curve: `F = g(v) sgn(v) + fv v`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stribeck {
+    p: StribeckParams,
+}
+
+impl Stribeck {
+    /// The validated parameters.
+    pub fn params(&self) -> &StribeckParams {
+        &self.p
+    }
+
+    /// The Stribeck curve `g(v) = fc + (fs − fc) exp(−|v/vs|^δ)`.
+    #[inline]
+    pub fn curve(&self, velocity: f64) -> f64 {
+        let r = (velocity / self.p.stribeck_velocity).abs();
+        // The default exponent 2 avoids `powf` in the inner loop.
+        let e = if self.p.exponent == 2.0 { r * r } else { r.powf(self.p.exponent) };
+        self.p.coulomb + (self.p.stiction - self.p.coulomb) * (-e).exp()
+    }
+}
+
+impl FrictionModel for Stribeck {
+    #[inline]
+    fn force(&self, velocity: f64, _state: f64) -> f64 {
+        self.curve(velocity) * sgn(velocity) + self.p.viscous * velocity
+    }
+    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
+        0.0
+    }
+    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
+        state
+    }
+    fn steady_state(&self, _velocity: f64) -> f64 {
+        0.0
+    }
+    fn is_dynamic(&self) -> bool {
+        false
+    }
+}

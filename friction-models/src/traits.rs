@@ -1,0 +1,104 @@
+//! The small traits every friction model implements.
+
+/// A friction model: the friction force for a relative velocity and, for a dynamic model,
+/// its internal state (a bristle deflection, a filtered force, ...).
+///
+/// Static models ignore `state` and keep it at 0. The force opposes motion: for a positive
+/// velocity it is positive and is subtracted from the driving force by the caller
+/// (SPEC §1: the arm sees `τ = u − F`).
+///
+/// The state is a scalar so that a plant can carry it in its state vector and so that the
+/// trait stays object safe (`dyn FrictionModel` where a scenario picks the model at run time).
+pub trait FrictionModel {
+    /// Friction force at relative velocity `velocity` with internal state `state`.
+    fn force(&self, velocity: f64, state: f64) -> f64;
+
+    /// Friction force when the driving (non-friction) force on the contact is `applied`.
+    ///
+    /// Only stick/slip models (Karnopp) use `applied`: while sticking they cancel it up to the
+    /// break-away force. Every other model returns [`FrictionModel::force`].
+    fn force_with_applied(&self, velocity: f64, state: f64, applied: f64) -> f64 {
+        let _ = applied;
+        self.force(velocity, state)
+    }
+
+    /// Time derivative of the internal state, to couple the model with an ODE integrator.
+    /// Zero for static models.
+    fn state_derivative(&self, velocity: f64, state: f64) -> f64;
+
+    /// The state after a step `dt ≥ 0` with `velocity` held constant.
+    ///
+    /// Dynamic models use the exact solution of SPEC §2 (or an equally stable scheme), so the
+    /// update is stable for any step and any stiffness. Static models return `state`.
+    fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64;
+
+    /// The state the model settles to at a constant velocity (0 for static models).
+    fn steady_state(&self, velocity: f64) -> f64;
+
+    /// Whether the model has an internal state.
+    fn is_dynamic(&self) -> bool;
+}
+
+impl<T: FrictionModel + ?Sized> FrictionModel for &T {
+    fn force(&self, velocity: f64, state: f64) -> f64 {
+        (**self).force(velocity, state)
+    }
+    fn force_with_applied(&self, velocity: f64, state: f64, applied: f64) -> f64 {
+        (**self).force_with_applied(velocity, state, applied)
+    }
+    fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
+        (**self).state_derivative(velocity, state)
+    }
+    fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
+        (**self).advance(velocity, state, dt)
+    }
+    fn steady_state(&self, velocity: f64) -> f64 {
+        (**self).steady_state(velocity)
+    }
+    fn is_dynamic(&self) -> bool {
+        (**self).is_dynamic()
+    }
+}
+
+impl<T: FrictionModel + ?Sized> FrictionModel for Box<T> {
+    fn force(&self, velocity: f64, state: f64) -> f64 {
+        (**self).force(velocity, state)
+    }
+    fn force_with_applied(&self, velocity: f64, state: f64, applied: f64) -> f64 {
+        (**self).force_with_applied(velocity, state, applied)
+    }
+    fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
+        (**self).state_derivative(velocity, state)
+    }
+    fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
+        (**self).advance(velocity, state, dt)
+    }
+    fn steady_state(&self, velocity: f64) -> f64 {
+        (**self).steady_state(velocity)
+    }
+    fn is_dynamic(&self) -> bool {
+        (**self).is_dynamic()
+    }
+}
+
+/// No friction at all. Handy as the plant's friction in frictionless scenarios.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NoFriction;
+
+impl FrictionModel for NoFriction {
+    fn force(&self, _velocity: f64, _state: f64) -> f64 {
+        0.0
+    }
+    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
+        0.0
+    }
+    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
+        state
+    }
+    fn steady_state(&self, _velocity: f64) -> f64 {
+        0.0
+    }
+    fn is_dynamic(&self) -> bool {
+        false
+    }
+}

@@ -1,0 +1,3 @@
+//! Workspace automation. `cargo xtask run-all` reproduces the whole study.
+
+fn main() {}
