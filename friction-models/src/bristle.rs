@@ -33,9 +33,21 @@ pub fn advance_exact_with_correction(
     if x < 1e-12 {
         return state + (drive - rate * state) * dt;
     }
-    let z_ss = drive / rate;
+    // Without a correction `z_ss = g sgn(v)/σ0` exactly; forming it as `v/rate` could land one
+    // ulp outside the bristle bound.
+    let z_ss = if correction == 0.0 { g * sgn(velocity) / sigma0 } else { drive / rate };
     // z_ss + (z0 − z_ss) e^{−x}  ==  z0 − (z0 − z_ss)(1 − e^{−x})
-    state + (state - z_ss) * (-x).exp_m1()
+    let next = state + (state - z_ss) * (-x).exp_m1();
+    // Rounding may overshoot `z_ss` by an ulp; keep the result in the exact solution's range.
+    // Comparisons (not `min`/`max`) so that a NaN input stays visible.
+    let (lo, hi) = if state <= z_ss { (state, z_ss) } else { (z_ss, state) };
+    if next < lo {
+        lo
+    } else if next > hi {
+        hi
+    } else {
+        next
+    }
 }
 
 /// Exact update of the bristle equation `ż = v − σ0 |v| z / g` with `v` and `g` held

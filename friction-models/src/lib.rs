@@ -17,16 +17,29 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod any;
+pub mod asymmetric;
 pub mod bristle;
 mod check;
 pub mod dahl;
+pub mod directional;
 pub mod error;
+pub mod filtered;
+pub mod golden;
+pub mod karnopp;
 pub mod lugre;
+pub mod regularised;
 pub mod static_map;
 pub mod traits;
 
+pub use any::AnyFriction;
+pub use asymmetric::{AsymmetricLuGre, AsymmetricLuGreParams};
 pub use dahl::{Dahl, DahlParams};
+pub use directional::Directional;
 pub use error::FrictionError;
+pub use filtered::{Filtered, FilteredParams};
+pub use karnopp::{Karnopp, KarnoppParams};
 pub use lugre::{LuGre, LuGreParams, MicroDamping};
+pub use regularised::{Regularisation, Regularised, RegularisedParams};
 pub use static_map::{CoulombViscous, CoulombViscousParams, Stribeck, StribeckParams};
-pub use traits::{FrictionModel, NoFriction};
+pub use traits::{FrictionModel, NoFriction, StaticFriction};

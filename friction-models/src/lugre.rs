@@ -93,6 +93,20 @@ pub struct LuGre {
 }
 
 impl LuGre {
+    /// The model with [`LuGreParams::canudas_1995`], which is known to be valid (a test checks
+    /// that it equals the checked set).
+    pub fn canudas_1995() -> Self {
+        let p = LuGreParams::canudas_1995();
+        let stribeck = crate::static_map::Stribeck::from_valid(StribeckParams {
+            coulomb: p.coulomb,
+            stiction: p.stiction,
+            stribeck_velocity: p.stribeck_velocity,
+            exponent: 2.0,
+            viscous: 0.0,
+        });
+        Self { p, stribeck }
+    }
+
     /// The validated parameters.
     pub fn params(&self) -> &LuGreParams {
         &self.p
@@ -116,15 +130,55 @@ impl LuGre {
         }
     }
 
-    /// Whether the passivity condition holds: always with velocity-dependent damping, else
-    /// `σ2 > σ1 (fs − fc)/fc` (SPEC §2).
+    /// The smallest viscous coefficient `σ2` for which [`LuGre::is_dissipative`] holds.
+    ///
+    /// Constant `σ1`: `σ1 (fs − fc)/fc` (SPEC §2). Velocity-dependent `σ1(v)`: that bound times
+    /// `max_v e^{−(v/vd)²}(1 − e^{−(v/vs)²}) = (ρ/(1+ρ))^ρ /(1+ρ)`, `ρ = vs²/vd²`, which tends
+    /// to 0 as `vd/vs → 0` (the restriction disappears) and to 1 as `vd → ∞`.
+    pub fn dissipative_viscous_threshold(&self) -> f64 {
+        dissipative_viscous_threshold(
+            self.p.sigma1,
+            self.p.coulomb,
+            self.p.stiction,
+            2.0,
+            self.p.stribeck_velocity,
+            self.p.micro_damping,
+        )
+    }
+
+    /// Whether the map `v ↦ F` is dissipative, `∫₀ᵀ F v dt ≥ −σ0 z(0)²/2` for every velocity
+    /// signal, by a sufficient condition: `σ2 ≥` [`LuGre::dissipative_viscous_threshold`].
+    ///
+    /// Why: with `V = σ0 z²/2`, `F v = dV/dt + Q` and, writing `w = σ0 z sgn(v)/g(v)`,
+    /// `Q = g|v| w² + v² (σ1(v)(1 − w) + σ2)`. The bristle bound gives `w ≤ fs/g(v)`, so
+    /// `Q ≥ 0` whenever `σ2 ≥ σ1(v)(fs − g(v))/g(v)` for all `v`; bounding that supremum gives
+    /// the threshold. For constant `σ1` this is the SPEC §2 condition `σ2 > σ1 (fs − fc)/fc`
+    /// (equality suffices too). Velocity-dependent damping relaxes it but does not remove it
+    /// for every `vd`: with `σ2 = 0` and a large `vd` the model can generate energy (see the
+    /// crate's tests). The condition is sufficient, not necessary.
     pub fn is_dissipative(&self) -> bool {
-        match self.p.micro_damping {
-            MicroDamping::VelocityDependent { .. } => true,
-            MicroDamping::Constant => {
-                self.p.sigma2 > self.p.sigma1 * (self.p.stiction - self.p.coulomb) / self.p.coulomb
-            }
+        self.p.sigma2 >= self.dissipative_viscous_threshold()
+    }
+}
+
+/// See [`LuGre::dissipative_viscous_threshold`]; `exponent` is the Stribeck exponent. The
+/// closed-form relaxation for velocity-dependent damping is derived for exponent 2; other
+/// exponents fall back to the constant-`σ1` bound, which is always sufficient.
+pub(crate) fn dissipative_viscous_threshold(
+    sigma1: f64,
+    coulomb: f64,
+    stiction: f64,
+    exponent: f64,
+    stribeck_velocity: f64,
+    micro_damping: MicroDamping,
+) -> f64 {
+    let constant = sigma1 * (stiction - coulomb) / coulomb;
+    match micro_damping {
+        MicroDamping::VelocityDependent { vd } if exponent == 2.0 => {
+            let rho = (stribeck_velocity / vd).powi(2);
+            constant * (rho / (1.0 + rho)).powf(rho) / (1.0 + rho)
         }
+        _ => constant,
     }
 }
 

@@ -3,7 +3,7 @@
 use crate::bristle::sgn;
 use crate::check::{non_negative, positive};
 use crate::error::{FrictionError, Result};
-use crate::traits::FrictionModel;
+use crate::traits::{FrictionModel, StaticFriction};
 
 /// Unchecked Coulomb + viscous parameters, `F = fc sgn(v) + fv v`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,6 +15,16 @@ pub struct CoulombViscousParams {
 }
 
 impl CoulombViscousParams {
+    /// Pure Coulomb friction `F = fc sgn(v)`.
+    pub fn coulomb_only(coulomb: f64) -> Self {
+        Self { coulomb, viscous: 0.0 }
+    }
+
+    /// Pure viscous friction `F = fv v`.
+    pub fn viscous_only(viscous: f64) -> Self {
+        Self { coulomb: 0.0, viscous }
+    }
+
     /// Validates the parameters.
     ///
     /// # Errors
@@ -105,6 +115,11 @@ pub struct Stribeck {
 }
 
 impl Stribeck {
+    /// For parameter sets known to be valid at compile time (crate presets).
+    pub(crate) const fn from_valid(p: StribeckParams) -> Self {
+        Self { p }
+    }
+
     /// The validated parameters.
     pub fn params(&self) -> &StribeckParams {
         &self.p
@@ -117,6 +132,24 @@ impl Stribeck {
         // The default exponent 2 avoids `powf` in the inner loop.
         let e = if self.p.exponent == 2.0 { r * r } else { r.powf(self.p.exponent) };
         self.p.coulomb + (self.p.stiction - self.p.coulomb) * (-e).exp()
+    }
+}
+
+impl StaticFriction for CoulombViscous {
+    #[inline]
+    fn static_force(&self, velocity: f64) -> f64 {
+        self.p.coulomb * sgn(velocity) + self.p.viscous * velocity
+    }
+    #[inline]
+    fn level(&self, _velocity: f64) -> f64 {
+        self.p.coulomb
+    }
+    #[inline]
+    fn viscous_force(&self, velocity: f64) -> f64 {
+        self.p.viscous * velocity
+    }
+    fn breakaway_force(&self, _direction: f64) -> f64 {
+        self.p.coulomb
     }
 }
 
@@ -136,5 +169,23 @@ impl FrictionModel for Stribeck {
     }
     fn is_dynamic(&self) -> bool {
         false
+    }
+}
+
+impl StaticFriction for Stribeck {
+    #[inline]
+    fn static_force(&self, velocity: f64) -> f64 {
+        self.curve(velocity) * sgn(velocity) + self.p.viscous * velocity
+    }
+    #[inline]
+    fn level(&self, velocity: f64) -> f64 {
+        self.curve(velocity)
+    }
+    #[inline]
+    fn viscous_force(&self, velocity: f64) -> f64 {
+        self.p.viscous * velocity
+    }
+    fn breakaway_force(&self, _direction: f64) -> f64 {
+        self.p.stiction
     }
 }

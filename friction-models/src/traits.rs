@@ -102,3 +102,24 @@ impl FrictionModel for NoFriction {
         false
     }
 }
+
+/// A memoryless friction map `F = g(v) sgn(v) + viscous(v)` (or a smooth version of it).
+///
+/// The wrappers [`crate::Regularised`], [`crate::Karnopp`], [`crate::Directional`] and
+/// [`crate::Filtered`] build on this: they need the sliding level `g(v)`, the viscous part and
+/// the largest force the contact holds while it sticks.
+pub trait StaticFriction: FrictionModel {
+    /// The friction force at velocity `v` (the model has no state).
+    fn static_force(&self, velocity: f64) -> f64;
+
+    /// The sliding level `g(v) ≥ 0` that multiplies `sgn(v)` (the Coulomb level, or the
+    /// Stribeck curve).
+    fn level(&self, velocity: f64) -> f64;
+
+    /// The velocity-proportional part of the force (`fv v`).
+    fn viscous_force(&self, velocity: f64) -> f64;
+
+    /// The largest friction force the contact holds at rest when pushed in the direction of
+    /// `sgn(direction)` (a magnitude, ≥ 0): `fs` with stiction, `fc` without.
+    fn breakaway_force(&self, direction: f64) -> f64;
+}
