@@ -1,0 +1,219 @@
+//! The friction torque estimated from sampled measurements (thesis §5.1, SPEC §4.1).
+//!
+//! Friction is not measured. With the model of SPEC §1.3 (plus optional viscous damping `bp`
+//! in the pendulum joint) the pendulum equation
+//!
+//! ```text
+//! Jp θ̈ + γ c φ̈ − Jp s c φ̇² − δ s + bp θ̇ = 0
+//! ```
+//!
+//! gives the arm acceleration `φ̈ = (δ s + Jp s c φ̇² − Jp θ̈ − bp θ̇)/(γ c)` from `θ̈`, the arm
+//! equation then gives the torque the arm actually received,
+//!
+//! ```text
+//! τ = γ c θ̈ + (Ja + Jp s²) φ̈ + 2 Jp s c θ̇ φ̇ − γ s θ̇²,
+//! ```
+//!
+//! and the friction estimate is `F̂ = u − τ`.
+//!
+//! # Numerical differentiation and timing
+//!
+//! `θ̈` is the backward difference `(θ̇_k − θ̇_{k−1})/h`. Under zero-order hold the torque
+//! over that sample is `u_{k−1}`, which is the `u_prev` argument. The backward difference is
+//! exactly the mean of `θ̈` over `[t_{k−1}, t_k]`, i.e. a central difference at the midpoint
+//! `t_{k−1/2}`; the other terms are therefore evaluated at the midpoint too (means of the two
+//! samples), which makes the estimate a second-order accurate value of `F(t_{k−1/2})`. So the
+//! estimate lags the latest sample by `h/2`, and [`FrictionEstimator::velocity`] returns the
+//! arm velocity at the same instant, which is what a friction model must be fitted against.
+//! (Evaluating the other terms at `t_k` instead would make the estimate first-order only.)
+//!
+//! # The division by `γ cos θ`
+//!
+//! `φ̈` is recovered through the pendulum, so the estimate degrades as `cos θ → 0` (pendulum
+//! horizontal, where the arm no longer accelerates the pendulum). Samples with
+//! `|cos θ| < MIN_COS` (0.05) give no estimate. Near upright or hanging, `|cos θ| ≈ 1`.
+//! Measurement noise on `θ̇` is amplified by `Jp (Ja + Jp s²)/(γ c h)` minus the direct `γ c/h`
+//! term, i.e. roughly `(Jp Ja − γ²)/(γ h)` ≈ 2.7e-3/h N·m per rad/s for the Lund pendulum:
+//! noisy data need the pre-filter (first-order low pass `1/(T s + 1)`, discretised exactly for
+//! a held input), which adds a lag of about `T`.
+
+use furuta_dynamics::FurutaParams;
+use nalgebra::Vector4;
+
+use crate::error::{EstimationError, Result, finite_data};
+
+/// Samples with `|cos θ|` below this give no estimate (see the module docs).
+pub const MIN_COS: f64 = 0.05;
+
+/// Why a sample gave no estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoEstimate {
+    /// The first sample (or the first after a restart): no history to differentiate.
+    Warmup,
+    /// `|cos θ| < MIN_COS`: the pendulum cannot reveal the arm acceleration.
+    PendulumHorizontal,
+}
+
+/// Friction estimate from sampled measurements of `(θ, θ̇, φ, φ̇)` and the applied torque.
+///
+/// ```
+/// use estimation::FrictionEstimator;
+/// use furuta_dynamics::FurutaParams;
+/// use nalgebra::Vector4;
+///
+/// let mut est = FrictionEstimator::new(FurutaParams::lund_2002(), 1e-3)?;
+/// // The pendulum resting hanging down, arm at rest: no friction.
+/// let y = Vector4::new(std::f64::consts::PI, 0.0, 0.0, 0.0);
+/// assert_eq!(est.update(&y, 0.0), None); // first sample: no history yet
+/// let f = est.update(&y, 0.0).unwrap();
+/// assert!(f.abs() < 1e-12);
+/// # Ok::<(), estimation::EstimationError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrictionEstimator {
+    jp: f64,
+    ja: f64,
+    gamma: f64,
+    delta: f64,
+    pendulum_damping: f64,
+    h: f64,
+    /// `1 − exp(−h/T)` of the pre-filter, if any.
+    filter_gain: Option<f64>,
+    filtered: Option<f64>,
+    previous: Option<Vector4<f64>>,
+    velocity: f64,
+}
+
+impl FrictionEstimator {
+    /// An estimator for the pendulum `params` sampled every `h`, without pre-filter.
+    ///
+    /// # Errors
+    /// [`EstimationError::InvalidParameter`] unless `h` is positive and finite.
+    pub fn new(params: FurutaParams, h: f64) -> Result<Self> {
+        crate::error::positive("h", h)?;
+        Ok(Self {
+            jp: params.jp(),
+            ja: params.ja(),
+            gamma: params.gamma(),
+            delta: params.delta(),
+            pendulum_damping: 0.0,
+            h,
+            filter_gain: None,
+            filtered: None,
+            previous: None,
+            velocity: 0.0,
+        })
+    }
+
+    /// Adds the first-order low-pass pre-filter `1/(T s + 1)` on the estimate.
+    ///
+    /// # Errors
+    /// [`EstimationError::InvalidParameter`] unless `time_constant` is positive and finite.
+    pub fn with_prefilter(mut self, time_constant: f64) -> Result<Self> {
+        crate::error::positive("time_constant", time_constant)?;
+        self.filter_gain = Some(-(-self.h / time_constant).exp_m1());
+        Ok(self)
+    }
+
+    /// Accounts for viscous damping `bp` in the pendulum joint (0 by default, as in SPEC §1.3).
+    ///
+    /// # Errors
+    /// [`EstimationError::InvalidParameter`] for a negative or non-finite `bp`.
+    pub fn with_pendulum_damping(mut self, bp: f64) -> Result<Self> {
+        if !(bp.is_finite() && bp >= 0.0) {
+            return Err(EstimationError::InvalidParameter {
+                name: "pendulum_damping",
+                value: bp,
+                reason: "must be finite and non-negative",
+            });
+        }
+        self.pendulum_damping = bp;
+        Ok(self)
+    }
+
+    /// Processes the measurement `y = (θ, θ̇, φ, φ̇)` at `t_k` and the torque `u_prev` applied
+    /// over `[t_{k−1}, t_k)`; returns `F̂(t_{k−1/2})`, or `None` while there is no history or
+    /// the sample is unusable (see [`FrictionEstimator::try_update`] for the reason). A
+    /// non-finite sample also gives `None` and restarts the history.
+    pub fn update(&mut self, y: &Vector4<f64>, u_prev: f64) -> Option<f64> {
+        match self.try_update(y, u_prev) {
+            Ok(Ok(f)) => Some(f),
+            Ok(Err(_)) => None,
+            Err(_) => {
+                self.restart();
+                None
+            }
+        }
+    }
+
+    /// As [`FrictionEstimator::update`], with the reasons.
+    ///
+    /// # Errors
+    /// [`EstimationError::NonFiniteData`] for a non-finite measurement or torque (the
+    /// estimator is unchanged).
+    pub fn try_update(
+        &mut self,
+        y: &Vector4<f64>,
+        u_prev: f64,
+    ) -> Result<core::result::Result<f64, NoEstimate>> {
+        for &x in y.iter() {
+            finite_data("measurement", x)?;
+        }
+        finite_data("u_prev", u_prev)?;
+        let Some(prev) = self.previous.replace(*y) else {
+            return Ok(Err(NoEstimate::Warmup));
+        };
+        let mid = (prev + y) * 0.5;
+        let (theta, theta_dot, phi_dot) = (mid[0], mid[1], mid[3]);
+        let theta_ddot = (y[1] - prev[1]) / self.h;
+        let (s, c) = theta.sin_cos();
+        if c.abs() < MIN_COS {
+            return Ok(Err(NoEstimate::PendulumHorizontal));
+        }
+        let jsc = self.jp * s * c;
+        let phi_ddot = (self.delta * s + jsc * phi_dot * phi_dot
+            - self.jp * theta_ddot
+            - self.pendulum_damping * theta_dot)
+            / (self.gamma * c);
+        let tau = self.gamma * c * theta_ddot
+            + (self.ja + self.jp * s * s) * phi_ddot
+            + 2.0 * jsc * theta_dot * phi_dot
+            - self.gamma * s * theta_dot * theta_dot;
+        let raw = u_prev - tau;
+        let f = match (self.filter_gain, self.filtered) {
+            (Some(g), Some(prev_f)) => prev_f + g * (raw - prev_f),
+            _ => raw,
+        };
+        if !f.is_finite() {
+            self.previous = Some(prev);
+            return Err(EstimationError::NumericalBreakdown { what: "friction estimate" });
+        }
+        if self.filter_gain.is_some() {
+            self.filtered = Some(f);
+        }
+        self.velocity = phi_dot;
+        Ok(Ok(f))
+    }
+
+    /// The arm velocity at the instant of the latest estimate (`t_{k−1/2}`).
+    pub fn velocity(&self) -> f64 {
+        self.velocity
+    }
+
+    /// The lag of the estimate behind the latest sample: `h/2`, plus `T` with a pre-filter.
+    pub fn lag(&self) -> f64 {
+        let filter = self.filter_gain.map_or(0.0, |g| -self.h / (1.0 - g).ln());
+        0.5 * self.h + filter
+    }
+
+    /// The sample period.
+    pub fn sample_period(&self) -> f64 {
+        self.h
+    }
+
+    /// Forgets the history (e.g. after a gap in the data); the filter restarts too.
+    pub fn restart(&mut self) {
+        self.previous = None;
+        self.filtered = None;
+    }
+}
