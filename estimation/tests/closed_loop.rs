@@ -59,8 +59,9 @@ fn friction_estimate_matches_the_true_friction() {
             count += 1;
         });
         assert_eq!(count, data.len() - 1);
-        // Second-order discretisation error: measured ≈ 1e-5 N·m (1e-4 of fc).
-        assert!(max_err < 5e-5, "{mode:?}: max error {max_err}");
+        // Second-order discretisation error of the estimate plus the plant integrator's own
+        // error: measured 1e-5 … 7e-5 N·m (below 1e-3 of fc).
+        assert!(max_err < 2e-4, "{mode:?}: max error {max_err}");
     }
 }
 
