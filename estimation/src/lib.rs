@@ -5,6 +5,7 @@
 pub mod dahl_id;
 pub mod error;
 pub mod friction_estimate;
+pub mod nls;
 pub mod rls;
 pub mod static_id;
 
