@@ -151,6 +151,18 @@ impl FrictionModel for AsymmetricLuGre {
         sgn(velocity) * self.stribeck_curve(velocity) / self.p.sigma0
     }
 
+    #[inline]
+    fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let side = self.side(velocity);
+        let g = side.curve(velocity);
+        let next = advance_exact(velocity, state, dt, self.p.sigma0, g);
+        let zdot = velocity - self.p.sigma0 * velocity.abs() * next / g;
+        let force = self.p.sigma0 * next
+            + self.micro_damping(velocity) * zdot
+            + side.params().viscous * velocity;
+        (next, force)
+    }
+
     fn is_dynamic(&self) -> bool {
         true
     }

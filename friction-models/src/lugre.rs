@@ -209,6 +209,16 @@ impl FrictionModel for LuGre {
         crate::bristle::sgn(velocity) * self.stribeck_curve(velocity) / self.p.sigma0
     }
 
+    #[inline]
+    fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let g = self.stribeck_curve(velocity);
+        let next = crate::bristle::advance_exact(velocity, state, dt, self.p.sigma0, g);
+        let zdot = velocity - self.p.sigma0 * velocity.abs() * next / g;
+        let force =
+            self.p.sigma0 * next + self.micro_damping(velocity) * zdot + self.p.sigma2 * velocity;
+        (next, force)
+    }
+
     fn is_dynamic(&self) -> bool {
         true
     }

@@ -35,6 +35,15 @@ pub trait FrictionModel {
     /// The state the model settles to at a constant velocity (0 for static models).
     fn steady_state(&self, velocity: f64) -> f64;
 
+    /// One step: the state after `dt` with `velocity` held, and the force at that new state,
+    /// `(advance(v, z, dt), force(v, advance(v, z, dt)))`. Models override it to share work
+    /// between the two (LuGre evaluates its Stribeck curve once).
+    #[inline]
+    fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let next = self.advance(velocity, state, dt);
+        (next, self.force(velocity, next))
+    }
+
     /// Whether the model has an internal state.
     fn is_dynamic(&self) -> bool;
 }
@@ -54,6 +63,9 @@ impl<T: FrictionModel + ?Sized> FrictionModel for &T {
     }
     fn steady_state(&self, velocity: f64) -> f64 {
         (**self).steady_state(velocity)
+    }
+    fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        (**self).advance_with_force(velocity, state, dt)
     }
     fn is_dynamic(&self) -> bool {
         (**self).is_dynamic()
@@ -75,6 +87,9 @@ impl<T: FrictionModel + ?Sized> FrictionModel for Box<T> {
     }
     fn steady_state(&self, velocity: f64) -> f64 {
         (**self).steady_state(velocity)
+    }
+    fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        (**self).advance_with_force(velocity, state, dt)
     }
     fn is_dynamic(&self) -> bool {
         (**self).is_dynamic()
