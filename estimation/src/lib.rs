@@ -5,6 +5,7 @@
 pub mod dahl_id;
 pub mod error;
 pub mod friction_estimate;
+pub mod lugre_id;
 pub mod nls;
 pub mod rls;
 pub mod static_id;
@@ -15,5 +16,7 @@ pub use dahl_id::{
 };
 pub use error::{EstimationError, Result};
 pub use friction_estimate::{FrictionEstimator, NoEstimate};
+pub use lugre_id::{IdentificationPlan, LuGreEstimate, LuGreIdentification, SpeedLoop};
+pub use nls::{FitReport, StribeckFit, fit_lugre_dynamics, fit_presliding_stiffness, fit_stribeck};
 pub use rls::{RecursiveEstimator, Rls, RlsParams};
 pub use static_id::{CoulombViscousEstimate, StaticEstimate, StaticIdentifier};

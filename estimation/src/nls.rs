@@ -16,8 +16,16 @@ pub struct ParameterConfidence {
     pub name: &'static str,
     /// The fitted value.
     pub value: f64,
-    /// Standard error `σ̂ √((JᵀJ)⁻¹)_jj` with `σ̂² = RSS/(m − n)` (0 for exact data).
+    /// Standard error `σ̂ √((JᵀJ)⁻¹)_jj` with `σ̂² = RSS/(m − n)` (≈ 0 for exact data that
+    /// fit; ∞ for a parameter the data do not determine at all).
     pub std_error: f64,
+}
+
+impl ParameterConfidence {
+    /// `std_error / |value|`.
+    pub fn relative_std_error(&self) -> f64 {
+        self.std_error / self.value.abs()
+    }
 }
 
 /// The quality of a least-squares fit.
@@ -72,16 +80,26 @@ impl FitReport {
             (Some(&i), Some(vt)) => vt.row(i).iter().copied().collect(),
             _ => Vec::new(),
         };
-        let info = jacobian.transpose() * jacobian;
-        let cov = info.pseudo_inverse(1e-300).unwrap_or_else(|_| DMatrix::zeros(n, n));
+        // Covariance from the SVD of the scaled Jacobian, not from JᵀJ, whose smallest
+        // eigenvalues drown in rounding: cov(p_j, p_j) = p_j² Σ_i V_ji² / s_i².
         let parameters = names
             .iter()
             .zip(values)
             .enumerate()
-            .map(|(j, (&name, &value))| ParameterConfidence {
-                name,
-                value,
-                std_error: (sigma2 * cov[(j, j)]).max(0.0).sqrt(),
+            .map(|(j, (&name, &value))| {
+                let mut var = 0.0;
+                if let Some(vt) = svd.v_t.as_ref() {
+                    for (i, &s) in svd.singular_values.iter().enumerate() {
+                        let vji = vt[(i, j)];
+                        var += if s > 0.0 { vji * vji / (s * s) } else { f64::INFINITY };
+                    }
+                }
+                let std_error = value.abs() * (sigma2 * var).sqrt();
+                ParameterConfidence {
+                    name,
+                    value,
+                    std_error: if std_error.is_nan() { f64::INFINITY } else { std_error },
+                }
             })
             .collect();
         Self {

@@ -1,0 +1,82 @@
+//! Staged LuGre identification on the simulated pendulum (SPEC §4.4), noise-free.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use estimation::{IdentificationPlan, LuGreIdentification};
+use friction_models::{LuGreParams, MicroDamping};
+use furuta_dynamics::FurutaParams;
+
+fn truth() -> LuGreParams {
+    LuGreParams {
+        sigma0: 30.0,
+        sigma1: 0.05,
+        sigma2: 0.04,
+        coulomb: 0.1,
+        stiction: 0.15,
+        stribeck_velocity: 0.1,
+        micro_damping: MicroDamping::Constant,
+    }
+}
+
+#[test]
+fn staged_identification_recovers_the_plant_friction() {
+    let truth = truth();
+    let plant_friction = truth.check().unwrap();
+    let est = LuGreIdentification::run(
+        FurutaParams::lund_2002(),
+        plant_friction,
+        &IdentificationPlan::default(),
+    )
+    .unwrap();
+    let e = est.relative_errors(&truth);
+    eprintln!("identified {:?}", est.params);
+    eprintln!("relative errors {e:?}");
+    eprintln!("presliding-slope sigma0 {}", est.presliding_stiffness);
+    eprintln!("stribeck singular values {:?}", est.stribeck.report.singular_values);
+    eprintln!("dynamic singular values {:?}", est.dynamic_report.singular_values);
+    for (name, err) in
+        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
+    {
+        assert!(err.abs() < 0.10, "{name}: {err}");
+    }
+    // Measured: the steady-state parameters to ≈ 2e-5, σ0 to 0.2 % (presliding slope) and
+    // 1.5 % (dynamic fit), σ1 to 4.5 %: the output-error fit sees the O((ωh)²) discretisation
+    // error of the 128 rad/s presliding oscillation sampled at 1 ms.
+    for (name, err) in
+        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
+    {
+        assert!(err.abs() < 1e-3, "{name}: {err}");
+    }
+    assert!((est.presliding_stiffness / truth.sigma0 - 1.0).abs() < 0.01);
+    assert!(e.sigma0.abs() < 0.05, "sigma0: {}", e.sigma0);
+    assert!(e.sigma1.abs() < 0.10, "sigma1: {}", e.sigma1);
+    // The points cover the curve: the speed loop held every set point.
+    assert!(est.steady_points.iter().all(|p| p.velocity_std < 0.05 * p.set_point.abs()));
+}
+
+/// A plant whose Stribeck curve is flat (`fs = fc`, a Dahl-like contact): `vs` is then not
+/// identifiable, and the fit report says so.
+#[test]
+fn flat_curve_leaves_the_stribeck_velocity_undetermined() {
+    let truth = LuGreParams { stiction: 0.1, ..truth() };
+    let plan = IdentificationPlan {
+        speeds: vec![0.02, 0.05, 0.1, 0.3, 1.0, -0.02, -0.05, -0.1, -0.3, -1.0],
+        ..IdentificationPlan::default()
+    };
+    match LuGreIdentification::run(FurutaParams::lund_2002(), truth.check().unwrap(), &plan) {
+        Ok(est) => {
+            let e = est.relative_errors(&truth);
+            eprintln!("flat: {:?} {e:?} {:?}", est.params, est.stribeck.report);
+            assert!(e.coulomb.abs() < 0.01 && e.sigma2.abs() < 0.01, "{e:?}");
+            let sv = &est.stribeck.report.singular_values;
+            assert!(sv[3] < 1e-3 * sv[0], "{sv:?}");
+            // The weakest direction is the Stribeck velocity, and its standard error says the
+            // value is arbitrary, while the others are pinned down.
+            let w = &est.stribeck.report.weakest_direction;
+            assert!(w[2].abs() > 0.99, "{w:?}");
+            let p = &est.stribeck.report.parameters;
+            assert!(p[2].relative_std_error() > 1e-2, "{:?}", p[2]);
+            assert!(p[0].relative_std_error() < 1e-6, "{:?}", p[0]);
+        }
+        Err(err) => panic!("{err}"),
+    }
+}
