@@ -1,0 +1,70 @@
+//! The crate's error type.
+
+use std::path::PathBuf;
+
+/// Errors of the experiments crate.
+///
+/// Errors of the crates below are wrapped with `#[from]`; the variants here name what the
+/// experiments layer itself can get wrong (unknown ids, bad configuration, I/O).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ExperimentError {
+    /// A friction model rejected its parameters.
+    #[error(transparent)]
+    Friction(#[from] friction_models::FrictionError),
+    /// A parameter of a scenario, the lab or the simulation loop is invalid.
+    #[error("parameter `{name}` = {value} is invalid: {reason}")]
+    InvalidParameter {
+        /// The parameter's name.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// Why it was rejected.
+        reason: &'static str,
+    },
+    /// No scenario has this id.
+    #[error("unknown scenario id `{id}` (run `furuta list` for the ids)")]
+    UnknownScenario {
+        /// The id that was asked for.
+        id: String,
+    },
+    /// A scenario configuration file could not be read or parsed.
+    #[error("{file}:{line}:{column}: {reason}")]
+    Config {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line of the offending key or value (0 if unknown).
+        line: usize,
+        /// 1-based column (0 if unknown).
+        column: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// Serialising an output (CSV, JSON, TOML) failed.
+    #[error("cannot serialise {what}: {reason}")]
+    Serialise {
+        /// What was being written.
+        what: &'static str,
+        /// The serialiser's message.
+        reason: String,
+    },
+    /// Drawing a figure failed.
+    #[error("figure `{figure}`: {reason}")]
+    Plot {
+        /// The figure's file stem.
+        figure: String,
+        /// The backend's message.
+        reason: String,
+    },
+}
+
+/// Result alias of the crate.
+pub type Result<T> = core::result::Result<T, ExperimentError>;

@@ -1,0 +1,199 @@
+//! The scenario registry: every id of SPEC §5.1 (`sim-*`) and §5.2 (`lab-*`), each in
+//! position (`-pos`) and velocity (`-vel`) mode, built as [`ScenarioSpec`]s.
+
+use crate::error::{ExperimentError, Result};
+use crate::lab;
+use crate::spec::{
+    CompensatorSpec, DahlSource, DesignKind, DesignSpec, FrictionSpec, ModeSpec, ScenarioSpec,
+    StaticSource,
+};
+
+/// The simulation's Dahl friction (SPEC §5.1): `fc = 0.1`, `fv = 0.04`, `σ0 = 2`.
+pub const SIM_DAHL: FrictionSpec = FrictionSpec::Dahl { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
+
+/// The simulation's filtered static friction (SPEC §5.1): `0.1 sgn(φ̇) + 0.04 φ̇` through
+/// `1/(0.01 s + 1)`.
+pub const SIM_STATIC: FrictionSpec =
+    FrictionSpec::FilteredCoulombViscous { coulomb: 0.1, viscous: 0.04, time_constant: 0.01 };
+
+/// Saturation of the friction-feedback estimate in `sim-dahl-ffb` (N·m): twice the Coulomb
+/// level, so the estimate's differentiation spikes (the §4.1 estimate differentiates `θ̇`)
+/// are clipped while the friction itself (|F| ≤ fc + fv|φ̇| ≈ 0.14 N·m here) passes.
+pub const SIM_FFB_SATURATION: f64 = 0.2;
+
+/// The Theorem 3.2 gain `k` of `sim-dahl-observer` (rad/(s·N·m)), `K = k v` with `v` the
+/// state-feedback output.
+///
+/// Chosen by the sweep in `tests/observer_gain_sweep.rs` (re-run it with
+/// `cargo test -p experiments --test observer_gain_sweep -- --nocapture`): J of
+/// `sim-dahl-observer-pos` over a logarithmic grid of `k`; the value is the grid point with the
+/// lowest J. The observers crate relates `k` to the PI's integral rate, `σ0 k ≈ Ki`.
+pub const SIM_OBSERVER_GAIN: f64 = 15.0;
+
+/// The Theorem 3.2 gain of `lab-dahl-observer` (rad/(s·N·m)), by the same sweep on the lab.
+pub const LAB_OBSERVER_GAIN: f64 = 15.0;
+
+/// Every `(stem, description, friction, compensator)` of SPEC §5.1.
+fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec)> {
+    vec![
+        ("sim-nofric", "no friction, no compensation", FrictionSpec::None, CompensatorSpec::None),
+        ("sim-static", "filtered static friction, no compensation", SIM_STATIC, CompensatorSpec::None),
+        (
+            "sim-static-oracle",
+            "filtered static friction, static map with the true parameters",
+            SIM_STATIC,
+            CompensatorSpec::StaticMap {
+                parameters: StaticSource::Given { coulomb: 0.1, viscous: 0.04 },
+                dead_zone: 0.01,
+            },
+        ),
+        (
+            "sim-static-rls",
+            "filtered static friction, static map identified by RLS",
+            SIM_STATIC,
+            CompensatorSpec::StaticMap {
+                parameters: StaticSource::Identified { per_direction: false },
+                dead_zone: 0.01,
+            },
+        ),
+        ("sim-dahl", "Dahl friction, no compensation", SIM_DAHL, CompensatorSpec::None),
+        (
+            "sim-dahl-oracle",
+            "Dahl friction, Dahl observer with the true parameters and K = 0",
+            SIM_DAHL,
+            CompensatorSpec::DahlObserver {
+                parameters: DahlSource::Given { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 },
+                k: 0.0,
+            },
+        ),
+        (
+            "sim-dahl-observer",
+            "Dahl friction, Dahl observer with RLS-identified parameters and K = k v",
+            SIM_DAHL,
+            CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k: SIM_OBSERVER_GAIN },
+        ),
+        (
+            "sim-dahl-pi",
+            "Dahl friction, PI 1 + 30/s",
+            SIM_DAHL,
+            CompensatorSpec::Pi { ki: 30.0, ramp_time: None },
+        ),
+        (
+            "sim-dahl-ffb",
+            "Dahl friction, friction feedback through saturation and 1/(0.01 s + 1)",
+            SIM_DAHL,
+            CompensatorSpec::FrictionFeedback { time_constant: 0.01, saturation: SIM_FFB_SATURATION },
+        ),
+    ]
+}
+
+/// Every `(stem, description, compensator)` of SPEC §5.2.
+fn lab_table() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
+    vec![
+        ("lab-none", "virtual lab, no compensation", CompensatorSpec::None),
+        (
+            "lab-static",
+            "virtual lab, static map with 4 RLS parameters (two per direction)",
+            CompensatorSpec::StaticMap {
+                parameters: StaticSource::Identified { per_direction: true },
+                dead_zone: 0.01,
+            },
+        ),
+        (
+            "lab-pi",
+            "virtual lab, PI 1 + 60/s with the integral ramped in",
+            CompensatorSpec::Pi { ki: 60.0, ramp_time: Some(lab::PI_RAMP_TIME) },
+        ),
+        (
+            "lab-ffb",
+            "virtual lab, friction feedback through saturation and 1/(0.05 s + 1)",
+            CompensatorSpec::FrictionFeedback { time_constant: 0.05, saturation: lab::FFB_SATURATION },
+        ),
+        (
+            "lab-dahl-observer",
+            "virtual lab, Dahl observer with RLS-identified parameters",
+            CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k: LAB_OBSERVER_GAIN },
+        ),
+    ]
+}
+
+fn modes() -> [ModeSpec; 2] {
+    [ModeSpec::Position, ModeSpec::thesis_velocity()]
+}
+
+/// The simulation scenario `stem-mode` (SPEC §5.1): `h = 1 ms`, CARE designs, exact sensors.
+fn sim_spec(stem: &str, description: &str, friction: FrictionSpec, compensator: CompensatorSpec, mode: ModeSpec) -> ScenarioSpec {
+    ScenarioSpec {
+        id: format!("{stem}-{}", mode.short()),
+        description: description.to_owned(),
+        plant: crate::spec::PlantSpec::Lund2002,
+        friction,
+        mode,
+        design: DesignSpec { kind: DesignKind::Continuous, factor: 1.0 },
+        sample_period: 1e-3,
+        horizon: 20.0,
+        identification_horizon: 20.0,
+        initial_theta: 0.1,
+        compensator,
+        sensors: crate::spec::SensorSpec::default(),
+        actuator: crate::spec::ActuatorSpec::default(),
+        seed: 0,
+        substeps: None,
+    }
+}
+
+/// Every registered scenario, in a fixed order: simulation first, then the lab; each stem in
+/// position then velocity mode.
+pub fn all() -> Vec<ScenarioSpec> {
+    let mut out = Vec::new();
+    for (stem, description, friction, compensator) in sim_table() {
+        for mode in modes() {
+            out.push(sim_spec(stem, description, friction, compensator, mode));
+        }
+    }
+    for (stem, description, compensator) in lab_table() {
+        for mode in modes() {
+            out.push(lab::spec(stem, description, compensator, mode));
+        }
+    }
+    out
+}
+
+/// The ids of [`all`], in order.
+pub fn ids() -> Vec<String> {
+    all().into_iter().map(|s| s.id).collect()
+}
+
+/// The scenario with this id.
+///
+/// # Errors
+/// [`ExperimentError::UnknownScenario`].
+pub fn find(id: &str) -> Result<ScenarioSpec> {
+    all().into_iter().find(|s| s.id == id).ok_or_else(|| ExperimentError::UnknownScenario { id: id.to_owned() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_spec_id_is_registered_once() {
+        let ids = ids();
+        assert_eq!(ids.len(), 28);
+        let mut sorted = ids.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), ids.len());
+        for stem in [
+            "sim-nofric", "sim-static", "sim-static-oracle", "sim-static-rls", "sim-dahl",
+            "sim-dahl-oracle", "sim-dahl-observer", "sim-dahl-pi", "sim-dahl-ffb", "lab-none",
+            "lab-static", "lab-pi", "lab-ffb", "lab-dahl-observer",
+        ] {
+            for m in ["pos", "vel"] {
+                assert!(ids.contains(&format!("{stem}-{m}")), "{stem}-{m}");
+            }
+        }
+        assert!(find("sim-dahl-pos").is_ok());
+        assert!(matches!(find("nope"), Err(ExperimentError::UnknownScenario { .. })));
+    }
+}

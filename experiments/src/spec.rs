@@ -1,0 +1,344 @@
+//! [`ScenarioSpec`]: everything that defines one run, as plain data (serde, TOML configs).
+//!
+//! The registry ([`crate::registry`]) builds the thesis's scenarios from these structs, the
+//! CLI reads user scenarios from TOML into them, and [`crate::scenario`] turns a spec into a
+//! closed loop. Unknown keys are rejected everywhere (`deny_unknown_fields`).
+
+use serde::{Deserialize, Serialize};
+
+fn default_horizon() -> f64 {
+    20.0
+}
+fn default_initial_theta() -> f64 {
+    0.1
+}
+fn default_factor() -> f64 {
+    1.0
+}
+fn default_gain() -> f64 {
+    1.0
+}
+fn default_amplitude() -> f64 {
+    1.0
+}
+fn default_angular_frequency() -> f64 {
+    std::f64::consts::PI / 10.0
+}
+fn default_dead_zone() -> f64 {
+    0.01
+}
+
+/// A complete description of one run (SPEC §5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// The scenario id (e.g. `sim-dahl-pos`).
+    pub id: String,
+    /// One line describing the scenario.
+    #[serde(default)]
+    pub description: String,
+    /// The pendulum.
+    #[serde(default)]
+    pub plant: PlantSpec,
+    /// The arm friction of the plant.
+    pub friction: FrictionSpec,
+    /// Position or velocity mode, with the reference.
+    pub mode: ModeSpec,
+    /// The LQ design.
+    #[serde(default)]
+    pub design: DesignSpec,
+    /// Sample period `h` of the controller (s).
+    pub sample_period: f64,
+    /// Horizon `T` of the evaluation run (s).
+    #[serde(default = "default_horizon")]
+    pub horizon: f64,
+    /// Horizon of the identification run of identified scenarios (s).
+    #[serde(default = "default_horizon")]
+    pub identification_horizon: f64,
+    /// Initial pendulum angle θ(0) from upright (rad); the rest of the state is 0.
+    #[serde(default = "default_initial_theta")]
+    pub initial_theta: f64,
+    /// The friction compensation.
+    #[serde(default)]
+    pub compensator: CompensatorSpec,
+    /// The sensors (exact by default).
+    #[serde(default)]
+    pub sensors: SensorSpec,
+    /// The actuator (ideal by default).
+    #[serde(default)]
+    pub actuator: ActuatorSpec,
+    /// Seed of the sensor noise.
+    #[serde(default)]
+    pub seed: u64,
+    /// Plant sub-steps per sample (default: the plant's own choice, sub-steps ≤ 1 ms).
+    #[serde(default)]
+    pub substeps: Option<usize>,
+}
+
+/// The pendulum's parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "preset", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PlantSpec {
+    /// The Lund robot-lab pendulum, SPEC §1.2.
+    #[default]
+    Lund2002,
+    /// Lumped parameters of SPEC §1.1.
+    Lumped {
+        /// Pendulum inertia about its pivot `Jp`.
+        jp: f64,
+        /// Arm inertia `Ja`.
+        ja: f64,
+        /// Coupling `γ`.
+        gamma: f64,
+        /// Gravity term `δ`.
+        delta: f64,
+    },
+}
+
+/// One direction's Stribeck curve and viscous term (LuGre plant friction).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StribeckSpec {
+    /// Coulomb level `fc` (N·m).
+    pub coulomb: f64,
+    /// Stiction level `fs ≥ fc` (N·m).
+    pub stiction: f64,
+    /// Stribeck velocity `vs` (rad/s).
+    pub stribeck_velocity: f64,
+    /// Viscous coefficient `σ2` (N·m·s/rad).
+    pub viscous: f64,
+}
+
+/// The plant's arm friction (SPEC §2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum FrictionSpec {
+    /// No friction.
+    None,
+    /// `fc sgn(φ̇) + fv φ̇` through the low pass `1/(τ s + 1)` (a plant state; `sim-static`).
+    FilteredCoulombViscous {
+        /// Coulomb level `fc`.
+        coulomb: f64,
+        /// Viscous coefficient `fv`.
+        viscous: f64,
+        /// Low-pass time constant `τ` (s).
+        time_constant: f64,
+    },
+    /// Dahl, thesis eq. 1–2.
+    Dahl {
+        /// Stiffness `σ0` (N·m/rad).
+        sigma0: f64,
+        /// Coulomb level `fc`.
+        coulomb: f64,
+        /// Viscous coefficient `fv`.
+        viscous: f64,
+    },
+    /// Symmetric LuGre with constant `σ1`.
+    Lugre {
+        /// Stiffness `σ0`.
+        sigma0: f64,
+        /// Micro-damping `σ1`.
+        sigma1: f64,
+        /// Coulomb level `fc`.
+        coulomb: f64,
+        /// Stiction level `fs`.
+        stiction: f64,
+        /// Stribeck velocity `vs`.
+        stribeck_velocity: f64,
+        /// Viscous coefficient `σ2`.
+        viscous: f64,
+    },
+    /// LuGre with direction-dependent Stribeck curves (the virtual lab).
+    AsymmetricLugre {
+        /// Stiffness `σ0` (shared).
+        sigma0: f64,
+        /// Micro-damping `σ1` (shared, constant).
+        sigma1: f64,
+        /// Curve for `φ̇ > 0`.
+        positive: StribeckSpec,
+        /// Curve for `φ̇ < 0` (positive levels).
+        negative: StribeckSpec,
+    },
+}
+
+/// Position or velocity mode (SPEC §5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ModeSpec {
+    /// Hold `φ = 0`, position design `Q = diag(100, 1, 5, 0.1)`, `R = 70`.
+    Position,
+    /// Track `φ̇_ref(t) = A sin(−ω t)`, velocity design `Q = diag(100, 1, 10)`, `R = 60`
+    /// recomputed every sample at `φ̇0 = φ̇_ref(t_k)`.
+    Velocity {
+        /// Amplitude `A` (rad/s), default 1.
+        #[serde(default = "default_amplitude")]
+        amplitude: f64,
+        /// Angular frequency `ω` (rad/s), default π/10.
+        #[serde(default = "default_angular_frequency")]
+        angular_frequency: f64,
+    },
+}
+
+impl ModeSpec {
+    /// The thesis's velocity reference `φ̇_ref(t) = sin(−πt/10)`.
+    pub fn thesis_velocity() -> Self {
+        Self::Velocity { amplitude: 1.0, angular_frequency: default_angular_frequency() }
+    }
+
+    /// Short name used in ids: `pos` or `vel`.
+    pub fn short(&self) -> &'static str {
+        match self {
+            Self::Position => "pos",
+            Self::Velocity { .. } => "vel",
+        }
+    }
+}
+
+/// Continuous (CARE) or discrete (ZOH + DARE) design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesignKind {
+    /// CARE on the continuous model (simulation, SPEC §5.1).
+    #[default]
+    Continuous,
+    /// ZOH at the sample period, then DARE (the lab, SPEC §5.2).
+    Discrete,
+}
+
+/// The LQ design.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    /// CARE or ZOH + DARE.
+    #[serde(default)]
+    pub kind: DesignKind,
+    /// Multiplier on the state feedback (the lab's factor 2, thesis §7).
+    #[serde(default = "default_factor")]
+    pub factor: f64,
+}
+
+impl Default for DesignSpec {
+    fn default() -> Self {
+        Self { kind: DesignKind::Continuous, factor: 1.0 }
+    }
+}
+
+/// Where a compensator's friction parameters come from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum StaticSource {
+    /// Given values (the oracle scenarios).
+    Given {
+        /// Coulomb level.
+        coulomb: f64,
+        /// Viscous coefficient.
+        viscous: f64,
+    },
+    /// Identified by RLS in an identification run (SPEC §4.2).
+    Identified {
+        /// Two parameters per direction (4 in all, the lab) instead of one symmetric pair.
+        #[serde(default)]
+        per_direction: bool,
+    },
+}
+
+/// Where the Dahl observer's parameters come from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum DahlSource {
+    /// Given values (the oracle scenario).
+    Given {
+        /// Stiffness `σ0`.
+        sigma0: f64,
+        /// Coulomb level.
+        coulomb: f64,
+        /// Viscous coefficient.
+        viscous: f64,
+    },
+    /// Identified by the Dahl regression in an identification run (SPEC §4.3).
+    Identified,
+}
+
+/// The friction compensation (SPEC §3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum CompensatorSpec {
+    /// `u = v`.
+    #[default]
+    None,
+    /// `u = v + F̂(φ̇)`, a Coulomb + viscous map with a dead zone.
+    StaticMap {
+        /// Parameter source.
+        parameters: StaticSource,
+        /// `F̂ = 0` for `|φ̇| <` this (rad/s), default 0.01.
+        #[serde(default = "default_dead_zone")]
+        dead_zone: f64,
+    },
+    /// `u_k = v_k + Ki I_k`, `I_{k+1} = I_k + h v_k`.
+    Pi {
+        /// Integral gain `Ki` (1/s).
+        ki: f64,
+        /// Ramp `Ki` linearly from 0 over this time (s); none by default.
+        #[serde(default)]
+        ramp_time: Option<f64>,
+    },
+    /// The §4.1 friction estimate through a saturation and `1/(τ s + 1)`, added to `v`.
+    FrictionFeedback {
+        /// Low-pass time constant `τ` (s).
+        time_constant: f64,
+        /// Saturation level of the estimate (N·m).
+        saturation: f64,
+    },
+    /// `u = v + F̂` from a Dahl observer.
+    DahlObserver {
+        /// Parameter source.
+        parameters: DahlSource,
+        /// Theorem 3.2 gain `k` in `K = k v` (rad/(s·N·m)); 0 means `K = 0`.
+        #[serde(default)]
+        k: f64,
+    },
+}
+
+impl CompensatorSpec {
+    /// Whether the scenario needs an identification run first.
+    pub fn needs_identification(&self) -> bool {
+        matches!(
+            self,
+            Self::StaticMap { parameters: StaticSource::Identified { .. }, .. }
+                | Self::DahlObserver { parameters: DahlSource::Identified, .. }
+        )
+    }
+}
+
+/// The sensors (SPEC §5.2; exact by default).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Encoder counts per revolution for θ and φ; none: exact angles.
+    #[serde(default)]
+    pub encoder_counts_per_rev: Option<u32>,
+    /// Gaussian noise standard deviations on (θ, θ̇, φ, φ̇).
+    #[serde(default)]
+    pub noise_std: [f64; 4],
+    /// Bent pendulum: measured θ = true θ + offset (rad).
+    #[serde(default)]
+    pub pendulum_angle_offset: f64,
+}
+
+/// The actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// Delivered torque per commanded torque.
+    #[serde(default = "default_gain")]
+    pub gain: f64,
+    /// Symmetric saturation of the command (N·m); none by default.
+    #[serde(default)]
+    pub saturation: Option<f64>,
+}
+
+impl Default for ActuatorSpec {
+    fn default() -> Self {
+        Self { gain: 1.0, saturation: None }
+    }
+}
