@@ -1,7 +1,7 @@
 //! LuGre with direction-dependent Stribeck curves and viscous terms (the virtual lab's plant
 //! friction, SPEC §5.2).
 
-use crate::bristle::{advance_exact, sgn};
+use crate::bristle::{advance_exact, relax, sgn};
 use crate::check::{non_negative, positive};
 use crate::error::{FrictionError, Result};
 use crate::lugre::{MicroDamping, dissipative_viscous_threshold};
@@ -155,8 +155,9 @@ impl FrictionModel for AsymmetricLuGre {
     fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
         let side = self.side(velocity);
         let g = side.curve(velocity);
-        let next = advance_exact(velocity, state, dt, self.p.sigma0, g);
-        let zdot = velocity - self.p.sigma0 * velocity.abs() * next / g;
+        let rate = self.p.sigma0 * velocity.abs() / g;
+        let next = relax(state, g * sgn(velocity) / self.p.sigma0, rate * dt);
+        let zdot = velocity - rate * next;
         let force = self.p.sigma0 * next
             + self.micro_damping(velocity) * zdot
             + side.params().viscous * velocity;

@@ -28,19 +28,35 @@ pub fn advance_exact_with_correction(
     correction: f64,
 ) -> f64 {
     let rate = sigma0 * velocity.abs() / g;
+    if correction == 0.0 {
+        // `z_ss = g sgn(v)/σ0` exactly: `v/rate` could land one ulp outside the bristle bound.
+        return relax(state, g * sgn(velocity) / sigma0, rate * dt);
+    }
     let drive = velocity + correction;
     let x = rate * dt;
     if x < 1e-12 {
+        // Also covers `v = 0`, where the correction alone drives the state.
         return state + (drive - rate * state) * dt;
     }
-    // Without a correction `z_ss = g sgn(v)/σ0` exactly; forming it as `v/rate` could land one
-    // ulp outside the bristle bound.
-    let z_ss = if correction == 0.0 { g * sgn(velocity) / sigma0 } else { drive / rate };
-    // z_ss + (z0 − z_ss) e^{−x}  ==  z0 + (z_ss − z0)(1 − e^{−x})
-    let next = state + (z_ss - state) * one_minus_exp_neg(x);
-    // Rounding may overshoot `z_ss` by an ulp; keep the result in the exact solution's range.
-    // Comparisons (not `min`/`max`) so that a NaN input stays visible.
-    let (lo, hi) = if state <= z_ss { (state, z_ss) } else { (z_ss, state) };
+    relax(state, drive / rate, x)
+}
+
+/// Exact update of the bristle equation `ż = v − σ0 |v| z / g` with `v` and `g` held
+/// (SPEC §2): `z(dt) = z_ss + (z(0) − z_ss) exp(−σ0|v|dt/g)`, `z_ss = g sgn(v)/σ0`
+/// (`z(dt) = z(0)` at `v = 0`).
+#[inline]
+pub fn advance_exact(velocity: f64, state: f64, dt: f64, sigma0: f64, g: f64) -> f64 {
+    relax(state, g * sgn(velocity) / sigma0, sigma0 * velocity.abs() / g * dt)
+}
+
+/// `target + (state − target) e^{−x}` for `x ≥ 0`: the exact solution of a first-order
+/// relaxation after `x` time constants, kept between `state` and `target` (rounding could
+/// otherwise overshoot `target` by an ulp). A NaN input gives NaN.
+#[inline]
+pub fn relax(state: f64, target: f64, x: f64) -> f64 {
+    let next = state + (target - state) * one_minus_exp_neg(x);
+    // Comparisons, not `min`/`max`, so that NaN stays visible.
+    let (lo, hi) = if state <= target { (state, target) } else { (target, state) };
     if next < lo {
         lo
     } else if next > hi {
@@ -48,13 +64,6 @@ pub fn advance_exact_with_correction(
     } else {
         next
     }
-}
-
-/// Exact update of the bristle equation `ż = v − σ0 |v| z / g` with `v` and `g` held
-/// (SPEC §2): `z(dt) = z_ss + (z(0) − z_ss) exp(−σ0|v|dt/g)`, `z_ss = g sgn(v)/σ0`.
-#[inline]
-pub fn advance_exact(velocity: f64, state: f64, dt: f64, sigma0: f64, g: f64) -> f64 {
-    advance_exact_with_correction(velocity, state, dt, sigma0, g, 0.0)
 }
 
 /// `1 − e^{−x}` for `x ≥ 0`, accurate to a few ulps also for tiny `x`.

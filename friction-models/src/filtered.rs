@@ -58,8 +58,7 @@ impl<M: StaticFriction> FrictionModel for Filtered<M> {
     /// Exact solution with `v` held: `F(dt) = M(v) + (F(0) − M(v)) e^{−dt/τ}`.
     #[inline]
     fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
-        let target = self.map.static_force(velocity);
-        state + (state - target) * (-dt / self.time_constant).exp_m1()
+        crate::bristle::relax(state, self.map.static_force(velocity), dt / self.time_constant)
     }
     fn steady_state(&self, velocity: f64) -> f64 {
         self.map.static_force(velocity)

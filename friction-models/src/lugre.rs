@@ -212,8 +212,13 @@ impl FrictionModel for LuGre {
     #[inline]
     fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
         let g = self.stribeck_curve(velocity);
-        let next = crate::bristle::advance_exact(velocity, state, dt, self.p.sigma0, g);
-        let zdot = velocity - self.p.sigma0 * velocity.abs() * next / g;
+        let rate = self.p.sigma0 * velocity.abs() / g;
+        let next = crate::bristle::relax(
+            state,
+            g * crate::bristle::sgn(velocity) / self.p.sigma0,
+            rate * dt,
+        );
+        let zdot = velocity - rate * next;
         let force =
             self.p.sigma0 * next + self.micro_damping(velocity) * zdot + self.p.sigma2 * velocity;
         (next, force)

@@ -11,6 +11,12 @@ use friction_models::{
     StaticFriction, Stribeck, StribeckParams,
 };
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
+
+/// 64 cases from a fixed seed: the suite is reproducible (CONTRIBUTING: randomness is seeded).
+fn seeded() -> ProptestConfig {
+    ProptestConfig { rng_seed: RngSeed::Fixed(0x00F0_1C71_0A11), ..ProptestConfig::with_cases(64) }
+}
 
 fn stribeck(fc: f64, fs: f64, vs: f64, fv: f64) -> Stribeck {
     StribeckParams { coulomb: fc, stiction: fs, stribeck_velocity: vs, exponent: 2.0, viscous: fv }
@@ -332,7 +338,7 @@ fn velocity_steps() -> impl Strategy<Value = Vec<(f64, f64)>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(seeded())]
 
     #[test]
     fn lugre_and_dahl_steady_state_is_the_static_map(p in lugre_params(), lv in -5.0_f64..1.0, neg in any::<bool>()) {
@@ -471,7 +477,7 @@ fn advance_is_exact_for_long_steps_and_stiff_bristles() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(seeded())]
 
     #[test]
     fn combined_step_equals_advance_then_force(p in lugre_params(), lv in -6.0_f64..1.0, neg in any::<bool>(), start in -1.0_f64..1.0, lh in -7.0_f64..0.0) {
@@ -481,11 +487,13 @@ proptest! {
         let z0 = start * p.stiction / p.sigma0;
         let (z, f) = m.advance_with_force(v, z0, h);
         prop_assert_eq!(z, m.advance(v, z0, h));
-        prop_assert!((f - m.force(v, z)).abs() <= 1e-13 * p.stiction.max(f.abs()));
+        // ż = v − rate·z cancels at steady state; σ1 amplifies the rounding of that difference.
+        let scale = p.stiction + (p.sigma1 + p.sigma2) * v.abs();
+        prop_assert!((f - m.force(v, z)).abs() <= 1e-13 * scale);
         let a = asym_params().check().unwrap();
         let (z, f) = a.advance_with_force(v, 0.0, h);
         prop_assert_eq!(z, a.advance(v, 0.0, h));
-        prop_assert!((f - a.force(v, z)).abs() <= 1e-13);
+        prop_assert!((f - a.force(v, z)).abs() <= 1e-13 * (1.0 + 10.0 * v.abs()));
     }
 
     #[test]
@@ -494,5 +502,41 @@ proptest! {
         let reference = -(-x).exp_m1();
         let ours = friction_models::bristle::one_minus_exp_neg(x);
         prop_assert!((ours - reference).abs() <= 2e-13 * reference, "x = {x:e}");
+    }
+}
+
+proptest! {
+    #![proptest_config(seeded())]
+
+    #[test]
+    fn filtered_update_composes_and_is_bounded(v in -2.0_f64..2.0, f0 in -1.0_f64..1.0, a in 0.0_f64..0.1, b in 0.0_f64..0.1, ltau in -4.0_f64..0.0) {
+        let f = FilteredParams { map: coulomb_viscous(0.1, 0.04), time_constant: 10_f64.powf(ltau) }.check().unwrap();
+        let once = f.advance(v, f0, a + b);
+        let twice = f.advance(v, f.advance(v, f0, a), b);
+        prop_assert!((once - twice).abs() <= 1e-14 * (1.0 + f0.abs()));
+        let target = f.steady_state(v);
+        prop_assert!(once >= f0.min(target) && once <= f0.max(target));
+    }
+
+    #[test]
+    fn regularised_maps_are_odd_and_below_the_map(lv in -6.0_f64..1.0, leps in -5.0_f64..-1.0, tanh in any::<bool>()) {
+        let v = 10_f64.powf(lv);
+        let map = stribeck(0.1, 0.15, 0.01, 0.04);
+        let kind = if tanh { Regularisation::Tanh } else { Regularisation::Algebraic };
+        let r = RegularisedParams { map, epsilon: 10_f64.powf(leps), kind }.check().unwrap();
+        prop_assert_eq!(r.force(-v, 0.0), -r.force(v, 0.0));
+        prop_assert!(r.force(v, 0.0) > 0.0);
+        prop_assert!(r.force(v, 0.0) <= map.force(v, 0.0));
+    }
+
+    #[test]
+    fn karnopp_stick_force_never_exceeds_breakaway(v in -1e-3_f64..1e-3, u in -5.0_f64..5.0) {
+        let d = Directional::new(stribeck(0.1, 0.15, 0.01, 0.04), stribeck(0.08, 0.12, 0.02, 0.03));
+        let k = KarnoppParams { map: d, stick_velocity: 2e-3 }.check().unwrap();
+        let f = k.force_with_applied(v, 0.0, u);
+        prop_assert!((-0.12..=0.15).contains(&f));
+        if (-0.12..=0.15).contains(&u) {
+            prop_assert_eq!(f, u);
+        }
     }
 }
