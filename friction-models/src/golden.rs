@@ -367,7 +367,8 @@ pub struct Breakaway {
 }
 
 /// Varying break-away force (SPEC §2.1, experiment 3) with [`LuGre::canudas_1995`].
-/// Rates that are not positive and finite give an entry with no series and no break-away.
+/// A rate that is not positive and finite (or so small that the ramp would need more than
+/// 1e9 steps) gives an entry with empty series and no break-away.
 pub fn breakaway(rates: &[f64]) -> Vec<Breakaway> {
     let config = BreakawayConfig::default();
     rates
