@@ -104,7 +104,7 @@ impl StribeckParams {
         positive(M, "stribeck_velocity", self.stribeck_velocity)?;
         positive(M, "exponent", self.exponent)?;
         non_negative(M, "viscous", self.viscous)?;
-        Ok(Stribeck { p: self })
+        Ok(Stribeck::from_valid(self))
     }
 }
 
@@ -112,12 +112,14 @@ impl StribeckParams {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stribeck {
     p: StribeckParams,
+    /// `1/vs`: the curve is evaluated every step, a multiplication is cheaper than a division.
+    inverse_stribeck_velocity: f64,
 }
 
 impl Stribeck {
     /// For parameter sets known to be valid at compile time (crate presets).
     pub(crate) const fn from_valid(p: StribeckParams) -> Self {
-        Self { p }
+        Self { p, inverse_stribeck_velocity: 1.0 / p.stribeck_velocity }
     }
 
     /// The validated parameters.
@@ -128,7 +130,7 @@ impl Stribeck {
     /// The Stribeck curve `g(v) = fc + (fs − fc) exp(−|v/vs|^δ)`.
     #[inline]
     pub fn curve(&self, velocity: f64) -> f64 {
-        let r = (velocity / self.p.stribeck_velocity).abs();
+        let r = (velocity * self.inverse_stribeck_velocity).abs();
         // The default exponent 2 avoids `powf` in the inner loop.
         let e = if self.p.exponent == 2.0 { r * r } else { r.powf(self.p.exponent) };
         self.p.coulomb + (self.p.stiction - self.p.coulomb) * (-e).exp()
