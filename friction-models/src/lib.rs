@@ -68,9 +68,9 @@
 //!
 //! `benches/lugre_step.rs` (criterion), one step = exact bristle update + force, on the shared
 //! 2-vCPU build machine (AMD EPYC, 2.0 GHz) at load average ≈ 10:
-//! `lugre_step/1` ≈ 93 ns, `lugre_step_any/1` ≈ 112 ns, `dahl_step/1` ≈ 35 ns wall time.
+//! `lugre_step/1` ≈ 98 ns, `lugre_step_any/1` ≈ 96 ns, `dahl_step/1` ≈ 39 ns wall time.
 //! Wall time there includes waiting for a core, so `examples/step_cost.rs` also measures the
-//! thread's on-CPU time: ≈ 43 ns per LuGre step, ≈ 19 ns per Dahl step. The 30 ns target for
+//! thread's on-CPU time: ≈ 39 ns per LuGre step, ≈ 18 ns per Dahl step. The 30 ns target for
 //! LuGre is not met on this machine; the step costs two `exp` (Stribeck curve and bristle
 //! relaxation) and two divisions.
 #![deny(missing_docs)]

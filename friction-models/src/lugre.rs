@@ -10,8 +10,9 @@ use crate::traits::FrictionModel;
 pub enum MicroDamping {
     /// Constant `σ1`.
     Constant,
-    /// `σ1(v) = σ1 exp(−(v/vd)²)`: damping only near zero velocity, which makes the model
-    /// dissipative for any `σ2 ≥ 0` (SPEC §2).
+    /// `σ1(v) = σ1 exp(−(v/vd)²)`: damping only near zero velocity. SPEC §2 says this removes
+    /// the passivity restriction on `σ2`; it relaxes it by a factor that tends to 0 as
+    /// `vd/vs → 0` but not for every `vd` (see [`LuGre::dissipative_viscous_threshold`]).
     VelocityDependent {
         /// The velocity scale `vd` (> 0).
         vd: f64,

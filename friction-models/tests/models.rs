@@ -540,3 +540,23 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn karnopp_mass_sticks_below_and_slides_above_breakaway() {
+    use friction_models::golden::{UnitMassState, unit_mass_step};
+    let k =
+        KarnoppParams { map: stribeck(1.0, 1.5, 1e-3, 0.4), stick_velocity: 1e-4 }.check().unwrap();
+    for (push, moves) in [(1.2, false), (-1.45, false), (2.0, true)] {
+        let mut s = UnitMassState::default();
+        for i in 0..10_000_u32 {
+            s = unit_mass_step(&k, s, f64::from(i) * 1e-4, 1e-4, &|_, _, _| push).0;
+        }
+        assert_eq!(s.velocity != 0.0, moves, "push {push}: v = {}", s.velocity);
+        if moves {
+            // Sliding at 1 s under 2 N: v̇ = 2 − F ≥ 2 − 1.5 − 0.4 v, so v > 0.1 m/s.
+            assert!(s.velocity > 0.1);
+        } else {
+            assert_eq!(s.position, 0.0);
+        }
+    }
+}
