@@ -1,1 +1,60 @@
-//! Work in progress.
+//! The nonlinear Furuta pendulum with arm friction (SPEC §1): parameters (with the Lund
+//! `lund-2002` preset), the equations of motion, analytic linearisations, a sampled-data
+//! simulator that is stable for stiff friction, an adaptive Dormand–Prince integrator for
+//! cross-checks, and seeded sensor/actuator models for the virtual lab.
+//!
+//! Input convention: `u` is the motor torque; the friction `F` of a
+//! [`friction_models::FrictionModel`] acts against it, the arm sees `τ = u − F`.
+//!
+//! ```
+//! use friction_models::DahlParams;
+//! use furuta_dynamics::{Furuta, FurutaParams, FurutaState, SampledPlant};
+//!
+//! let dahl = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 }.check()?;
+//! let plant = Furuta::new(FurutaParams::lund_2002(), dahl);
+//! let mut x = FurutaState::at_rest(0.1); // 0.1 rad from upright
+//! for _ in 0..100 {
+//!     plant.step_sample(&mut x, 0.0, 1e-3)?; // 1 ms samples, zero-order hold
+//! }
+//! assert!(x.theta > 0.1); // upright is unstable: the pendulum falls
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # Numerical scheme and measured accuracy
+//!
+//! [`Furuta::step`] (module [`sim`]) splits each sample into sub-steps, solves for the friction
+//! torque held over a sub-step implicitly, integrates the mechanics by RK4 and advances the
+//! bristle with the friction model's exact update. It is second order with friction and
+//! fourth order without, and stable for any bristle stiffness (tested with `σ0 = 1e6` at
+//! `h = 10 ms`). The default sub-step is [`DEFAULT_MAX_SUBSTEP`] = 1 ms, i.e. one sub-step per
+//! sample at `h = 1 ms` and ten at `h = 10 ms`.
+//!
+//! Measured (tests `integrator_accuracy.rs`, benchmark `benches/step.rs`, see README):
+//! the figures are recorded in the crate README.
+//!
+//! # Energy
+//!
+//! `E = ½Jp θ̇² + ½(Ja + Jp sin²θ) φ̇² + γ cos θ θ̇ φ̇ + δ cos θ`, `dE/dt = τ φ̇ − bp θ̇²`.
+//! For Dahl and LuGre the storage function `E + σ0 z²/2` never increases (for LuGre when
+//! `σ2 > σ1 (fs − fc)/fc` and `|z(0)| ≤ fs/σ0`): with `a = σ0|v|/g(v)`,
+//! `d/dt(E + σ0 z²/2) = −σ0 a z² − σ1 v² + σ1 a z v − σ2 v² ≤ −σ0 a z² − (σ2 − σ1 (fs−fc)/fc) v²`,
+//! using `|a z| ≤ |v| fs/fc` on the invariant set `|z| ≤ fs/σ0`.
+#![deny(missing_docs)]
+
+pub mod dopri;
+pub mod error;
+pub mod linear;
+pub mod model;
+pub mod params;
+pub mod sensors;
+pub mod sim;
+pub mod state;
+
+pub use dopri::{DoPriOptions, DoPriStats};
+pub use error::DynamicsError;
+pub use linear::{LinearModel, linearize_position, linearize_velocity};
+pub use model::{DEFAULT_MAX_SUBSTEP, Furuta};
+pub use params::{FurutaParams, LumpedParams, PhysicalParams, PointMassParams};
+pub use sensors::{Actuator, ActuatorParams, Measurement, SensorParams, Sensors};
+pub use sim::SampledPlant;
+pub use state::FurutaState;

@@ -1,0 +1,68 @@
+//! Convergence of the closed-loop cost `J` (SPEC §6, position mode, the LQ gain of SPEC §1.2)
+//! with the number of sub-steps per sample, for the simulation scenarios' Dahl friction at
+//! `h = 1 ms` and a stiff LuGre friction at the lab's `h = 10 ms`.
+//!
+//! Run with `cargo run --release -p furuta-dynamics --example convergence_study`.
+
+use friction_models::{DahlParams, FrictionModel, LuGreParams, MicroDamping};
+use furuta_dynamics::{DynamicsError, Furuta, FurutaParams, FurutaState};
+
+const L_POS: [f64; 4] = [-2.6042, -0.44718, -0.26726, -0.18520];
+
+fn cost<F: FrictionModel>(
+    p: &Furuta<F>,
+    h: f64,
+    n: usize,
+    horizon: f64,
+) -> Result<f64, DynamicsError> {
+    let q = [100.0, 1.0, 5.0, 0.1];
+    let mut x = FurutaState::at_rest(0.1);
+    let mut j = 0.0;
+    for _ in 0..(horizon / h).round() as usize {
+        let m = x.mechanical();
+        let u: f64 = -(0..4).map(|i| L_POS[i] * m[i]).sum::<f64>();
+        j += h * ((0..4).map(|i| q[i] * m[i] * m[i]).sum::<f64>() + 70.0 * u * u);
+        p.step(&mut x, u, h, n)?;
+    }
+    Ok(j / horizon)
+}
+
+fn study<F: FrictionModel>(
+    name: &str,
+    p: &Furuta<F>,
+    h: f64,
+    counts: &[usize],
+) -> Result<(), DynamicsError> {
+    let reference = cost(p, h, 400, 20.0)?;
+    println!("{name}, h = {h} s, reference J (400 sub-steps) = {reference:.10}");
+    for &n in counts {
+        let j = cost(p, h, n, 20.0)?;
+        println!(
+            "  {n:4} sub-steps: J = {j:.10}, relative error {:.2e}",
+            (j - reference).abs() / reference
+        );
+    }
+    Ok(())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let params = FurutaParams::lund_2002();
+    let dahl = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 }.check()?;
+    study("Dahl (SPEC §5.1)", &Furuta::new(params, dahl), 1e-3, &[1, 2, 4, 8, 16])?;
+    for sigma0 in [1e5, 1e6] {
+        let lugre = LuGreParams {
+            sigma0,
+            sigma1: 0.1 * sigma0.sqrt(),
+            sigma2: 0.04,
+            coulomb: 0.05,
+            stiction: 0.07,
+            stribeck_velocity: 0.05,
+            micro_damping: MicroDamping::Constant,
+        }
+        .check()?;
+        let p = Furuta::new(params, lugre);
+        study(&format!("LuGre sigma0 = {sigma0:e}"), &p, 1e-2, &[1, 5, 10, 20, 40, 80])?;
+        study(&format!("LuGre sigma0 = {sigma0:e}"), &p, 1e-3, &[1, 2, 4, 8])?;
+    }
+    Ok(())
+}

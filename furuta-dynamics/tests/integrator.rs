@@ -1,0 +1,218 @@
+//! Accuracy, order and stability of the sampled-data simulator.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+mod common;
+
+use common::{L_POS, SmoothCoulomb, closed_loop, cost};
+use friction_models::{DahlParams, FrictionModel, LuGreParams, MicroDamping, NoFriction};
+use furuta_dynamics::{
+    DoPriOptions, DynamicsError, Furuta, FurutaParams, FurutaState, SampledPlant,
+};
+
+fn dahl_sim() -> Furuta<friction_models::Dahl> {
+    let dahl = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 }.check().unwrap();
+    Furuta::new(FurutaParams::lund_2002(), dahl)
+}
+
+fn stiff_lugre(sigma0: f64) -> Furuta<friction_models::LuGre> {
+    let lugre = LuGreParams {
+        sigma0,
+        sigma1: 0.1 * sigma0.sqrt(),
+        sigma2: 0.04,
+        coulomb: 0.05,
+        stiction: 0.07,
+        stribeck_velocity: 0.05,
+        micro_damping: MicroDamping::Constant,
+    }
+    .check()
+    .unwrap();
+    Furuta::new(FurutaParams::lund_2002(), lugre)
+}
+
+fn state_error(a: &FurutaState, b: &FurutaState) -> f64 {
+    (a.mechanical() - b.mechanical()).norm()
+}
+
+#[test]
+fn second_order_convergence_with_dahl() {
+    let p = dahl_sim();
+    let h = 1e-2;
+    let reference = closed_loop(&p, h, 256, 2.0);
+    let errors: Vec<f64> = [1, 2, 4, 8]
+        .iter()
+        .map(|&n| state_error(&closed_loop(&p, h, n, 2.0), &reference))
+        .collect();
+    eprintln!("Dahl convergence errors {errors:?}");
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(order > 1.7, "observed order {order} from {errors:?}");
+    }
+}
+
+#[test]
+fn fourth_order_without_friction() {
+    let p = Furuta::new(FurutaParams::lund_2002(), NoFriction);
+    let h = 2e-2;
+    let reference = closed_loop(&p, h, 64, 2.0);
+    let e1 = state_error(&closed_loop(&p, h, 1, 2.0), &reference);
+    let e2 = state_error(&closed_loop(&p, h, 2, 2.0), &reference);
+    let order = (e1 / e2).log2();
+    assert!(order > 3.5, "order {order} ({e1:e}, {e2:e})");
+}
+
+/// Sample-by-sample comparison with the adaptive Dormand–Prince integrator.
+fn compare_with_adaptive<F: FrictionModel>(p: &Furuta<F>, h: f64, substeps: usize) -> f64 {
+    let opts = DoPriOptions { rtol: 1e-11, atol: 1e-13, ..DoPriOptions::default() };
+    let mut fixed = FurutaState::at_rest(0.1);
+    let mut adaptive = fixed;
+    let mut worst: f64 = 0.0;
+    for _ in 0..(2.0 / h) as usize {
+        // Same control law on each trajectory's own state; J-style closed loop.
+        let u = |x: &FurutaState| {
+            let m = x.mechanical();
+            -(0..4).map(|i| L_POS[i] * m[i]).sum::<f64>()
+        };
+        let uf = u(&fixed);
+        let ua = u(&adaptive);
+        p.step(&mut fixed, uf, h, substeps).unwrap();
+        p.step_adaptive(&mut adaptive, ua, h, &opts).unwrap();
+        worst = worst.max(state_error(&fixed, &adaptive));
+    }
+    worst
+}
+
+#[test]
+fn fixed_step_agrees_with_adaptive() {
+    let frictionless = Furuta::new(FurutaParams::lund_2002(), NoFriction);
+    let e0 = compare_with_adaptive(&frictionless, 1e-3, 1);
+    let e_dahl = compare_with_adaptive(&dahl_sim(), 1e-3, 1);
+    let e_dahl10 = compare_with_adaptive(&dahl_sim(), 1e-3, 10);
+    let smooth =
+        Furuta::new(FurutaParams::lund_2002(), SmoothCoulomb { fc: 0.1, fv: 0.04, eps: 0.05 });
+    let e_smooth = compare_with_adaptive(&smooth, 1e-3, 10);
+    let soft_lugre = stiff_lugre(50.0);
+    let e_lugre = compare_with_adaptive(&soft_lugre, 1e-3, 10);
+    eprintln!(
+        "max state deviation vs DOPRI5 over 2 s: none {e0:e}, Dahl {e_dahl:e} (1 sub-step), \
+         {e_dahl10:e} (10), smooth {e_smooth:e}, LuGre(σ0=50) {e_lugre:e}"
+    );
+    assert!(e0 < 1e-9);
+    assert!(e_dahl < 1e-3);
+    // Second order: ten times smaller sub-steps, about a hundred times smaller error.
+    assert!(e_dahl10 < e_dahl / 50.0);
+    assert!(e_smooth < 1e-4);
+    assert!(e_lugre < 1e-5);
+}
+
+#[test]
+fn cost_converged_at_default_substeps() {
+    // SPEC §5.1: J converged to 1e-4 relative at h = 1 ms; lab h = 10 ms with stiff LuGre.
+    let check = |name: &str, j_default: f64, j_fine: f64, bound: f64| {
+        let rel = (j_default - j_fine).abs() / j_fine;
+        eprintln!("{name}: J default {j_default}, fine {j_fine}, rel {rel:e}");
+        assert!(rel < bound, "{name}: {rel:e}");
+    };
+    let p = dahl_sim();
+    let h = 1e-3;
+    assert_eq!(p.substeps_for(h), 4);
+    check("Dahl h=1ms", cost(&p, h, p.substeps_for(h), 5.0), cost(&p, h, 64, 5.0), 1e-4);
+    // Stiff LuGre stick-slip: the sticking phases are integrated at first order (implicit
+    // Euler limit), so J converges more slowly; the measured figures are in the README.
+    let lugre = stiff_lugre(1e5);
+    check("LuGre σ0=1e5 h=1ms", cost(&lugre, h, 4, 5.0), cost(&lugre, h, 64, 5.0), 1e-3);
+    let lab = stiff_lugre(1e6);
+    let h = 1e-2;
+    assert_eq!(lab.substeps_for(h), 40);
+    check("LuGre σ0=1e6 h=10ms", cost(&lab, h, 40, 5.0), cost(&lab, h, 400, 5.0), 1e-3);
+}
+
+#[test]
+fn stable_for_very_stiff_bristles() {
+    for &(h, n) in &[(1e-2, 1), (1e-2, 10), (1e-3, 1)] {
+        let p = stiff_lugre(1e6);
+        let zmax = p.friction().params().stiction / 1e6;
+        let mut x = FurutaState::at_rest(0.1);
+        for k in 0..(5.0 / h) as usize {
+            let m = x.mechanical();
+            let u = -(0..4).map(|i| L_POS[i] * m[i]).sum::<f64>();
+            // A disturbance burst drives the arm through stick and slip.
+            let d = if (k as f64 * h) % 2.0 < 0.5 { 0.1 } else { 0.0 };
+            p.step(&mut x, u + d, h, n).unwrap();
+            assert!(x.friction_state.abs() <= zmax * (1.0 + 1e-9), "z = {}", x.friction_state);
+            assert!(x.theta.abs() < 0.5, "fell at step {k}: {x:?}");
+        }
+    }
+}
+
+#[test]
+fn coulomb_sticks_exactly() {
+    // A discontinuous Coulomb map: the set-valued resolution holds the arm still when the
+    // applied torque is below fc, instead of chattering.
+    let cv = friction_models::CoulombViscousParams { coulomb: 0.1, viscous: 0.0 }.check().unwrap();
+    let p = Furuta::new(FurutaParams::lund_2002(), cv);
+    let mut x =
+        FurutaState { theta: core::f64::consts::PI, phi_dot: 0.2, ..FurutaState::default() };
+    let mut phi_at_1s = 0.0;
+    let mut max_speed: f64 = 0.0;
+    for k in 0..2000 {
+        p.step_sample(&mut x, 0.05, 1e-3).unwrap();
+        if k == 999 {
+            phi_at_1s = x.phi;
+        }
+        if k >= 1000 {
+            max_speed = max_speed.max(x.phi_dot.abs());
+        }
+    }
+    eprintln!("max arm speed in the last second {max_speed:e}, creep {:e}", x.phi - phi_at_1s);
+    assert!(max_speed < 1e-5);
+    // The pendulum keeps swinging, the arm is held (up to the O(Δ²) mismatch between the
+    // affine prediction and the RK4 mechanics).
+    assert!(x.theta_dot.abs() > 1e-3);
+    assert!(x.phi_dot.abs() < 1e-6, "arm still moving: {x:?}");
+    assert!((x.phi - phi_at_1s).abs() < 1e-5, "arm crept: {x:?}");
+}
+
+#[test]
+fn errors_are_reported_and_state_kept() {
+    let p = dahl_sim();
+    let mut x = FurutaState::at_rest(0.1);
+    let before = x;
+    assert!(matches!(p.step(&mut x, 0.0, 0.0, 1), Err(DynamicsError::InvalidStep { .. })));
+    assert!(matches!(p.step(&mut x, 0.0, 1e-3, 0), Err(DynamicsError::InvalidStep { .. })));
+    assert!(matches!(
+        p.step(&mut x, f64::NAN, 1e-3, 1),
+        Err(DynamicsError::InvalidParameter { name: "u", .. })
+    ));
+    assert_eq!(x, before);
+
+    let b = Furuta::new(FurutaParams::lund_2002(), Broken);
+    let mut x = FurutaState { phi_dot: 2.0, ..FurutaState::default() };
+    let e = b.step(&mut x, 0.0, 1e-3, 2).unwrap_err();
+    match e {
+        DynamicsError::NonFinite { time, phi_dot, .. } => {
+            assert!(time > 0.0 && time <= 1e-3);
+            assert!(!phi_dot.is_finite());
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(x.phi_dot, 2.0);
+}
+
+/// Friction that breaks down above 1 rad/s.
+struct Broken;
+impl FrictionModel for Broken {
+    fn force(&self, v: f64, _z: f64) -> f64 {
+        if v.abs() > 1.0 { f64::NAN } else { 0.0 }
+    }
+    fn state_derivative(&self, _v: f64, _z: f64) -> f64 {
+        0.0
+    }
+    fn advance(&self, _v: f64, z: f64, _dt: f64) -> f64 {
+        z
+    }
+    fn steady_state(&self, _v: f64) -> f64 {
+        0.0
+    }
+    fn is_dynamic(&self) -> bool {
+        false
+    }
+}
