@@ -15,9 +15,10 @@
 //! estimate, and the friction force is the model's force at the step-mean bristle deflection
 //! (exact for models linear in `z` such as Dahl and LuGre when the mean is exact; here the
 //! trapezoidal mean). The scheme is second-order accurate and stable for any bristle
-//! stiffness; the remaining step limit is the mechanical one, `h ≪ 1/√σ0` (the presliding
-//! spring, 3 ms here), which the default `h = 10 µs` satisfies by a factor 300. The tests check
-//! convergence by halving `h`.
+//! stiffness; the remaining step limits are the mechanical ones, `h ≪ 1/√σ0` (the presliding
+//! spring, 3 ms here) and `h σ1 ≪ 1` (the micro-damping acts explicitly, 3 ms here), which the
+//! default `h = 10 µs` satisfies by a factor 300. The tests check convergence by halving `h`
+//! and compare with a classical RK4 at a 100× smaller step.
 
 use crate::error::{FrictionError, Result};
 use crate::lugre::LuGre;

@@ -234,6 +234,11 @@ fn regularised_map_is_smooth_and_approaches_the_map() {
         assert_relative_eq!(r.force(1.0, 0.0), map.force(1.0, 0.0), max_relative = 1e-5);
         assert_relative_eq!(r.force(-1e-4, 0.0), -r.force(1e-4, 0.0));
         assert!(r.force(1e-4, 0.0) < 0.1 * 0.2);
+        let at_epsilon = match kind {
+            Regularisation::Tanh => 1.0_f64.tanh(),
+            Regularisation::Algebraic => 0.5_f64.sqrt(),
+        };
+        assert_relative_eq!(r.force(1e-3, 0.0), 0.1 * at_epsilon + 0.04e-3, max_relative = 1e-15);
     }
 }
 
