@@ -217,3 +217,74 @@ impl FrictionEstimator {
         self.filtered = None;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use friction_models::{DahlParams, FrictionModel};
+    use furuta_dynamics::{Furuta, FurutaState};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// From any state near upright or hanging and any held torques, the estimate equals
+        /// the true friction at the sample midpoint to the discretisation error.
+        #[test]
+        fn estimate_matches_true_friction(
+            hanging in any::<bool>(),
+            theta in -0.4f64..0.4, theta_dot in -2.0f64..2.0, phi_dot in -2.0f64..2.0,
+            z in -0.05f64..0.05, u0 in -0.3f64..0.3, u1 in -0.3f64..0.3,
+        ) {
+            let h = 1e-3;
+            let dahl = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 }.check().unwrap();
+            let plant = Furuta::new(FurutaParams::lund_2002(), dahl);
+            let offset = if hanging { std::f64::consts::PI } else { 0.0 };
+            let mut x = FurutaState { theta: theta + offset, theta_dot, phi: 0.0, phi_dot, friction_state: z };
+            let mut est = FrictionEstimator::new(FurutaParams::lund_2002(), h).unwrap();
+            prop_assert_eq!(est.try_update(&x.mechanical(), 0.0).unwrap(), Err(NoEstimate::Warmup));
+            for u in [u0, u1] {
+                let f0 = dahl.force(x.phi_dot, x.friction_state);
+                plant.step(&mut x, u, h, 20).unwrap();
+                let f1 = dahl.force(x.phi_dot, x.friction_state);
+                let f_hat = est.update(&x.mechanical(), u).unwrap();
+                prop_assert!((f_hat - 0.5 * (f0 + f1)).abs() < 1e-4, "{} vs {}", f_hat, 0.5 * (f0 + f1));
+            }
+        }
+    }
+
+    #[test]
+    fn horizontal_pendulum_and_bad_data_give_no_estimate() {
+        let mut est = FrictionEstimator::new(FurutaParams::lund_2002(), 1e-3).unwrap();
+        let y = Vector4::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0);
+        assert_eq!(est.try_update(&y, 0.0).unwrap(), Err(NoEstimate::Warmup));
+        assert_eq!(est.try_update(&y, 0.0).unwrap(), Err(NoEstimate::PendulumHorizontal));
+        assert!(matches!(
+            est.try_update(&Vector4::new(f64::NAN, 0.0, 0.0, 0.0), 0.0),
+            Err(EstimationError::NonFiniteData { .. })
+        ));
+        assert_eq!(est.update(&Vector4::new(0.0, f64::INFINITY, 0.0, 0.0), 0.0), None);
+        assert!(FrictionEstimator::new(FurutaParams::lund_2002(), 0.0).is_err());
+    }
+
+    #[test]
+    fn prefilter_is_a_first_order_lag() {
+        let h = 1e-3;
+        let mut est = FrictionEstimator::new(FurutaParams::lund_2002(), h)
+            .unwrap()
+            .with_prefilter(0.01)
+            .unwrap();
+        assert!((est.lag() - 0.0105).abs() < 1e-12);
+        // Hanging at rest with a constant torque that friction fully cancels (no motion): the
+        // raw estimate is u, and the filter output is u from the first estimate on.
+        let y = Vector4::new(std::f64::consts::PI, 0.0, 0.0, 0.0);
+        est.update(&y, 0.0);
+        assert!(est.update(&y, 0.0).unwrap().abs() < 1e-12);
+        // A torque step: after 10 ms (one time constant) the output is 1 − e^{−1} of it.
+        let mut last = 0.0;
+        for _ in 0..10 {
+            last = est.update(&y, 0.2).unwrap();
+        }
+        assert!((last - 0.2 * (1.0 - (-1.0f64).exp())).abs() < 1e-12, "{last}");
+    }
+}

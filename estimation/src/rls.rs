@@ -142,37 +142,44 @@ impl<const N: usize> Rls<N> {
     /// positive; in both cases the estimator is unchanged.
     pub fn update_with_error(&mut self, regressor: &SVector<f64, N>, y: f64) -> Result<f64> {
         finite_data("observation", y)?;
-        for &x in regressor.iter() {
-            finite_data("regressor", x)?;
+        if !regressor.iter().all(|x| x.is_finite()) {
+            let bad = regressor.iter().copied().find(|x| !x.is_finite()).unwrap_or(f64::NAN);
+            return Err(EstimationError::NonFiniteData { what: "regressor", value: bad });
         }
         let lambda = self.forgetting;
         // Bierman's update with measurement variance λ computes P − PφφᵀP/(λ + φᵀPφ) in
         // factored form; dividing D by λ then gives the forgetting-factor recursion.
-        let f = self.u.tr_mul(regressor);
-        let g = self.d.component_mul(&f);
         let mut u = self.u;
         let mut d = self.d;
         let mut k = SVector::<f64, N>::zeros();
         let mut alpha = lambda;
         for j in 0..N {
+            // f = Uᵀφ (U unit upper triangular), g = D f.
+            let mut fj = regressor[j];
+            for i in 0..j {
+                fj += self.u[(i, j)] * regressor[i];
+            }
+            let gj = self.d[j] * fj;
             let alpha_prev = alpha;
-            alpha += f[j] * g[j];
+            // α_j = α_{j−1} + D_j f_j² ≥ λ > 0, so no division below can be by zero.
+            alpha += fj * gj;
             d[j] = self.d[j] * alpha_prev / (alpha * lambda);
-            let mu = -f[j] / alpha_prev;
+            let mu = -fj / alpha_prev;
             for i in 0..j {
                 let uij = self.u[(i, j)];
                 u[(i, j)] = uij + k[i] * mu;
-                k[i] += uij * g[j];
+                k[i] += uij * gj;
             }
-            k[j] = g[j];
+            k[j] = gj;
         }
         let error = y - regressor.dot(&self.theta);
         let theta = self.theta + k * (error / alpha);
+        // α finite keeps every ratio α_{j−1}/α_j in (0, 1]; what remains is overflow in θ or
+        // U and underflow of D, each checked once.
         let healthy = alpha.is_finite()
-            && alpha > 0.0
-            && d.iter().all(|x| x.is_finite() && *x > 0.0)
             && theta.iter().all(|x| x.is_finite())
-            && u.iter().all(|x| x.is_finite());
+            && u.sum().is_finite()
+            && d.iter().all(|&x| x > 0.0);
         if !healthy {
             return Err(EstimationError::NumericalBreakdown { what: "RLS UD update" });
         }
