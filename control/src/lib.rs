@@ -1,1 +1,9 @@
-//! Work in progress.
+//! Riccati equations on faer, LQ design, state-feedback controllers and friction compensators.
+#![deny(missing_docs)]
+
+pub mod error;
+pub mod riccati;
+
+pub use error::{ControlError, Equation, NoSolutionReason};
+pub mod discretize;
+pub mod lq;

@@ -1,0 +1,172 @@
+//! The crate's error type.
+
+use core::fmt;
+
+/// Which algebraic Riccati equation a diagnostic refers to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Equation {
+    /// The continuous-time equation `AᵀS + SA − SBR⁻¹BᵀS + Q = 0` (SPEC §3.1).
+    Continuous,
+    /// The discrete-time equation `S = AᵀSA − AᵀSB(R + BᵀSB)⁻¹BᵀSA + Q` (SPEC §3.1).
+    Discrete,
+}
+
+impl fmt::Display for Equation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Continuous => "continuous-time",
+            Self::Discrete => "discrete-time",
+        })
+    }
+}
+
+/// Why a Riccati solver concluded that there is no stabilising solution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum NoSolutionReason {
+    /// An iteration matrix became singular: the Hamiltonian (continuous) or symplectic
+    /// (discrete) pencil has an eigenvalue on the imaginary axis (unit circle).
+    SingularIteration {
+        /// The algorithm stage that met the singular matrix.
+        stage: &'static str,
+    },
+    /// The candidate solution does not satisfy the equation.
+    ResidualTooLarge {
+        /// Relative residual of the best candidate.
+        residual: f64,
+        /// The accepted relative residual.
+        tolerance: f64,
+    },
+    /// The candidate solution satisfies the equation but its closed loop is not
+    /// asymptotically stable (the pair `(A, B)` is not stabilisable, or a mode is on the
+    /// stability boundary).
+    UnstableClosedLoop {
+        /// Largest real part (continuous) or largest modulus (discrete) of the closed-loop
+        /// eigenvalues.
+        spectral_bound: f64,
+    },
+}
+
+impl fmt::Display for NoSolutionReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::SingularIteration { stage } => {
+                write!(f, "singular matrix in {stage}: eigenvalues on the stability boundary")
+            }
+            Self::ResidualTooLarge { residual, tolerance } => {
+                write!(f, "relative residual {residual:e} exceeds the tolerance {tolerance:e}")
+            }
+            Self::UnstableClosedLoop { spectral_bound } => write!(
+                f,
+                "closed loop not asymptotically stable (spectral bound {spectral_bound:e})"
+            ),
+        }
+    }
+}
+
+/// Errors of the control crate.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A matrix argument has the wrong shape.
+    #[error("{name} must be {expected_rows}×{expected_cols}, but it is {rows}×{cols}")]
+    DimensionMismatch {
+        /// Name of the argument (`"A"`, `"B"`, `"Q"`, `"R"`, ...).
+        name: &'static str,
+        /// Required number of rows.
+        expected_rows: usize,
+        /// Required number of columns.
+        expected_cols: usize,
+        /// Actual number of rows.
+        rows: usize,
+        /// Actual number of columns.
+        cols: usize,
+    },
+    /// A matrix argument has a NaN or infinite entry.
+    #[error("{name} has a non-finite entry at ({row}, {col})")]
+    NonFinite {
+        /// Name of the argument.
+        name: &'static str,
+        /// Row of the first offending entry.
+        row: usize,
+        /// Column of the first offending entry.
+        col: usize,
+    },
+    /// A weight matrix is not symmetric.
+    #[error("{name} is not symmetric (largest |m_ij − m_ji| = {asymmetry:e})")]
+    NotSymmetric {
+        /// Name of the argument.
+        name: &'static str,
+        /// Largest absolute asymmetry.
+        asymmetry: f64,
+    },
+    /// The state weight is not positive semidefinite.
+    #[error("{name} is not positive semidefinite (smallest eigenvalue {min_eigenvalue:e})")]
+    NotPositiveSemidefinite {
+        /// Name of the argument.
+        name: &'static str,
+        /// Its smallest eigenvalue.
+        min_eigenvalue: f64,
+    },
+    /// The input weight is not positive definite.
+    #[error("{name} is not positive definite (smallest eigenvalue {min_eigenvalue:e})")]
+    NotPositiveDefinite {
+        /// Name of the argument.
+        name: &'static str,
+        /// Its smallest eigenvalue.
+        min_eigenvalue: f64,
+    },
+    /// The Riccati equation has no stabilising solution.
+    #[error("the {equation} Riccati equation has no stabilising solution: {reason}")]
+    NoStabilisingSolution {
+        /// Which equation.
+        equation: Equation,
+        /// What the solver found.
+        reason: NoSolutionReason,
+    },
+    /// An iteration did not converge within its cap.
+    #[error(
+        "the {equation} Riccati solver ({stage}) did not converge in {iterations} iterations \
+         (last relative change {change:e})"
+    )]
+    NoConvergence {
+        /// Which equation.
+        equation: Equation,
+        /// The algorithm stage.
+        stage: &'static str,
+        /// Iterations performed.
+        iterations: usize,
+        /// Relative change of the last iteration.
+        change: f64,
+    },
+    /// An eigenvalue computation failed.
+    #[error("the eigenvalue computation of {name} failed")]
+    EigenvalueFailure {
+        /// Name of the matrix.
+        name: &'static str,
+    },
+    /// A scalar parameter is out of its valid range.
+    #[error("invalid parameter {name} = {value}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What the valid range is.
+        reason: &'static str,
+    },
+    /// A controller received a non-finite measurement.
+    #[error("measurement component {index} is not finite at t = {t}")]
+    NonFiniteMeasurement {
+        /// Sample time.
+        t: f64,
+        /// Index of the offending component.
+        index: usize,
+    },
+    /// A controller produced a non-finite control signal.
+    #[error("the control signal is not finite at t = {t}")]
+    NonFiniteControl {
+        /// Sample time.
+        t: f64,
+    },
+}

@@ -1,0 +1,455 @@
+//! LQ design on nalgebra matrices: the ergonomic layer used by the other crates.
+//!
+//! - [`lqr`] / [`dlqr`]: dynamic sizes, any number of inputs, solved by the faer reference
+//!   solvers of [`crate::riccati`].
+//! - [`lqr_static`] / [`dlqr_static`]: static sizes and one input, for the small per-sample
+//!   designs of the controllers. They run the structure-preserving doubling algorithm on
+//!   stack matrices (for the continuous equation after a Cayley transform of the
+//!   Hamiltonian), check the result exactly as the reference solvers do and fall back to the
+//!   reference solver when the check fails, so their answer is always a checked one.
+
+use faer::{Mat, MatRef};
+use nalgebra::{Complex, DMatrix, RowSVector, SMatrix, SVector};
+
+use crate::error::{ControlError, Equation};
+use crate::riccati::{self, RiccatiOptions, RiccatiSolution, check_poles};
+
+/// An LQ design for dynamic sizes.
+#[derive(Debug, Clone)]
+pub struct LqDesign {
+    /// Stabilising Riccati solution `S`.
+    pub s: DMatrix<f64>,
+    /// Gain `L` (m × n), `u = −Lx`.
+    pub gain: DMatrix<f64>,
+    /// Eigenvalues of `A − BL`.
+    pub closed_loop_poles: Vec<Complex<f64>>,
+    /// Sign-function or doubling iterations.
+    pub iterations: usize,
+    /// Relative residual of `S`.
+    pub residual: f64,
+}
+
+/// Which algorithm produced a static-size design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Solver {
+    /// Structure-preserving doubling on stack matrices (the fast path).
+    Doubling,
+    /// The faer reference solver (after the fast path's check failed).
+    Reference,
+}
+
+/// A single-input LQ design for static sizes.
+#[derive(Debug, Clone)]
+pub struct LqDesignN<const N: usize> {
+    /// Stabilising Riccati solution `S`.
+    pub s: SMatrix<f64, N, N>,
+    /// Gain `L`, `u = −Lx`.
+    pub gain: RowSVector<f64, N>,
+    /// Eigenvalues of `A − bL`.
+    pub closed_loop_poles: Vec<Complex<f64>>,
+    /// Doubling (or sign-function) iterations.
+    pub iterations: usize,
+    /// Relative residual of `S`.
+    pub residual: f64,
+    /// Which algorithm produced the design.
+    pub solver: Solver,
+}
+
+fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+fn to_nalgebra(m: MatRef<'_, f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+fn from_solution(sol: RiccatiSolution) -> LqDesign {
+    LqDesign {
+        s: to_nalgebra(sol.s.as_ref()),
+        gain: to_nalgebra(sol.gain.as_ref()),
+        closed_loop_poles: sol.closed_loop_poles,
+        iterations: sol.iterations,
+        residual: sol.residual,
+    }
+}
+
+/// Continuous LQ design (SPEC §3.1): the stabilising solution of
+/// `AᵀS + SA − SBR⁻¹BᵀS + Q = 0` and `L = R⁻¹BᵀS`.
+///
+/// # Errors
+/// See [`riccati::care`].
+pub fn lqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<LqDesign, ControlError> {
+    lqr_with(a, b, q, r, &RiccatiOptions::default())
+}
+
+/// [`lqr`] with explicit solver options.
+///
+/// # Errors
+/// See [`riccati::care`].
+pub fn lqr_with(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    options: &RiccatiOptions,
+) -> Result<LqDesign, ControlError> {
+    let (a, b, q, r) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r));
+    riccati::care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), options).map(from_solution)
+}
+
+/// Discrete LQ design (SPEC §3.1): the stabilising solution of
+/// `S = AᵀSA − AᵀSB(R + BᵀSB)⁻¹BᵀSA + Q` and `L = (R + BᵀSB)⁻¹BᵀSA`.
+///
+/// # Errors
+/// See [`riccati::dare`].
+pub fn dlqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<LqDesign, ControlError> {
+    dlqr_with(a, b, q, r, &RiccatiOptions::default())
+}
+
+/// [`dlqr`] with explicit solver options.
+///
+/// # Errors
+/// See [`riccati::dare`].
+pub fn dlqr_with(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    options: &RiccatiOptions,
+) -> Result<LqDesign, ControlError> {
+    let (a, b, q, r) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r));
+    riccati::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), options).map(from_solution)
+}
+
+/// Static-size continuous LQ design with one input: `(A, b, Q, r)` as in [`lqr`].
+///
+/// # Errors
+/// See [`riccati::care`].
+///
+/// # Example
+/// ```
+/// use control::lq::lqr_static;
+/// use nalgebra::{Matrix2, Vector2};
+/// // Double integrator, Q = I, r = 1: L = [1, √3].
+/// let a = Matrix2::new(0.0, 1.0, 0.0, 0.0);
+/// let b = Vector2::new(0.0, 1.0);
+/// let design = lqr_static(&a, &b, &Matrix2::identity(), 1.0)?;
+/// assert!((design.gain[0] - 1.0).abs() < 1e-10);
+/// assert!((design.gain[1] - 3f64.sqrt()).abs() < 1e-10);
+/// # Ok::<(), control::ControlError>(())
+/// ```
+pub fn lqr_static<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+) -> Result<LqDesignN<N>, ControlError> {
+    lqr_static_with(a, b, q, r, &RiccatiOptions::default())
+}
+
+/// [`lqr_static`] with explicit solver options.
+///
+/// # Errors
+/// See [`riccati::care`].
+pub fn lqr_static_with<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    options: &RiccatiOptions,
+) -> Result<LqDesignN<N>, ControlError> {
+    static_design(Equation::Continuous, a, b, q, r, options)
+}
+
+/// Static-size discrete LQ design with one input: `(A, b, Q, r)` as in [`dlqr`].
+///
+/// # Errors
+/// See [`riccati::dare`].
+pub fn dlqr_static<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+) -> Result<LqDesignN<N>, ControlError> {
+    dlqr_static_with(a, b, q, r, &RiccatiOptions::default())
+}
+
+/// [`dlqr_static`] with explicit solver options.
+///
+/// # Errors
+/// See [`riccati::dare`].
+pub fn dlqr_static_with<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    options: &RiccatiOptions,
+) -> Result<LqDesignN<N>, ControlError> {
+    static_design(Equation::Discrete, a, b, q, r, options)
+}
+
+fn static_design<const N: usize>(
+    equation: Equation,
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    options: &RiccatiOptions,
+) -> Result<LqDesignN<N>, ControlError> {
+    if N > 0 && quick_valid(a, b, q, r) {
+        let g = (b * b.transpose()) / r;
+        let doubled = match equation {
+            Equation::Continuous => {
+                cayley_start(a, &g, q).and_then(|(e, g0, h0)| doubling(e, g0, h0, options))
+            }
+            Equation::Discrete => doubling(*a, g, *q, options),
+        };
+        if let Some((s, iterations)) = doubled
+            && let Some(design) = finish_static(equation, a, b, q, r, &s, iterations, options)
+        {
+            return Ok(design);
+        }
+    }
+    reference_design(equation, a, b, q, r, options)
+}
+
+/// The cheap part of the validation: finite data, exactly symmetric `Q`, `r > 0` and `Q`
+/// positive definite by Cholesky. Anything else goes to the reference solver, which
+/// validates fully and reports the precise error.
+fn quick_valid<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+) -> bool {
+    r.is_finite()
+        && r > 0.0
+        && a.iter().all(|x| x.is_finite())
+        && b.iter().all(|x| x.is_finite())
+        && q.iter().all(|x| x.is_finite())
+        && *q == q.transpose()
+        && q.cholesky().is_some()
+}
+
+fn symmetric_part<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    (m + m.transpose()) * 0.5
+}
+
+/// Cayley transform of the Hamiltonian `H = [[A, −G], [−Q, −Aᵀ]]` into the first standard
+/// symplectic form: with `A_γ = A − γI` and `W_γ = A_γ + G A_γ⁻ᵀ Q`,
+/// `E₀ = I + 2γ W_γ⁻¹`, `G₀ = 2γ W_γ⁻¹ G A_γ⁻ᵀ`, `H₀ = 2γ W_γ⁻ᵀ Q A_γ⁻¹`.
+/// The pencil's eigenvalues are `(λ + γ)/(λ − γ)`, so the Hamiltonian's stable
+/// eigenvalues land inside the unit circle and doubling converges to the CARE solution.
+#[allow(clippy::type_complexity)]
+fn cayley_start<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    g: &SMatrix<f64, N, N>,
+    q: &SMatrix<f64, N, N>,
+) -> Option<(SMatrix<f64, N, N>, SMatrix<f64, N, N>, SMatrix<f64, N, N>)> {
+    // γ on the scale of the Hamiltonian's eigenvalues (|λ|² = a² + gq in the scalar case).
+    let gamma = (a.norm_squared() + g.norm() * q.norm()).sqrt() / (N as f64).sqrt();
+    let gamma = if gamma > 0.0 { gamma } else { 1.0 };
+    let identity = SMatrix::<f64, N, N>::identity();
+    let a_gamma = a - identity * gamma;
+    let a_gamma_inv = a_gamma.try_inverse()?;
+    let w = a_gamma + g * a_gamma_inv.transpose() * q;
+    let w_inv = w.try_inverse()?;
+    let two_gamma = 2.0 * gamma;
+    let e0 = identity + w_inv * two_gamma;
+    let g0 = symmetric_part(&(w_inv * g * a_gamma_inv.transpose() * two_gamma));
+    let h0 = symmetric_part(&(w_inv.transpose() * q * a_gamma_inv * two_gamma));
+    Some((e0, g0, h0))
+}
+
+/// Structure-preserving doubling on stack matrices; `H_k → S`.
+fn doubling<const N: usize>(
+    mut e: SMatrix<f64, N, N>,
+    mut g: SMatrix<f64, N, N>,
+    mut h: SMatrix<f64, N, N>,
+    options: &RiccatiOptions,
+) -> Option<(SMatrix<f64, N, N>, usize)> {
+    let identity = SMatrix::<f64, N, N>::identity();
+    let mut previous = f64::INFINITY;
+    for iteration in 1..=options.max_iterations {
+        let lu = StaticLu::new(identity + g * h)?;
+        let v1 = lu.solve(&e);
+        let v2 = lu.solve(&g);
+        let h_next = symmetric_part(&(h + e.transpose() * h * v1));
+        g = symmetric_part(&(g + e * v2 * e.transpose()));
+        e *= v1;
+        let diff: f64 = (h_next - h).abs().sum();
+        let scale: f64 = h_next.abs().sum();
+        let change = if diff == 0.0 { 0.0 } else { diff / scale };
+        h = h_next;
+        if !change.is_finite() {
+            return None;
+        }
+        if change <= options.convergence_tolerance || (change < 1e-8 && change >= previous) {
+            return Some((h, iteration));
+        }
+        previous = change;
+    }
+    None
+}
+
+/// Residual, gain and closed-loop check of a static candidate; `None` if any check fails.
+#[allow(clippy::too_many_arguments)]
+fn finish_static<const N: usize>(
+    equation: Equation,
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    s: &SMatrix<f64, N, N>,
+    iterations: usize,
+    options: &RiccatiOptions,
+) -> Option<LqDesignN<N>> {
+    let (residual, gain) = match equation {
+        Equation::Continuous => {
+            let ats = a.transpose() * s;
+            let sb = s * b;
+            let sgs = sb * sb.transpose() / r;
+            let res = ats + ats.transpose() - sgs + q;
+            let scale = q.norm() + 2.0 * ats.norm() + sgs.norm();
+            let norm = res.norm();
+            let rel = if norm == 0.0 { 0.0 } else { norm / scale };
+            (rel, sb.transpose() / r)
+        }
+        Equation::Discrete => {
+            let sa = s * a;
+            let bt_sa = b.transpose() * sa;
+            let m = r + (b.transpose() * s * b)[(0, 0)];
+            if m <= 0.0 || m.is_nan() {
+                return None;
+            }
+            let gain = bt_sa / m;
+            let correction = bt_sa.transpose() * gain;
+            let atsa = a.transpose() * sa;
+            let res = atsa - s - correction + q;
+            let scale = q.norm() + s.norm() + atsa.norm() + correction.norm();
+            let norm = res.norm();
+            let rel = if norm == 0.0 { 0.0 } else { norm / scale };
+            (rel, gain)
+        }
+    };
+    if residual > options.residual_tolerance || residual.is_nan() {
+        return None;
+    }
+    let acl = a - b * gain;
+    let acl_faer = Mat::from_fn(N, N, |i, j| acl[(i, j)]);
+    let poles = acl_faer.eigenvalues().ok()?;
+    let acl_norm = acl.abs().max();
+    check_poles(equation, &poles, acl_norm, options.stability_margin).ok()?;
+    Some(LqDesignN {
+        s: *s,
+        gain,
+        closed_loop_poles: poles,
+        iterations,
+        residual,
+        solver: Solver::Doubling,
+    })
+}
+
+fn reference_design<const N: usize>(
+    equation: Equation,
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    options: &RiccatiOptions,
+) -> Result<LqDesignN<N>, ControlError> {
+    let af = Mat::from_fn(N, N, |i, j| a[(i, j)]);
+    let bf = Mat::from_fn(N, 1, |i, _| b[i]);
+    let qf = Mat::from_fn(N, N, |i, j| q[(i, j)]);
+    let rf = Mat::from_fn(1, 1, |_, _| r);
+    let sol = match equation {
+        Equation::Continuous => {
+            riccati::care(af.as_ref(), bf.as_ref(), qf.as_ref(), rf.as_ref(), options)?
+        }
+        Equation::Discrete => {
+            riccati::dare(af.as_ref(), bf.as_ref(), qf.as_ref(), rf.as_ref(), options)?
+        }
+    };
+    Ok(LqDesignN {
+        s: SMatrix::from_fn(|i, j| sol.s[(i, j)]),
+        gain: RowSVector::from_fn(|_, j| sol.gain[(0, j)]),
+        closed_loop_poles: sol.closed_loop_poles,
+        iterations: sol.iterations,
+        residual: sol.residual,
+        solver: Solver::Reference,
+    })
+}
+
+/// LU factorisation with partial pivoting on a stack matrix (nalgebra's own `LU` needs
+/// type-level dimension bounds that a `const N` cannot satisfy).
+struct StaticLu<const N: usize> {
+    lu: SMatrix<f64, N, N>,
+    permutation: [usize; N],
+}
+
+impl<const N: usize> StaticLu<N> {
+    /// `None` when a pivot is zero or not finite.
+    fn new(mut lu: SMatrix<f64, N, N>) -> Option<Self> {
+        let mut permutation = [0; N];
+        for (i, p) in permutation.iter_mut().enumerate() {
+            *p = i;
+        }
+        for k in 0..N {
+            let mut pivot_row = k;
+            let mut pivot = lu[(k, k)].abs();
+            for i in k + 1..N {
+                if lu[(i, k)].abs() > pivot {
+                    pivot = lu[(i, k)].abs();
+                    pivot_row = i;
+                }
+            }
+            if !pivot.is_finite() || pivot <= 0.0 {
+                return None;
+            }
+            if pivot_row != k {
+                lu.swap_rows(k, pivot_row);
+                permutation.swap(k, pivot_row);
+            }
+            let inv = 1.0 / lu[(k, k)];
+            for i in k + 1..N {
+                let factor = lu[(i, k)] * inv;
+                lu[(i, k)] = factor;
+                for j in k + 1..N {
+                    lu[(i, j)] -= factor * lu[(k, j)];
+                }
+            }
+        }
+        Some(Self { lu, permutation })
+    }
+
+    fn solve<const M: usize>(&self, rhs: &SMatrix<f64, N, M>) -> SMatrix<f64, N, M> {
+        let mut x = SMatrix::<f64, N, M>::from_fn(|i, j| rhs[(self.permutation[i], j)]);
+        for c in 0..M {
+            for i in 0..N {
+                let mut v = x[(i, c)];
+                for k in 0..i {
+                    v -= self.lu[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = v;
+            }
+            for i in (0..N).rev() {
+                let mut v = x[(i, c)];
+                for k in i + 1..N {
+                    v -= self.lu[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = v / self.lu[(i, i)];
+            }
+        }
+        x
+    }
+}
