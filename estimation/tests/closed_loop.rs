@@ -59,6 +59,7 @@ fn friction_estimate_matches_the_true_friction() {
             count += 1;
         });
         assert_eq!(count, data.len() - 1);
+        eprintln!("friction estimate {mode:?}: max error {max_err:.2e}");
         // Second-order discretisation error of the estimate plus the plant integrator's own
         // error: measured 1e-5 … 7e-5 N·m (below 1e-3 of fc).
         assert!(max_err < 2e-4, "{mode:?}: max error {max_err}");
@@ -72,6 +73,7 @@ fn static_identification_within_two_percent() {
         let mut id = StaticIdentifier::new(0.01).unwrap();
         estimate(&data, |v, f, _| id.update(&v, f).unwrap());
         let e = id.try_estimate().unwrap();
+        eprintln!("static {mode:?}: {e:?}");
         for (name, d) in [("pos", e.positive), ("neg", e.negative), ("sym", e.symmetric)] {
             assert!(rel(d.coulomb, 0.1) < 0.02, "{mode:?} {name}: {d:?}");
             assert!(rel(d.viscous, 0.04) < 0.02, "{mode:?} {name}: {d:?}");
@@ -92,12 +94,14 @@ fn dahl_identification_within_five_percent() {
             direct.update(&v, f).unwrap();
         });
         let e = id.try_estimate().unwrap().symmetric;
+        eprintln!("Dahl {mode:?}: {e:?}");
         assert!(rel(e.sigma0, 2.0) < 0.05, "{mode:?}: {e:?}");
         assert!(rel(e.coulomb, 0.1) < 0.05, "{mode:?}: {e:?}");
         assert!(rel(e.viscous, 0.04) < 0.05, "{mode:?}: {e:?}");
         // The documented conditioning argument, checked: fv = −δ'/α beats fv = β, which is
         // biased by about σ0 h/2 = 0.001 (2.5 %).
         let d = direct.try_estimate().unwrap().symmetric;
+        eprintln!("Dahl {mode:?}, fv = beta: {d:?}");
         assert!(rel(e.viscous, 0.04) < rel(d.viscous, 0.04), "{e:?} vs {d:?}");
     }
 }

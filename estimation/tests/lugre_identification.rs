@@ -38,17 +38,17 @@ fn staged_identification_recovers_the_plant_friction() {
     {
         assert!(err.abs() < 0.10, "{name}: {err}");
     }
-    // Measured: the steady-state parameters to ≈ 2e-5, σ0 to 0.2 % (presliding slope) and
-    // 1.5 % (dynamic fit), σ1 to 4.5 %: the output-error fit sees the O((ωh)²) discretisation
-    // error of the 128 rad/s presliding oscillation sampled at 1 ms.
+    // Measured: the steady-state parameters to ≈ 2e-5; σ0 to 0.2 % (presliding slope) and
+    // ≈ 0.1 % (dynamic fit), σ1 to ≈ 0.2 %, with the torque runs sampled at 0.25 ms (the
+    // O((ωh)²) bias of the 130 rad/s presliding oscillation is 1.6 % / 3 % at 1 ms).
     for (name, err) in
         [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
     {
         assert!(err.abs() < 1e-3, "{name}: {err}");
     }
     assert!((est.presliding_stiffness / truth.sigma0 - 1.0).abs() < 0.01);
-    assert!(e.sigma0.abs() < 0.05, "sigma0: {}", e.sigma0);
-    assert!(e.sigma1.abs() < 0.10, "sigma1: {}", e.sigma1);
+    assert!(e.sigma0.abs() < 0.01, "sigma0: {}", e.sigma0);
+    assert!(e.sigma1.abs() < 0.02, "sigma1: {}", e.sigma1);
     // The points cover the curve: the speed loop held every set point.
     assert!(est.steady_points.iter().all(|p| p.velocity_std < 0.05 * p.set_point.abs()));
 }
