@@ -61,6 +61,9 @@ impl<F: FrictionModel> SampledPlant for Furuta<F> {
 const STIFFNESS_PROBE: f64 = 1e-7;
 /// A converged bracket whose end residuals both exceed this many tolerances holds a jump.
 const JUMP_RESIDUAL: f64 = 1e3;
+/// Relative residual at which the held-force solve stops: far below the scheme's truncation
+/// error, a few hundred roundings above the residual's own rounding level.
+const RESIDUAL_TOLERANCE: f64 = 1e-13;
 /// Iteration cap of the held-force solve.
 const MAX_ITERATIONS: usize = 200;
 
@@ -123,22 +126,23 @@ impl<F: FrictionModel> Furuta<F> {
         let b = start.phi_per_torque;
         let applied = alpha / b;
 
-        let mut blend = self.blend(v0, z0, dt, b, applied);
-        let mut solved = self.held_friction(v0, z0, dt, alpha, b, applied, blend);
+        let (mut blend, slope, f_start) = self.probe(v0, z0, dt, b, applied);
+        let mut solved = self.held_friction(v0, z0, dt, alpha, b, applied, blend, slope, f_start);
         // The probe sees the stiffness at the start velocity only. A sub-step whose arm
         // velocity reaches or crosses zero may end in sticking (a jump of a static map, or the
         // stiff bristle spring): re-solve it with the weight of the stiffness met there, so
         // that sticking is damped instead of ringing. Such sub-steps are rare events.
-        let met = if solved.jump {
-            1.0
+        let (met, met_slope) = if solved.jump {
+            (1.0, f64::INFINITY)
         } else if solved.velocity * v0 <= 0.0 {
-            self.blend(solved.velocity, z0, dt, b, applied)
+            let (w, s, _) = self.probe(solved.velocity, z0, dt, b, applied);
+            (w, s)
         } else {
-            blend
+            (blend, slope)
         };
         if met > blend + 0.05 {
             blend = met;
-            solved = self.held_friction(v0, z0, dt, alpha, b, applied, blend);
+            solved = self.held_friction(v0, z0, dt, alpha, b, applied, blend, met_slope, f_start);
         }
         let held = solved.force;
 
@@ -170,16 +174,19 @@ impl<F: FrictionModel> Furuta<F> {
         self.accel_terms(s, c, theta_dot, phi_dot).accelerations(tau)
     }
 
-    /// The implicit weight `ϑ = ½ + ½ κ²/(1+κ²)`, `κ = Δ b ∂F/∂v` (see the module docs).
+    /// The slope `∂F/∂v` over a sub-step (one-sided difference, which also sees a jump at
+    /// `v = 0` from `v0 ∈ [−ε, 0]`) and the implicit weight `ϑ = ½ + ½ κ²/(1+κ²)`,
+    /// `κ = Δ b ∂F/∂v` (see the module docs).
     #[inline]
-    fn blend(&self, v0: f64, z0: f64, dt: f64, b: f64, applied: f64) -> f64 {
+    fn probe(&self, v0: f64, z0: f64, dt: f64, b: f64, applied: f64) -> (f64, f64, f64) {
         let eps = STIFFNESS_PROBE * (1.0 + v0.abs());
         let f = |v: f64| {
             let z = self.friction.advance(v, z0, dt);
             self.friction.force_with_applied(v, z, applied)
         };
-        let slope = (f(v0 + eps) - f(v0 - eps)) / (2.0 * eps);
-        weight(dt * b * slope)
+        let at_v0 = f(v0);
+        let slope = (f(v0 + eps) - at_v0) / eps;
+        (weight(dt * b * slope), slope, at_v0)
     }
 
     /// Solves the held-force equation of the module docs by a bracketed secant method.
@@ -194,6 +201,8 @@ impl<F: FrictionModel> Furuta<F> {
         b: f64,
         applied: f64,
         blend: f64,
+        slope: f64,
+        f_start: f64,
     ) -> Held {
         // alpha here is the arm acceleration with τ = u (friction-free).
         let force = |v1: f64| {
@@ -202,21 +211,27 @@ impl<F: FrictionModel> Furuta<F> {
             self.friction.force_with_applied(v_bar, z, applied)
         };
         let residual = |v1: f64, f: f64| v1 - v0 - dt * (alpha - b * f);
-        let tol = 1e-14 * (1.0 + v0.abs() + dt * alpha.abs());
+        let tol = 1e-13 * (1e-3 + v0.abs() + dt * alpha.abs());
 
-        // First guess: the force at the start velocity; second: the root if F were flat.
-        let f_start = force(v0);
-        let mut xa = v0 + dt * (alpha - b * f_start);
+        // `f_start` is the probe's force at `v0` over the full sub-step: only a first guess.
+        // Newton-like start with the probed slope dF̄/dv₁ ≈ ϑ ∂F/∂v (clamped: a falling
+        // Stribeck branch or a jump gives no useful linear model).
+        let gain =
+            1.0 + dt * b * blend * if slope.is_finite() { slope.clamp(0.0, 1e12) } else { 0.0 };
+        let mut xa = v0 + dt * (alpha - b * f_start) / gain;
         let fa = force(xa);
         let mut ga = residual(xa, fa);
         if !ga.is_finite() {
             // Propagated so that `step` reports the non-finite state instead of hiding it.
             return Held { force: f64::NAN, velocity: f64::NAN, jump: false };
         }
-        if ga == 0.0 {
+        let noise = |x: f64, f: f64| {
+            RESIDUAL_TOLERANCE * (v0.abs() + x.abs() + dt * (alpha.abs() + b * f.abs()))
+        };
+        if ga.abs() <= noise(xa, fa) {
             return Held { force: fa, velocity: xa, jump: false };
         }
-        let mut xb = xa - ga;
+        let mut xb = xa - ga / gain;
         let mut fb = force(xb);
         let mut gb = residual(xb, fb);
         if !gb.is_finite() {
@@ -237,7 +252,7 @@ impl<F: FrictionModel> Furuta<F> {
         update(xb, gb, &mut lo, &mut hi);
         for _ in 0..MAX_ITERATIONS {
             let bracketed = lo.0.is_finite() && hi.0.is_finite();
-            if gb == 0.0 {
+            if gb.abs() <= noise(xb, fb) {
                 return Held { force: fb, velocity: xb, jump: false };
             }
             let collapsed = bracketed && hi.0 - lo.0 <= tol;
