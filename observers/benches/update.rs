@@ -1,0 +1,57 @@
+//! One observer sample (`estimate` + `update`) for each observer; names carry the problem
+//! size (one scalar bristle state, one sample).
+#![allow(clippy::unwrap_used)] // tests and benches may unwrap
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use friction_models::{DahlParams, LuGreParams};
+use observers::{
+    AdaptiveLuGreObserverParams, DahlObserverParams, DisturbanceObserverParams, FrictionObserver,
+    Gain, LuGreObserverParams, ObserverInput,
+};
+
+fn sample<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O) {
+    // Alternate the velocity sign so the branch predictor does not see a constant.
+    let inputs = [
+        ObserverInput { velocity: 0.3, control: 0.05, passive_output: -0.1, applied: 0.1 },
+        ObserverInput { velocity: -0.2, control: -0.04, passive_output: 0.08, applied: -0.1 },
+    ];
+    let mut i = 0;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            let input = black_box(&inputs[i & 1]);
+            i += 1;
+            let f = obs.estimate(input);
+            obs.update(input, black_box(1e-3)).ok();
+            f
+        });
+    });
+}
+
+fn observers(c: &mut Criterion) {
+    let dahl = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
+    let lugre = LuGreParams::canudas_1995();
+    let mut d =
+        DahlObserverParams { friction: dahl, gain: Gain::Control { k: 15.0 } }.check().unwrap();
+    sample(c, "dahl_observer_sample/1", &mut d);
+    let mut l =
+        LuGreObserverParams { friction: lugre, gain: Gain::Control { k: 15.0 } }.check().unwrap();
+    sample(c, "lugre_observer_sample/1", &mut l);
+    let mut a = AdaptiveLuGreObserverParams {
+        friction: lugre,
+        rho: 1e3,
+        adaptation_gain: 1.0,
+        initial_level: 1.0,
+        min_level: 0.1,
+        max_level: 10.0,
+    }
+    .check()
+    .unwrap();
+    sample(c, "adaptive_lugre_observer_sample/1", &mut a);
+    let mut dob = DisturbanceObserverParams { inertia: 3.5e-3, bandwidth: 200.0 }.check().unwrap();
+    sample(c, "disturbance_observer_sample/2", &mut dob);
+}
+
+criterion_group!(benches, observers);
+criterion_main!(benches);
