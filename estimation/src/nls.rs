@@ -561,6 +561,31 @@ mod tests {
         }
     }
 
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(16))]
+
+        #[test]
+        fn dynamic_fit_recovers_exact_records(
+            sigma0 in 5.0f64..500.0, sigma1 in 0.005f64..0.5, amplitude in 0.005f64..0.05,
+        ) {
+            let ss = SteadyStateParams { coulomb: 0.1, stiction: 0.15, stribeck_velocity: 0.1, viscous: 0.04 };
+            let h = 2.5e-4;
+            let w = (sigma0 / 0.002).sqrt();
+            let v: Vec<f64> = (0..2000)
+                .map(|k| {
+                    let t = f64::from(k) * h;
+                    amplitude * (-3.0 * t).exp() * (w * t).sin()
+                })
+                .collect();
+            let mut f = Vec::new();
+            lugre_force_along(&ss, sigma0, sigma1, &v, h, &mut f);
+            // Start 30 % off in stiffness.
+            let (s0, s1, _) = fit_lugre_dynamics(&ss, &v, &f, h, 0.7 * sigma0).unwrap();
+            prop_assert!((s0 / sigma0 - 1.0).abs() < 1e-5, "{s0} vs {sigma0}");
+            prop_assert!((s1 / sigma1 - 1.0).abs() < 1e-4, "{s1} vs {sigma1}");
+        }
+    }
+
     #[test]
     fn dynamic_fit_recovers_sigma0_and_sigma1() {
         let ss = SteadyStateParams {
