@@ -115,14 +115,24 @@ fn cost_converged_at_default_substeps() {
     let h = 1e-3;
     assert_eq!(p.substeps_for(h), 4);
     check("Dahl h=1ms", cost(&p, h, p.substeps_for(h), 5.0), cost(&p, h, 64, 5.0), 1e-4);
-    // Stiff LuGre stick-slip: the sticking phases are integrated at first order (implicit
-    // Euler limit), so J converges more slowly; the measured figures are in the README.
     let lugre = stiff_lugre(1e5);
-    check("LuGre σ0=1e5 h=1ms", cost(&lugre, h, 4, 5.0), cost(&lugre, h, 64, 5.0), 1e-3);
+    // Stick-slip with stiff bristles converges more slowly at coarse sub-steps (the sticking
+    // transients are resolved at first order); it does converge.
+    let seq: Vec<f64> = [4, 16, 64, 256].iter().map(|&n| cost(&lugre, h, n, 5.0)).collect();
+    eprintln!("LuGre J for 4, 16, 64, 256 sub-steps: {seq:?}");
+    let d: Vec<f64> = seq.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    assert!(d[2] < d[0] / 10.0, "{d:?}");
+    assert_eq!(lugre.substeps_for(h), 4);
+    check("LuGre σ0=1e5 h=1ms", seq[0], seq[3], 1e-3);
     let lab = stiff_lugre(1e6);
     let h = 1e-2;
     assert_eq!(lab.substeps_for(h), 40);
-    check("LuGre σ0=1e6 h=10ms", cost(&lab, h, 40, 5.0), cost(&lab, h, 400, 5.0), 1e-3);
+    check(
+        "LuGre σ0=1e6 h=10ms",
+        cost(&lab, h, lab.substeps_for(h), 5.0),
+        cost(&lab, h, 400, 5.0),
+        1e-4,
+    );
 }
 
 #[test]
