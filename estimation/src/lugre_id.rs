@@ -21,7 +21,7 @@
 //! a plant whose friction is not LuGre (to see how the method copes with model mismatch).
 
 use friction_models::{FrictionModel, LuGreParams, MicroDamping};
-use furuta_dynamics::{Furuta, FurutaParams, FurutaState};
+use furuta_dynamics::{Furuta, FurutaParams, FurutaState, SensorParams, Sensors};
 
 use crate::error::{EstimationError, Result};
 use crate::friction_estimate::FrictionEstimator;
@@ -74,11 +74,15 @@ pub struct IdentificationPlan {
     pub step_fraction: f64,
     /// Duration of the step run (s).
     pub step_duration: f64,
+    /// The sensors the experiments measure with (noise, quantisation; seeded). The speed
+    /// loop and the friction estimate see only these measurements.
+    pub sensors: SensorParams,
 }
 
 impl Default for IdentificationPlan {
-    /// 1 ms samples (0.25 ms for the torque runs), 13 speeds per direction from 0.01 to 2 rad/s, a stiff speed loop
-    /// (`kp = 1`, `ki = 20`), a 2 s presliding ramp to 0.5 `fs` and a 1 s step of 0.5 `fs`.
+    /// 1 ms samples (0.25 ms for the torque runs), 13 speeds per direction from 0.01 to
+    /// 2 rad/s, a stiff speed loop (`kp = 1`, `ki = 20`), a 2 s presliding ramp to 0.5 `fs`,
+    /// a 1 s step of 0.5 `fs`, exact sensors.
     fn default() -> Self {
         let pos = [0.01, 0.02, 0.035, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3, 0.5, 0.8, 1.2, 2.0];
         Self {
@@ -95,6 +99,7 @@ impl Default for IdentificationPlan {
             presliding_ramp_time: 2.0,
             step_fraction: 0.5,
             step_duration: 1.0,
+            sensors: SensorParams::ideal(),
         }
     }
 }
@@ -184,17 +189,18 @@ fn hanging() -> FurutaState {
     FurutaState::at_rest(std::f64::consts::PI)
 }
 
-/// Holds the arm at `speed` with the plan's speed loop (pendulum hanging, from rest) and
-/// returns the averaged steady-state point.
+/// Holds the arm at `speed` with the plan's speed loop (pendulum hanging, from rest),
+/// measuring with `sensors`, and returns the averaged steady-state point.
 ///
 /// # Errors
 /// [`EstimationError::ExperimentFailed`] if the loop does not hold a steady velocity of the
-/// right sign (velocity spread above 5 % of the set point) or the estimate is unavailable;
-/// plant errors as [`EstimationError::Dynamics`].
+/// right sign (velocity spread above 5 % of the set point plus three times the velocity
+/// noise) or the estimate is unavailable; plant errors as [`EstimationError::Dynamics`].
 pub fn constant_velocity_run<F: FrictionModel>(
     plant: &Furuta<F>,
     plan: &IdentificationPlan,
     speed: f64,
+    sensors: &mut Sensors,
 ) -> Result<SteadyPoint> {
     const EXPERIMENT: &str = "constant velocity";
     let h = plan.h;
@@ -207,7 +213,8 @@ pub fn constant_velocity_run<F: FrictionModel>(
     let (mut sv, mut svv, mut sf, mut count) = (0.0, 0.0, 0.0, 0usize);
     for k in 0..n_total {
         let t = k as f64 * h;
-        let f_hat = est.update(&x.mechanical(), u_prev);
+        let y = sensors.measure(&x).as_vector();
+        let f_hat = est.update(&y, u_prev);
         if k + n_avg >= n_total {
             let Some(f) = f_hat else {
                 return Err(EstimationError::ExperimentFailed {
@@ -223,7 +230,7 @@ pub fn constant_velocity_run<F: FrictionModel>(
             count += 1;
         }
         let reference = speed * smoothstep(t / plan.ramp_time);
-        let e = reference - x.phi_dot;
+        let e = reference - y[3];
         let u = plan.speed_loop.kp * e + plan.speed_loop.ki * integral;
         integral += h * e;
         plant.step(&mut x, u, h, plan.substeps)?;
@@ -232,7 +239,8 @@ pub fn constant_velocity_run<F: FrictionModel>(
     let n = count.max(1) as f64;
     let velocity = sv / n;
     let velocity_std = (svv / n - velocity * velocity).max(0.0).sqrt();
-    if velocity * speed <= 0.0 || velocity_std > 0.05 * speed.abs() {
+    let allowed = 0.05 * speed.abs() + 3.0 * sensors.params().noise_std[3];
+    if velocity * speed <= 0.0 || velocity_std > allowed {
         return Err(EstimationError::ExperimentFailed {
             experiment: EXPERIMENT,
             time: n_total as f64 * h,
@@ -243,8 +251,8 @@ pub fn constant_velocity_run<F: FrictionModel>(
 }
 
 /// Applies the open-loop torque `torque(t)` for `duration` from rest (pendulum hanging,
-/// contact unloaded) and records displacement, velocity and friction estimate, sampled every
-/// `plan.torque_run_h`.
+/// contact unloaded) and records displacement, velocity and friction estimate as measured by
+/// `sensors`, sampled every `plan.torque_run_h`.
 ///
 /// # Errors
 /// Plant errors as [`EstimationError::Dynamics`]; [`EstimationError::ExperimentFailed`] if
@@ -254,21 +262,26 @@ pub fn torque_run<F: FrictionModel>(
     plan: &IdentificationPlan,
     duration: f64,
     torque: impl Fn(f64) -> f64,
+    sensors: &mut Sensors,
 ) -> Result<Record> {
     let h = plan.torque_run_h;
     let n = (duration / h).ceil() as usize;
     let mut est = FrictionEstimator::new(*plant.params(), h)?;
     let mut x = hanging();
-    let phi0 = x.phi;
-    let mut phi_prev = x.phi;
+    let mut y = sensors.measure(&x).as_vector();
+    let phi0 = y[2];
+    let mut phi_prev = y[2];
     let mut u_prev = 0.0;
     let mut rec = Record::default();
     for k in 0..=n {
         let t = k as f64 * h;
-        match est.update(&x.mechanical(), u_prev) {
+        if k > 0 {
+            y = sensors.measure(&x).as_vector();
+        }
+        match est.update(&y, u_prev) {
             Some(f) => {
                 // The estimate refers to the midpoint of the last sample; so does this.
-                rec.displacement.push(0.5 * (x.phi + phi_prev) - phi0);
+                rec.displacement.push(0.5 * (y[2] + phi_prev) - phi0);
                 rec.velocity.push(est.velocity());
                 rec.friction.push(f);
             }
@@ -285,7 +298,7 @@ pub fn torque_run<F: FrictionModel>(
             break;
         }
         let u = torque(t);
-        phi_prev = x.phi;
+        phi_prev = y[2];
         plant.step(&mut x, u, h, plan.substeps)?;
         u_prev = u;
     }
@@ -361,12 +374,13 @@ impl LuGreIdentification {
     ) -> Result<LuGreEstimate> {
         plan.validate(&plant_params)?;
         let plant = Furuta::new(plant_params, friction);
+        let mut sensors = plan.sensors.check()?;
 
         // Stage 1: steady-state curve.
         let steady_points = plan
             .speeds
             .iter()
-            .map(|&v| constant_velocity_run(&plant, plan, v))
+            .map(|&v| constant_velocity_run(&plant, plan, v, &mut sensors))
             .collect::<Result<Vec<_>>>()?;
         let v: Vec<f64> = steady_points.iter().map(|p| p.velocity).collect();
         let f: Vec<f64> = steady_points.iter().map(|p| p.friction).collect();
@@ -381,7 +395,7 @@ impl LuGreIdentification {
         // Stage 2: presliding ramp.
         let top = plan.presliding_fraction * ss.stiction;
         let ramp = plan.presliding_ramp_time;
-        let rec = torque_run(&plant, plan, ramp, |t| top * t / ramp)?;
+        let rec = torque_run(&plant, plan, ramp, |t| top * t / ramp, &mut sensors)?;
         let bristle: Vec<f64> =
             rec.friction.iter().zip(&rec.velocity).map(|(f, v)| f - ss.viscous * v).collect();
         let (presliding_stiffness, presliding_report) =
@@ -389,7 +403,7 @@ impl LuGreIdentification {
 
         // Stage 3: torque step, output-error fit of σ0 and σ1.
         let step = plan.step_fraction * ss.stiction;
-        let rec = torque_run(&plant, plan, plan.step_duration, |_| step)?;
+        let rec = torque_run(&plant, plan, plan.step_duration, |_| step, &mut sensors)?;
         let (sigma0, sigma1, dynamic_report) = fit_lugre_dynamics(
             &ss,
             &rec.velocity,

@@ -3,7 +3,7 @@
 
 use estimation::{IdentificationPlan, LuGreIdentification};
 use friction_models::{LuGreParams, MicroDamping};
-use furuta_dynamics::FurutaParams;
+use furuta_dynamics::{FurutaParams, SensorParams};
 
 fn truth() -> LuGreParams {
     LuGreParams {
@@ -79,4 +79,41 @@ fn flat_curve_leaves_the_stribeck_velocity_undetermined() {
         }
         Err(err) => panic!("{err}"),
     }
+}
+
+/// The same plan with measurement noise (1e-4 rad on the angles, 1e-3 rad/s on the
+/// velocities, seeded).
+#[test]
+fn staged_identification_with_measurement_noise() {
+    let truth = truth();
+    let plan = IdentificationPlan {
+        sensors: SensorParams {
+            noise_std: [1e-4, 1e-3, 1e-4, 1e-3],
+            seed: 5,
+            ..SensorParams::ideal()
+        },
+        ..IdentificationPlan::default()
+    };
+    let est =
+        LuGreIdentification::run(FurutaParams::lund_2002(), truth.check().unwrap(), &plan).unwrap();
+    let e = est.relative_errors(&truth);
+    eprintln!("noisy: identified {:?}", est.params);
+    eprintln!("noisy: relative errors {e:?}, presliding slope {}", est.presliding_stiffness);
+    eprintln!("noisy: stribeck {:?}", est.stribeck.report.parameters);
+    eprintln!("noisy: dynamic {:?}", est.dynamic_report.parameters);
+    // Averaging over each constant-velocity window keeps stage 1 accurate (measured ≤ 2e-4).
+    for (name, err) in
+        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
+    {
+        assert!(err.abs() < 0.01, "{name}: {err}");
+    }
+    // Measured: presliding slope −1.9 %; dynamic fit σ0 +4.3 % (std error 4.6 %), σ1 −16 %
+    // (std error 28 %): the report flags σ1 as poorly determined, and both errors lie within
+    // three standard errors.
+    assert!((est.presliding_stiffness / truth.sigma0 - 1.0).abs() < 0.05);
+    let p = &est.dynamic_report.parameters;
+    assert!((p[0].value - truth.sigma0).abs() < 3.0 * p[0].std_error, "{:?}", p[0]);
+    assert!((p[1].value - truth.sigma1).abs() < 3.0 * p[1].std_error, "{:?}", p[1]);
+    assert!(p[1].relative_std_error() > 0.1, "{:?}", p[1]);
+    assert!(p[0].relative_std_error() < p[1].relative_std_error());
 }
