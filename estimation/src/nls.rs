@@ -293,10 +293,9 @@ pub fn fit_stribeck(velocities: &[f64], forces: &[f64]) -> Result<StribeckFit> {
     let (coulomb, stiction, stribeck_velocity, viscous) = (p[0], p[1], p[2].exp(), p[3]);
     let residuals = problem.residuals().unwrap_or_else(|| DVector::zeros(velocities.len()));
     // Report in (fc, fs, vs, σ2): the ln vs column is ∂r/∂ln vs = vs ∂r/∂vs.
-    let mut j = DMatrix::from_iterator(
-        velocities.len(),
-        4,
-        problem.jacobian().map(|j| j.iter().copied().collect::<Vec<_>>()).unwrap_or_default(),
+    let mut j = problem.jacobian().map_or_else(
+        || DMatrix::zeros(velocities.len(), 4),
+        |j| DMatrix::from_iterator(j.nrows(), 4, j.iter().copied()),
     );
     j.column_mut(2).scale_mut(1.0 / stribeck_velocity);
     let report = FitReport::from_jacobian(
@@ -507,7 +506,7 @@ pub fn fit_lugre_dynamics(
     let r = problem.residuals_at(&problem.p);
     let jl = problem.jacobian().unwrap_or_else(|| OMatrix::<f64, Dyn, U2>::zeros(velocities.len()));
     // ∂r/∂p = ∂r/∂ln p / p.
-    let mut j = DMatrix::from_iterator(velocities.len(), 2, jl.iter().copied());
+    let mut j = DMatrix::from_iterator(jl.nrows(), 2, jl.iter().copied());
     j.column_mut(0).scale_mut(1.0 / sigma0);
     j.column_mut(1).scale_mut(1.0 / sigma1);
     let rep = FitReport::from_jacobian(

@@ -123,9 +123,11 @@ impl StaticIdentifier {
     }
 }
 
-fn unpack(r: &Rls<2>, sign: f64) -> CoulombViscousEstimate {
+fn unpack(r: &Rls<2>) -> CoulombViscousEstimate {
     let p = r.estimate();
-    CoulombViscousEstimate { coulomb: sign * p[0], viscous: p[1], samples: r.samples() }
+    // With regressor (sgn v, v) the first parameter is the Coulomb magnitude in both
+    // directions.
+    CoulombViscousEstimate { coulomb: p[0], viscous: p[1], samples: r.samples() }
 }
 
 impl RecursiveEstimator for StaticIdentifier {
@@ -151,9 +153,9 @@ impl RecursiveEstimator for StaticIdentifier {
 
     fn estimate(&self) -> StaticEstimate {
         StaticEstimate {
-            positive: unpack(&self.positive, 1.0),
-            negative: unpack(&self.negative, 1.0),
-            symmetric: unpack(&self.symmetric, 1.0),
+            positive: unpack(&self.positive),
+            negative: unpack(&self.negative),
+            symmetric: unpack(&self.symmetric),
         }
     }
 }
