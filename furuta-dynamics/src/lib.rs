@@ -24,14 +24,30 @@
 //!
 //! [`Furuta::step`] (module [`sim`]) splits each sample into sub-steps, solves for the friction
 //! torque held over a sub-step implicitly, integrates the mechanics by RK4 and advances the
-//! bristle with the friction model's exact update. It is second order with friction and
-//! fourth order without, and stable for any bristle stiffness (tested with `σ0 = 1e6` at
-//! `h = 10 ms`). The default sub-step is [`DEFAULT_MAX_SUBSTEP`] = 1 ms, i.e. one sub-step per
-//! sample at `h = 1 ms` and ten at `h = 10 ms`.
+//! bristle with the friction model's exact update. It is second order with smooth friction,
+//! fourth order without friction, and stable for any bristle stiffness (tested with
+//! `σ0 = 1e6` at `h = 10 ms`, one sub-step per sample). The default sub-step is
+//! [`DEFAULT_MAX_SUBSTEP`] = 0.25 ms: 4 sub-steps per sample at `h = 1 ms`, 40 at `h = 10 ms`.
 //!
-//! Measured (tests `integrator_accuracy.rs`, benchmark `benches/step.rs`, see README):
-//! the figures are recorded in the crate README.
+//! Measured (closed loop under the SPEC §1.2 LQ gain from θ = 0.1; tests in
+//! `tests/integrator.rs`, example `convergence_study`):
 //!
+//! | case | sub-steps per sample | relative error of `J` |
+//! | --- | --- | --- |
+//! | Dahl σ0 = 2, h = 1 ms, 20 s (SPEC §5.1) | 1 / 4 | 4.4e-6 / 2.5e-7 |
+//! | LuGre σ0 = 1e5, h = 1 ms, 20 s | 1 / 4 | 3.4e-5 / 2.0e-5 |
+//! | LuGre σ0 = 1e5, h = 1 ms, 5 s transient | 4 / 16 | 2.4e-4 / 2.2e-5 |
+//! | LuGre σ0 = 1e6, h = 10 ms, 5 s | 40 | 8.6e-5 |
+//!
+//! Against the adaptive Dormand–Prince 5(4) integrator ([`dopri`], rtol 1e-11) over 2 s of
+//! 1 ms samples, the largest state deviation is 1.9e-10 without friction (1 sub-step),
+//! 1.0e-4 / 9.7e-7 with Dahl σ0 = 2 (1 / 10 sub-steps: second order) and 8.5e-6 with a soft
+//! LuGre (σ0 = 50, 10 sub-steps).
+//!
+//! Speed (criterion, `benches/step.rs`, one 1 ms sample, measured on a shared 2-core machine
+//! at load average ≈ 8, so these are upper bounds): frictionless 0.22 µs (1 sub-step);
+//! Dahl 0.65 µs (1 sub-step) / 2.4 µs (4); LuGre σ0 = 1e5 1.15 µs (1) / 3.5 µs (4).
+
 //! # Energy
 //!
 //! `E = ½Jp θ̇² + ½(Ja + Jp sin²θ) φ̇² + γ cos θ θ̇ φ̇ + δ cos θ`, `dE/dt = τ φ̇ − bp θ̇²`.
