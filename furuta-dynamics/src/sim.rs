@@ -26,9 +26,11 @@
 //! with friction it is of order 2 (verified by a convergence test).
 //!
 //! For the Karnopp model the "applied" torque passed to
-//! [`FrictionModel::force_with_applied`] is `α/b` evaluated with `τ = u`: the friction torque
-//! that would keep the arm's acceleration at zero (motor torque plus the pendulum's reaction
-//! and the Coriolis terms, as seen by the arm joint).
+//! [`FrictionModel::force_with_applied`] is `(α + v₀/Δ)/b` with `α` evaluated at `τ = u`: the
+//! friction torque that would bring the arm to rest at the end of the sub-step (motor torque,
+//! the pendulum's reaction and the Coriolis terms as seen by the arm joint, plus the arm's
+//! momentum). Inside the stick band Karnopp returns it clamped to the break-away torque, so a
+//! sticking arm stops within one sub-step instead of creeping at the band velocity.
 
 use friction_models::FrictionModel;
 
@@ -124,7 +126,10 @@ impl<F: FrictionModel> Furuta<F> {
         let z0 = x.friction_state;
         let (_, alpha) = start.accelerations(u);
         let b = start.phi_per_torque;
-        let applied = alpha / b;
+        // Karnopp's "applied" torque in discrete time: the friction torque that brings the
+        // arm to rest at the end of the sub-step (the continuous-time `α/b`, which only holds
+        // the acceleration at zero, would let the arm creep at its band velocity).
+        let applied = (alpha + v0 / dt) / b;
 
         let (mut blend, slope, f_start) = self.probe(v0, z0, dt, b, applied);
         let mut solved = self.held_friction(v0, z0, dt, alpha, b, applied, blend, slope, f_start);

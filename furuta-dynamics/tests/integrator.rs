@@ -182,6 +182,33 @@ fn coulomb_sticks_exactly() {
 }
 
 #[test]
+fn karnopp_sticks_and_breaks_away() {
+    let map =
+        friction_models::CoulombViscousParams { coulomb: 0.1, viscous: 0.01 }.check().unwrap();
+    let karnopp = friction_models::KarnoppParams { map, stick_velocity: 1e-3 }.check().unwrap();
+    let p = Furuta::new(FurutaParams::lund_2002(), karnopp);
+    let hanging =
+        FurutaState { theta: core::f64::consts::PI, phi_dot: 0.2, ..FurutaState::default() };
+    // Below the break-away torque the arm stops and stays.
+    let mut x = hanging;
+    let mut max_speed: f64 = 0.0;
+    for k in 0..2000 {
+        p.step_sample(&mut x, 0.05, 1e-3).unwrap();
+        if k >= 1000 {
+            max_speed = max_speed.max(x.phi_dot.abs());
+        }
+    }
+    eprintln!("Karnopp: max arm speed while stuck {max_speed:e}");
+    assert!(max_speed < 1e-6, "{max_speed:e}");
+    // Above it the arm slides: u − fc − fv φ̇ accelerates it in the direction of u.
+    let mut x = FurutaState { phi_dot: 0.0, ..hanging };
+    for _ in 0..200 {
+        p.step_sample(&mut x, 0.15, 1e-3).unwrap();
+    }
+    assert!(x.phi_dot > 1.0, "{x:?}");
+}
+
+#[test]
 fn errors_are_reported_and_state_kept() {
     let p = dahl_sim();
     let mut x = FurutaState::at_rest(0.1);
