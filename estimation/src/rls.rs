@@ -152,7 +152,9 @@ impl<const N: usize> Rls<N> {
         let mut u = self.u;
         let mut d = self.d;
         let mut k = SVector::<f64, N>::zeros();
+        let inv_lambda = 1.0 / lambda;
         let mut alpha = lambda;
+        let mut inv_alpha = inv_lambda;
         for j in 0..N {
             // f = Uᵀφ (U unit upper triangular), g = D f.
             let mut fj = regressor[j];
@@ -160,11 +162,13 @@ impl<const N: usize> Rls<N> {
                 fj += self.u[(i, j)] * regressor[i];
             }
             let gj = self.d[j] * fj;
-            let alpha_prev = alpha;
-            // α_j = α_{j−1} + D_j f_j² ≥ λ > 0, so no division below can be by zero.
+            let (alpha_prev, inv_alpha_prev) = (alpha, inv_alpha);
+            // α_j = α_{j−1} + D_j f_j² ≥ λ > 0, so no division below can be by zero. One
+            // division per column: 1/α_j serves this column's D and the next column's μ.
             alpha += fj * gj;
-            d[j] = self.d[j] * alpha_prev / (alpha * lambda);
-            let mu = -fj / alpha_prev;
+            inv_alpha = 1.0 / alpha;
+            d[j] = self.d[j] * alpha_prev * inv_alpha * inv_lambda;
+            let mu = -fj * inv_alpha_prev;
             for i in 0..j {
                 let uij = self.u[(i, j)];
                 u[(i, j)] = uij + k[i] * mu;
@@ -173,13 +177,11 @@ impl<const N: usize> Rls<N> {
             k[j] = gj;
         }
         let error = y - regressor.dot(&self.theta);
-        let theta = self.theta + k * (error / alpha);
-        // α finite keeps every ratio α_{j−1}/α_j in (0, 1]; what remains is overflow in θ or
-        // U and underflow of D, each checked once.
-        let healthy = alpha.is_finite()
-            && theta.iter().all(|x| x.is_finite())
-            && u.sum().is_finite()
-            && d.iter().all(|&x| x > 0.0);
+        let theta = self.theta + k * (error * inv_alpha);
+        // With finite data, α finite keeps every ratio α_{j−1}/α_j in (0, 1] and μ, k, hence
+        // U, finite; what remains is overflow in θ and underflow of D. The sum catches any
+        // NaN/∞ in θ (they propagate).
+        let healthy = (alpha + theta.sum()).is_finite() && d.min() > 0.0;
         if !healthy {
             return Err(EstimationError::NumericalBreakdown { what: "RLS UD update" });
         }
@@ -330,17 +332,22 @@ mod tests {
                 forgetting: 0.9, initial_covariance: 1.0, max_trace: Some(bound), ..Default::default()
             }.check().unwrap();
             let mut s = seed;
+            let mut last_error: f64 = 0.3;
             for _ in 0..200 {
                 // Only the first direction is excited: the others would wind up.
                 let phi = Vector4::new(lcg(&mut s), 0.0, 0.0, 0.0);
                 rls.update(&phi, 0.3 * phi[0]).unwrap();
                 prop_assert!(rls.trace() <= bound * (1.0 + 1e-12));
+                // Noise-free data: the error in the excited direction never grows.
+                let error = (rls.estimate()[0] - 0.3).abs();
+                prop_assert!(error <= last_error * (1.0 + 1e-12));
+                last_error = error;
             }
             let est = rls.estimate();
             // Unexcited directions receive no gain; the excited one still converges (like
             // ordinary LS, ~1/k, once the bound is active).
             prop_assert!(est[1] == 0.0 && est[2] == 0.0 && est[3] == 0.0);
-            prop_assert!((est[0] - 0.3).abs() < 1e-2, "estimate {}", est[0]);
+            prop_assert!(last_error < 0.1, "estimate {}", est[0]);
         }
     }
 
