@@ -11,11 +11,16 @@ use observers::{
     Gain, LuGreObserverParams, ObserverInput,
 };
 
-fn sample<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O) {
+fn sample<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O, speed: f64) {
     // Alternate the velocity sign so the branch predictor does not see a constant.
     let inputs = [
-        ObserverInput { velocity: 0.3, control: 0.05, passive_output: -0.1, applied: 0.1 },
-        ObserverInput { velocity: -0.2, control: -0.04, passive_output: 0.08, applied: -0.1 },
+        ObserverInput { velocity: speed, control: 0.05, passive_output: -0.1, applied: 0.1 },
+        ObserverInput {
+            velocity: -0.7 * speed,
+            control: -0.04,
+            passive_output: 0.08,
+            applied: -0.1,
+        },
     ];
     let mut i = 0;
     c.bench_function(name, |b| {
@@ -34,10 +39,13 @@ fn observers(c: &mut Criterion) {
     let lugre = LuGreParams::canudas_1995();
     let mut d =
         DahlObserverParams { friction: dahl, gain: Gain::Control { k: 15.0 } }.check().unwrap();
-    sample(c, "dahl_observer_sample/1", &mut d);
+    sample(c, "dahl_observer_sample/1", &mut d, 0.3);
     let mut l =
         LuGreObserverParams { friction: lugre, gain: Gain::Control { k: 15.0 } }.check().unwrap();
-    sample(c, "lugre_observer_sample/1", &mut l);
+    // Canudas 1995 parameters, vs = 1 mm/s: near the Stribeck velocity, and far above it,
+    // where exp(−(v/vs)²) underflows (libm's slow path).
+    sample(c, "lugre_observer_sample/1", &mut l, 2e-3);
+    sample(c, "lugre_observer_sample_underflow/1", &mut l, 0.3);
     let mut a = AdaptiveLuGreObserverParams {
         friction: lugre,
         rho: 1e3,
@@ -48,9 +56,9 @@ fn observers(c: &mut Criterion) {
     }
     .check()
     .unwrap();
-    sample(c, "adaptive_lugre_observer_sample/1", &mut a);
+    sample(c, "adaptive_lugre_observer_sample/1", &mut a, 2e-3);
     let mut dob = DisturbanceObserverParams { inertia: 3.5e-3, bandwidth: 200.0 }.check().unwrap();
-    sample(c, "disturbance_observer_sample/2", &mut dob);
+    sample(c, "disturbance_observer_sample/2", &mut dob, 0.3);
 }
 
 criterion_group!(benches, observers);

@@ -29,7 +29,8 @@ impl DahlObserverParams {
     }
 }
 
-/// The Dahl observer `dẑ/dt = v − (σ0/fc)|v| ẑ + K`, `F̂ = σ0 ẑ + fv v` (thesis eq. 12–13).
+/// The Dahl observer `dẑ/dt = v − (σ0/fc)|v| ẑ + K`, `F̂ = σ0 ẑ + fv v` (thesis eq. 12–13;
+/// the printed eq. 12 drops the absolute value, SPEC §3.3 restores it).
 ///
 /// Reads [`ObserverInput::velocity`] and, depending on the [`Gain`], `passive_output` or
 /// `control`. The update is the exact solution over the sample with `v` and `K` held

@@ -71,7 +71,7 @@ fn run(theta: f64, theta0: f64, sigma0: f64, sigma1: f64, gamma: f64, seconds: f
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(12))]
+    #![proptest_config(common::seeded(12))]
 
     #[test]
     fn level_converges_with_persistent_excitation(

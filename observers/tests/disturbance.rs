@@ -10,7 +10,7 @@ use observers::{DisturbanceObserverParams, FrictionObserver, ObserverInput};
 use proptest::prelude::*;
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(common::seeded(64))]
 
     /// `J ω̇ = u − d` at a constant speed (`u = d`): the sampled observer reproduces the
     /// continuous error solution `d̂(t) = d (1 − e^{−ω0 t}(1 + ω0 t))` at every sample,

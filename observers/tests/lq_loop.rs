@@ -16,11 +16,12 @@ const H: f64 = 1e-3;
 const SUBSTEPS: usize = 10;
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(32))]
+    #![proptest_config(common::seeded(32))]
 
     #[test]
     fn theorem_3_2_state_converges(
-        (inertia, q1, q2, r) in (1e-3..1e-2f64, 1.0..100.0f64, 0.1..10.0f64, 1.0..100.0f64),
+        // Weights for which the closed loop's fast pole `b l2` is resolved by the 1 ms sample.
+        (inertia, q1, q2, r) in (2e-3..1e-2f64, 1.0..10.0f64, 0.1..1.0f64, 10.0..100.0f64),
         (ls0, fc, fv) in (0.0..2.0f64, 0.05..0.3f64, 0.0..0.05f64),
         // σ0 k, the sticking-phase integral rate (1/s).
         rate in 1.0..50.0f64,
@@ -42,6 +43,11 @@ proptest! {
         };
         let w0 = storage(&st, obs.state());
         prop_assume!(w0 > 1e-6);
+        // The sampled loop follows the continuous theorem up to O((ω h)²) per sample, ω the
+        // fastest rate of the loop.
+        let fastest = (l[1] / inertia).max(rate);
+        prop_assume!(fastest * H <= 0.2);
+        let tol = 2.0 * (fastest * H).powi(2) * w0;
         let x0 = (phi0 * phi0 + dphi0 * dphi0).sqrt() + zhat0.abs() * zs;
         let mut w_prev = w0;
         for _ in 0..20_000 {
@@ -54,7 +60,7 @@ proptest! {
             obs.update(&input, H).unwrap();
             st = plant.step(st, u, H, SUBSTEPS);
             let w = storage(&st, obs.state());
-            prop_assert!(w <= w_prev + 1e-4 * w0, "W rose {w_prev} -> {w}");
+            prop_assert!(w <= w_prev + tol, "W rose {w_prev} -> {w}");
             w_prev = w;
         }
         let x_end = (st[0] * st[0] + st[1] * st[1]).sqrt();

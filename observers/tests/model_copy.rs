@@ -3,6 +3,8 @@
 //! updates of plant and observer give `e_{k+1} = e_k exp(−σ0|v_k|h/g(v_k))`.
 #![allow(clippy::unwrap_used)] // tests and benches may unwrap
 
+mod common;
+
 use friction_models::{DahlParams, FrictionModel, LuGreParams, MicroDamping};
 use observers::{DahlObserverParams, FrictionObserver, Gain, LuGreObserverParams, ObserverInput};
 use proptest::prelude::*;
@@ -39,7 +41,7 @@ fn check_step(e_before: f64, e_after: f64, factor: f64, scale: f64) -> Result<()
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(common::seeded(64))]
 
     #[test]
     fn dahl_error_decays_at_the_predicted_rate(

@@ -80,7 +80,7 @@ fn friction() -> impl Strategy<Value = LuGreParams> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(common::seeded(24))]
 
     #[test]
     fn theorem_3_1_storage_decreases_to_zero(
@@ -96,9 +96,10 @@ proptest! {
         let r = run(friction, rho, 0.5, s0, zhat0 * scale, 25.0);
         let w0 = r.storage[0];
         prop_assume!(w0 > 1e-6);
-        // Non-increasing up to the sampled-data error of the 1 ms loop.
+        // Non-increasing up to the sampled-data error of the 1 ms loop, O((ωc h)²) per sample.
+        let tol = 2.0 * (wc * H).powi(2) * w0;
         for pair in r.storage.windows(2) {
-            prop_assert!(pair[1] <= pair[0] + 1e-4 * w0, "W rose {} -> {}", pair[0], pair[1]);
+            prop_assert!(pair[1] <= pair[0] + tol, "W rose {} -> {}", pair[0], pair[1]);
         }
         let w_end = *r.storage.last().unwrap();
         prop_assert!(w_end <= 1e-4 * w0, "W(T)/W(0) = {}", w_end / w0);

@@ -2,6 +2,8 @@
 //! parameters and inputs are errors that name the field and leave the state unchanged.
 #![allow(clippy::unwrap_used)] // tests and benches may unwrap
 
+mod common;
+
 use friction_models::{DahlParams, LuGreParams, MicroDamping};
 use observers::{
     AdaptiveLuGreObserverParams, DahlObserverParams, DisturbanceObserverParams, FrictionObserver,
@@ -58,7 +60,7 @@ fn all_finite(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(common::seeded(64))]
 
     #[test]
     fn dahl_estimates_stay_finite(ls0 in 0.0..12.0f64, gain in gain(), seq in inputs()) {

@@ -96,3 +96,13 @@ pub fn double_integrator_lq(
     let l = bv.transpose() * s / r;
     (s, bv, l.transpose())
 }
+
+/// The proptest configuration of every property test: `cases` cases from a fixed seed, so a
+/// run is reproducible (CONTRIBUTING: randomness is seeded).
+pub fn seeded(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x2004_0601),
+        ..proptest::test_runner::Config::default()
+    }
+}
