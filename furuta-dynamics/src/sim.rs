@@ -190,7 +190,17 @@ impl<F: FrictionModel> Furuta<F> {
             self.friction.force_with_applied(v, z, applied)
         };
         let at_v0 = f(v0);
-        let slope = (f(v0 + eps) - at_v0) / eps;
+        let mut slope = (f(v0 + eps) - at_v0) / eps;
+        if v0 <= 0.0 && v0 + eps > 0.0 {
+            // The probe straddles v = 0. A jump of the force itself (Coulomb, Karnopp) is
+            // sticking, handled as infinite stiffness. A jump of the state update only (a
+            // filtered map) is no stiffness: take the slope beside the origin instead.
+            let instant = self.friction.force_with_applied(v0 + eps, z0, applied)
+                - self.friction.force_with_applied(v0, z0, applied);
+            if instant.abs() <= 0.5 * (slope * eps).abs() {
+                slope = (f(v0 + 2.0 * eps) - f(v0 + eps)) / eps;
+            }
+        }
         (weight(dt * b * slope), slope, at_v0)
     }
 
@@ -244,17 +254,19 @@ impl<F: FrictionModel> Furuta<F> {
         }
         // Bracket [lo, hi] with residual(lo) < 0 < residual(hi) once known (the residual
         // increases with v1 for dissipative friction).
-        let mut lo = (f64::NEG_INFINITY, 0.0);
-        let mut hi = (f64::INFINITY, 0.0);
-        let update = |x: f64, g: f64, lo: &mut (f64, f64), hi: &mut (f64, f64)| {
-            if g < 0.0 && x > lo.0 {
-                *lo = (x, g);
-            } else if g > 0.0 && x < hi.0 {
-                *hi = (x, g);
-            }
-        };
-        update(xa, ga, &mut lo, &mut hi);
-        update(xb, gb, &mut lo, &mut hi);
+        // (v1, residual, force) at the bracket ends.
+        let mut lo = (f64::NEG_INFINITY, 0.0, 0.0);
+        let mut hi = (f64::INFINITY, 0.0, 0.0);
+        let update =
+            |x: f64, g: f64, f: f64, lo: &mut (f64, f64, f64), hi: &mut (f64, f64, f64)| {
+                if g < 0.0 && x > lo.0 {
+                    *lo = (x, g, f);
+                } else if g > 0.0 && x < hi.0 {
+                    *hi = (x, g, f);
+                }
+            };
+        update(xa, ga, fa, &mut lo, &mut hi);
+        update(xb, gb, fb, &mut lo, &mut hi);
         for _ in 0..MAX_ITERATIONS {
             let bracketed = lo.0.is_finite() && hi.0.is_finite();
             if gb.abs() <= noise(xb, fb) {
@@ -263,11 +275,20 @@ impl<F: FrictionModel> Furuta<F> {
             let collapsed = bracketed && hi.0 - lo.0 <= tol;
             if collapsed || (xb - xa).abs() <= tol {
                 // A residual that stays large on both sides of a vanishing bracket is a jump of
-                // the friction map: resolve it set-valued, keeping v1 at the jump and taking the
-                // force that satisfies the balance.
+                // the held force: keep v1 at the jump and take the force that satisfies the
+                // balance. If the friction force itself jumps there (Coulomb, Karnopp) this is
+                // the set-valued resolution and the arm sticks (`jump`, re-solved implicitly).
+                // If only the model's state update jumps (a filtered map: the force is a
+                // continuous state) the arm merely reverses within the sub-step: no sticking.
                 if bracketed && lo.1.abs().min(hi.1.abs()) > JUMP_RESIDUAL * tol {
                     let v1 = if collapsed { 0.5 * (lo.0 + hi.0) } else { xb };
-                    return Held { force: (alpha - (v1 - v0) / dt) / b, velocity: v1, jump: true };
+                    let side = |x: f64| {
+                        let v_bar = (1.0 - blend) * v0 + blend * x;
+                        self.friction.force_with_applied(v_bar, z0, applied)
+                    };
+                    let instant = (side(hi.0) - side(lo.0)).abs();
+                    let jump = instant > 0.5 * (hi.2 - lo.2).abs();
+                    return Held { force: (alpha - (v1 - v0) / dt) / b, velocity: v1, jump };
                 }
                 return Held { force: fb, velocity: xb, jump: false };
             }
@@ -281,7 +302,7 @@ impl<F: FrictionModel> Furuta<F> {
             }
             let fnew = force(xn);
             let gn = residual(xn, fnew);
-            update(xn, gn, &mut lo, &mut hi);
+            update(xn, gn, fnew, &mut lo, &mut hi);
             xa = xb;
             ga = gb;
             xb = xn;

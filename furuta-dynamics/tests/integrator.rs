@@ -115,6 +115,18 @@ fn cost_converged_at_default_substeps() {
     let h = 1e-3;
     assert_eq!(p.substeps_for(h), 4);
     check("Dahl h=1ms", cost(&p, h, p.substeps_for(h), 5.0), cost(&p, h, 64, 5.0), 1e-4);
+    // sim-static: the static map through the low pass 1/(0.01 s + 1) (a plant state).
+    let map =
+        friction_models::CoulombViscousParams { coulomb: 0.1, viscous: 0.04 }.check().unwrap();
+    let filtered = friction_models::FilteredParams { map, time_constant: 0.01 }.check().unwrap();
+    let fs = Furuta::new(FurutaParams::lund_2002(), filtered);
+    let seq: Vec<f64> = [4, 16, 64, 256].iter().map(|&n| cost(&fs, h, n, 5.0)).collect();
+    eprintln!("filtered static map J for 4, 16, 64, 256 sub-steps: {seq:?}");
+    // This closed loop is sensitive: DOPRI5 at rtol 1e-8 / 1e-10 / 1e-12 spreads J by 1.4e-4
+    // relative. Reversals of the arm are resolved at first order, so J converges slowly at
+    // coarse sub-steps: the default is within 5e-4, 64 sub-steps within 1e-5 of 256.
+    check("filtered static map h=1ms, default", seq[0], seq[3], 5e-4);
+    check("filtered static map h=1ms, 64 sub-steps", seq[2], seq[3], 1e-5);
     let lugre = stiff_lugre(1e5);
     // Stick-slip with stiff bristles converges more slowly at coarse sub-steps (the sticking
     // transients are resolved at first order); it does converge.
@@ -123,7 +135,7 @@ fn cost_converged_at_default_substeps() {
     let d: Vec<f64> = seq.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
     assert!(d[2] < d[0] / 10.0, "{d:?}");
     assert_eq!(lugre.substeps_for(h), 4);
-    check("LuGre σ0=1e5 h=1ms", seq[0], seq[3], 1e-3);
+    check("LuGre σ0=1e5 h=1ms", seq[0], seq[3], 5e-4);
     let lab = stiff_lugre(1e6);
     let h = 1e-2;
     assert_eq!(lab.substeps_for(h), 40);
