@@ -105,7 +105,13 @@ impl Default for IdentificationPlan {
 }
 
 impl IdentificationPlan {
-    fn validate(&self, params: &FurutaParams) -> Result<()> {
+    /// Checks the plan against the pendulum it will run on.
+    ///
+    /// # Errors
+    /// [`EstimationError::InvalidParameter`] naming the first bad field (non-positive times
+    /// or gains, fractions outside (0, 1), zero sub-steps, a zero speed or one that would
+    /// destabilise the hanging pendulum).
+    pub fn validate(&self, params: &FurutaParams) -> Result<()> {
         let positive = crate::error::positive;
         positive("h", self.h)?;
         positive("torque_run_h", self.torque_run_h)?;
@@ -193,6 +199,7 @@ fn hanging() -> FurutaState {
 /// measuring with `sensors`, and returns the averaged steady-state point.
 ///
 /// # Errors
+/// [`EstimationError::InvalidParameter`] for a bad plan;
 /// [`EstimationError::ExperimentFailed`] if the loop does not hold a steady velocity of the
 /// right sign (velocity spread above 5 % of the set point plus three times the velocity
 /// noise) or the estimate is unavailable; plant errors as [`EstimationError::Dynamics`].
@@ -203,6 +210,7 @@ pub fn constant_velocity_run<F: FrictionModel>(
     sensors: &mut Sensors,
 ) -> Result<SteadyPoint> {
     const EXPERIMENT: &str = "constant velocity";
+    plan.validate(plant.params())?;
     let h = plan.h;
     let settle = plan.min_settle_time.max(plan.settle_distance / speed.abs());
     let n_total = ((plan.ramp_time + settle + plan.average_time) / h).ceil() as usize;
@@ -255,8 +263,9 @@ pub fn constant_velocity_run<F: FrictionModel>(
 /// `sensors`, sampled every `plan.torque_run_h`.
 ///
 /// # Errors
-/// Plant errors as [`EstimationError::Dynamics`]; [`EstimationError::ExperimentFailed`] if
-/// the estimate is unavailable.
+/// [`EstimationError::InvalidParameter`] for a bad plan or duration; plant errors as
+/// [`EstimationError::Dynamics`]; [`EstimationError::ExperimentFailed`] if the estimate is
+/// unavailable.
 pub fn torque_run<F: FrictionModel>(
     plant: &Furuta<F>,
     plan: &IdentificationPlan,
@@ -264,6 +273,8 @@ pub fn torque_run<F: FrictionModel>(
     torque: impl Fn(f64) -> f64,
     sensors: &mut Sensors,
 ) -> Result<Record> {
+    plan.validate(plant.params())?;
+    crate::error::positive("duration", duration)?;
     let h = plan.torque_run_h;
     let n = (duration / h).ceil() as usize;
     let mut est = FrictionEstimator::new(*plant.params(), h)?;

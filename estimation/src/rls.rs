@@ -401,5 +401,11 @@ mod tests {
             Err(EstimationError::NonFiniteData { what: "observation", .. })
         ));
         assert_eq!(rls, before);
+        // φᵀPφ overflows: a typed breakdown, state unchanged.
+        assert!(matches!(
+            rls.update(&nalgebra::Vector2::new(1e200, 1.0), 1.0),
+            Err(EstimationError::NumericalBreakdown { .. })
+        ));
+        assert_eq!(rls, before);
     }
 }

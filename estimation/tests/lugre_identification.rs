@@ -117,3 +117,19 @@ fn staged_identification_with_measurement_noise() {
     assert!(p[1].relative_std_error() > 0.1, "{:?}", p[1]);
     assert!(p[0].relative_std_error() < p[1].relative_std_error());
 }
+
+#[test]
+fn bad_plans_are_rejected() {
+    let params = FurutaParams::lund_2002();
+    let too_fast = IdentificationPlan { speeds: vec![6.0], ..IdentificationPlan::default() };
+    assert!(matches!(
+        too_fast.validate(&params),
+        Err(estimation::EstimationError::InvalidParameter { name: "speeds", .. })
+    ));
+    let breakaway = IdentificationPlan { step_fraction: 1.2, ..IdentificationPlan::default() };
+    assert!(matches!(
+        breakaway.validate(&params),
+        Err(estimation::EstimationError::InvalidParameter { name: "step_fraction", .. })
+    ));
+    assert!(IdentificationPlan::default().validate(&params).is_ok());
+}
