@@ -5,5 +5,8 @@ pub mod error;
 pub mod riccati;
 
 pub use error::{ControlError, Equation, NoSolutionReason};
+pub mod compensator;
+pub mod controller;
 pub mod discretize;
 pub mod lq;
+pub mod weights;

@@ -289,9 +289,10 @@ fn solve_lyapunov_kronecker(
     });
     let rhs = Mat::from_fn(nn, 1, |row, _| -w[(row % n, row / n)]);
     let lu = kron.partial_piv_lu();
+    // Only exact breakdown is rejected here: a poor correction from a nearly singular
+    // system is harmless, because the caller accepts a step only if it lowers the residual.
     let u = lu.U();
-    let pivot_floor = f64::EPSILON * kron.norm_max() * nn as f64;
-    if (0..nn).any(|i| u[(i, i)].abs() <= pivot_floor || u[(i, i)].is_nan()) {
+    if (0..nn).any(|i| u[(i, i)] == 0.0 || !u[(i, i)].is_finite()) {
         return None;
     }
     let x = lu.solve(&rhs);
@@ -472,14 +473,10 @@ pub fn care(
         if cand_rel >= rel || cand_rel.is_nan() {
             break;
         }
-        let small_gain = cand_rel > 0.5 * rel;
         s = candidate;
         res = cand_res;
         rel = cand_rel;
         refinement_steps += 1;
-        if small_gain {
-            break;
-        }
     }
     if rel > options.residual_tolerance || rel.is_nan() {
         return Err(ControlError::NoStabilisingSolution {
@@ -586,15 +583,11 @@ pub fn dare(
         if cand_rel >= rel || cand_rel.is_nan() {
             break;
         }
-        let small_gain = cand_rel > 0.5 * rel;
         s = candidate;
         res = cand_res;
         rel = cand_rel;
         gain = cand_gain;
         refinement_steps += 1;
-        if small_gain {
-            break;
-        }
     }
     if rel > options.residual_tolerance || rel.is_nan() {
         return Err(ControlError::NoStabilisingSolution {

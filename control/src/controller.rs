@@ -1,0 +1,378 @@
+//! State-feedback controllers for the Furuta pendulum behind one small trait.
+//!
+//! - [`StateFeedback`]: `v = −f·L(x − x_ref)` with a fixed gain (position mode).
+//! - [`VelocityTracking`]: velocity mode, the LQ design recomputed every sample at
+//!   `φ̇0 = φ̇_ref(t_k)` (SPEC §1.4, §5).
+//! - [`ModeSwitching`]: velocity tracking that parks in position mode while the reference
+//!   is held at zero.
+//!
+//! `f` is the gain multiplier ("factor"): the lab applies the state feedback ×2 (SPEC §5.2).
+
+use nalgebra::{Matrix3, RowSVector, SVector, Vector3, Vector4};
+
+use crate::discretize::zoh_static;
+use crate::error::ControlError;
+use crate::lq::{dlqr_static, lqr_static};
+use crate::weights::Weights;
+
+/// A sampled controller: a measurement in, the state-feedback output `v` out.
+pub trait Controller {
+    /// What the controller measures at each sample.
+    type Measurement;
+    /// The control signal at sample time `t`.
+    ///
+    /// # Errors
+    /// Implementation specific: non-finite measurements, failed designs.
+    fn control(&mut self, t: f64, y: &Self::Measurement) -> Result<f64, ControlError>;
+    /// Forgets all internal state.
+    fn reset(&mut self);
+}
+
+fn check_measurement<const N: usize>(t: f64, y: &SVector<f64, N>) -> Result<(), ControlError> {
+    match y.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(ControlError::NonFiniteMeasurement { t, index }),
+        None => Ok(()),
+    }
+}
+
+fn check_factor(factor: f64) -> Result<f64, ControlError> {
+    if factor.is_finite() {
+        Ok(factor)
+    } else {
+        Err(ControlError::InvalidParameter {
+            name: "factor",
+            value: factor,
+            reason: "the gain multiplier must be finite",
+        })
+    }
+}
+
+/// Fixed-gain state feedback `v = −f·L(x − x_ref)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateFeedback<const N: usize> {
+    gain: RowSVector<f64, N>,
+    reference: SVector<f64, N>,
+    factor: f64,
+}
+
+impl<const N: usize> StateFeedback<N> {
+    /// Feedback with gain `L`, zero reference and factor 1.
+    ///
+    /// # Errors
+    /// [`ControlError::NonFinite`] if `L` has a non-finite entry.
+    pub fn new(gain: RowSVector<f64, N>) -> Result<Self, ControlError> {
+        if let Some(col) = gain.iter().position(|x| !x.is_finite()) {
+            return Err(ControlError::NonFinite { name: "L", row: 0, col });
+        }
+        Ok(Self { gain, reference: SVector::zeros(), factor: 1.0 })
+    }
+
+    /// Sets the state reference `x_ref`.
+    ///
+    /// # Errors
+    /// [`ControlError::NonFinite`] if it has a non-finite entry.
+    pub fn with_reference(mut self, reference: SVector<f64, N>) -> Result<Self, ControlError> {
+        if let Some(row) = reference.iter().position(|x| !x.is_finite()) {
+            return Err(ControlError::NonFinite { name: "x_ref", row, col: 0 });
+        }
+        self.reference = reference;
+        Ok(self)
+    }
+
+    /// Sets the gain multiplier.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] unless it is finite.
+    pub fn with_factor(mut self, factor: f64) -> Result<Self, ControlError> {
+        self.factor = check_factor(factor)?;
+        Ok(self)
+    }
+
+    /// The gain `L`.
+    pub fn gain(&self) -> &RowSVector<f64, N> {
+        &self.gain
+    }
+
+    /// The state reference.
+    pub fn reference(&self) -> &SVector<f64, N> {
+        &self.reference
+    }
+
+    pub(crate) fn set_reference_unchecked(&mut self, reference: SVector<f64, N>) {
+        self.reference = reference;
+    }
+}
+
+impl<const N: usize> Controller for StateFeedback<N> {
+    type Measurement = SVector<f64, N>;
+
+    fn control(&mut self, t: f64, y: &SVector<f64, N>) -> Result<f64, ControlError> {
+        check_measurement(t, y)?;
+        let v = -self.factor * (self.gain * (y - self.reference))[(0, 0)];
+        if v.is_finite() { Ok(v) } else { Err(ControlError::NonFiniteControl { t }) }
+    }
+
+    fn reset(&mut self) {}
+}
+
+/// Continuous (CARE, simulation) or discrete (ZOH + DARE at period `h`, the lab) design.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Design {
+    /// Continuous design: CARE on the linearisation.
+    Continuous,
+    /// Discrete design: zero-order hold at `h`, then the DARE.
+    Discrete {
+        /// Sample period.
+        h: f64,
+    },
+}
+
+/// Velocity tracking (SPEC §5): measurement `(θ, θ̇, φ̇)`, state error
+/// `x = (θ, θ̇, φ̇ − φ̇_ref(t))`, gain from the velocity-mode design at `φ̇0 = φ̇_ref(t_k)`,
+/// recomputed every sample (a sample whose `φ̇0` equals the previous one reuses its gain).
+///
+/// `R: Fn(f64) -> f64` is the reference `φ̇_ref(t)`; `P: Fn(f64) -> (Matrix3, Vector3)` the
+/// velocity-mode linearisation `(A, B)` about `φ̇0` (SPEC §1.4), so this crate does not
+/// depend on the plant model.
+pub struct VelocityTracking<R, P> {
+    reference: R,
+    linearisation: P,
+    weights: Weights<3>,
+    design: Design,
+    factor: f64,
+    cached: Option<(f64, RowSVector<f64, 3>)>,
+}
+
+impl<R, P> core::fmt::Debug for VelocityTracking<R, P> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("VelocityTracking")
+            .field("weights", &self.weights)
+            .field("design", &self.design)
+            .field("factor", &self.factor)
+            .field("cached", &self.cached)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<R, P> VelocityTracking<R, P>
+where
+    R: Fn(f64) -> f64,
+    P: Fn(f64) -> (Matrix3<f64>, Vector3<f64>),
+{
+    /// Velocity tracking with the thesis's weights ([`Weights::velocity`]) and factor 1.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] for a discrete design whose `h` is not finite and
+    /// positive.
+    pub fn new(reference: R, linearisation: P, design: Design) -> Result<Self, ControlError> {
+        if let Design::Discrete { h } = design
+            && !(h.is_finite() && h > 0.0)
+        {
+            return Err(ControlError::InvalidParameter {
+                name: "h",
+                value: h,
+                reason: "the sample period must be finite and positive",
+            });
+        }
+        Ok(Self {
+            reference,
+            linearisation,
+            weights: Weights::velocity(),
+            design,
+            factor: 1.0,
+            cached: None,
+        })
+    }
+
+    /// Replaces the LQ weights.
+    #[must_use]
+    pub fn with_weights(mut self, weights: Weights<3>) -> Self {
+        self.weights = weights;
+        self.cached = None;
+        self
+    }
+
+    /// Sets the gain multiplier.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] unless it is finite.
+    pub fn with_factor(mut self, factor: f64) -> Result<Self, ControlError> {
+        self.factor = check_factor(factor)?;
+        Ok(self)
+    }
+
+    /// The reference `φ̇_ref(t)`.
+    pub fn reference(&self, t: f64) -> f64 {
+        (self.reference)(t)
+    }
+
+    /// The velocity-mode gain at `φ̇0` (continuous or discrete per the design).
+    ///
+    /// # Errors
+    /// Riccati and discretisation errors.
+    pub fn gain_at(&self, w0: f64) -> Result<RowSVector<f64, 3>, ControlError> {
+        let (a, b) = (self.linearisation)(w0);
+        let design = match self.design {
+            Design::Continuous => lqr_static(&a, &b, &self.weights.q, self.weights.r)?,
+            Design::Discrete { h } => {
+                let (ad, bd) = zoh_static(&a, &b, h)?;
+                dlqr_static(&ad, &bd, &self.weights.q, self.weights.r)?
+            }
+        };
+        Ok(design.gain)
+    }
+
+    /// The gain used at the last sample, with the `φ̇0` it was designed at.
+    pub fn last_gain(&self) -> Option<(f64, RowSVector<f64, 3>)> {
+        self.cached
+    }
+}
+
+impl<R, P> Controller for VelocityTracking<R, P>
+where
+    R: Fn(f64) -> f64,
+    P: Fn(f64) -> (Matrix3<f64>, Vector3<f64>),
+{
+    type Measurement = Vector3<f64>;
+
+    fn control(&mut self, t: f64, y: &Vector3<f64>) -> Result<f64, ControlError> {
+        check_measurement(t, y)?;
+        let w_ref = (self.reference)(t);
+        if !w_ref.is_finite() {
+            return Err(ControlError::InvalidParameter {
+                name: "φ̇_ref(t)",
+                value: w_ref,
+                reason: "the reference must be finite",
+            });
+        }
+        let gain = match self.cached {
+            Some((w0, gain)) if w0 == w_ref => gain,
+            _ => {
+                let gain = self.gain_at(w_ref)?;
+                self.cached = Some((w_ref, gain));
+                gain
+            }
+        };
+        let x = Vector3::new(y[0], y[1], y[2] - w_ref);
+        let v = -self.factor * (gain * x)[(0, 0)];
+        if v.is_finite() { Ok(v) } else { Err(ControlError::NonFiniteControl { t }) }
+    }
+
+    fn reset(&mut self) {
+        self.cached = None;
+    }
+}
+
+/// The active mode of a [`ModeSwitching`] controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Position mode: the arm is held at the angle where the mode was entered.
+    Position,
+    /// Velocity mode: the arm speed tracks `φ̇_ref(t)`.
+    Velocity,
+}
+
+/// Velocity tracking that parks the arm in position mode while the reference is held at
+/// zero. Measurement `(θ, θ̇, φ, φ̇)`.
+///
+/// Rule: the controller enters position mode once `|φ̇_ref(t)| ≤ threshold` has held for
+/// `hold_time` seconds (measured between samples), taking the arm angle of that sample as
+/// the position reference `φ_ref`; it returns to velocity mode at the first sample with
+/// `|φ̇_ref(t)| > threshold`. A reference that only passes through zero (the SPEC §5
+/// sine) never triggers position mode when `hold_time` exceeds a sample period.
+pub struct ModeSwitching<R, P> {
+    velocity: VelocityTracking<R, P>,
+    position: StateFeedback<4>,
+    threshold: f64,
+    hold_time: f64,
+    quiet_since: Option<f64>,
+    mode: Mode,
+}
+
+impl<R, P> core::fmt::Debug for ModeSwitching<R, P> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("ModeSwitching")
+            .field("velocity", &self.velocity)
+            .field("position", &self.position)
+            .field("threshold", &self.threshold)
+            .field("hold_time", &self.hold_time)
+            .field("mode", &self.mode)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<R, P> ModeSwitching<R, P>
+where
+    R: Fn(f64) -> f64,
+    P: Fn(f64) -> (Matrix3<f64>, Vector3<f64>),
+{
+    /// Combines a velocity-tracking controller with a position-mode state feedback
+    /// (whose reference is overwritten when position mode is entered).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] unless `threshold ≥ 0` and `hold_time ≥ 0` are
+    /// finite.
+    pub fn new(
+        velocity: VelocityTracking<R, P>,
+        position: StateFeedback<4>,
+        threshold: f64,
+        hold_time: f64,
+    ) -> Result<Self, ControlError> {
+        for (name, value) in [("threshold", threshold), ("hold_time", hold_time)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ControlError::InvalidParameter {
+                    name,
+                    value,
+                    reason: "must be finite and non-negative",
+                });
+            }
+        }
+        Ok(Self {
+            velocity,
+            position,
+            threshold,
+            hold_time,
+            quiet_since: None,
+            mode: Mode::Velocity,
+        })
+    }
+
+    /// The mode used at the last sample.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+}
+
+impl<R, P> Controller for ModeSwitching<R, P>
+where
+    R: Fn(f64) -> f64,
+    P: Fn(f64) -> (Matrix3<f64>, Vector3<f64>),
+{
+    type Measurement = Vector4<f64>;
+
+    fn control(&mut self, t: f64, y: &Vector4<f64>) -> Result<f64, ControlError> {
+        check_measurement(t, y)?;
+        let w_ref = self.velocity.reference(t);
+        if w_ref.abs() <= self.threshold {
+            let since = *self.quiet_since.get_or_insert(t);
+            if self.mode == Mode::Velocity && t - since >= self.hold_time {
+                self.mode = Mode::Position;
+                self.position.set_reference_unchecked(Vector4::new(0.0, 0.0, y[2], 0.0));
+            }
+        } else {
+            self.quiet_since = None;
+            self.mode = Mode::Velocity;
+        }
+        match self.mode {
+            Mode::Position => self.position.control(t, y),
+            Mode::Velocity => self.velocity.control(t, &Vector3::new(y[0], y[1], y[3])),
+        }
+    }
+
+    fn reset(&mut self) {
+        self.velocity.reset();
+        self.position.reset();
+        self.quiet_since = None;
+        self.mode = Mode::Velocity;
+    }
+}
