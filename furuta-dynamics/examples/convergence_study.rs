@@ -4,7 +4,9 @@
 //!
 //! Run with `cargo run --release -p furuta-dynamics --example convergence_study`.
 
-use friction_models::{DahlParams, FrictionModel, LuGreParams, MicroDamping};
+use friction_models::{
+    CoulombViscousParams, DahlParams, FilteredParams, FrictionModel, LuGreParams, MicroDamping,
+};
 use furuta_dynamics::{DynamicsError, Furuta, FurutaParams, FurutaState};
 
 const L_POS: [f64; 4] = [-2.6042, -0.44718, -0.26726, -0.18520];
@@ -49,6 +51,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let params = FurutaParams::lund_2002();
     let dahl = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 }.check()?;
     study("Dahl (SPEC §5.1)", &Furuta::new(params, dahl), 1e-3, &[1, 2, 4, 8, 16])?;
+    let map = CoulombViscousParams { coulomb: 0.1, viscous: 0.04 }.check()?;
+    let filtered = FilteredParams { map, time_constant: 0.01 }.check()?;
+    study(
+        "filtered static map (SPEC §5.1 sim-static)",
+        &Furuta::new(params, filtered),
+        1e-3,
+        &[1, 4, 16, 64],
+    )?;
     for sigma0 in [1e5, 1e6] {
         let lugre = LuGreParams {
             sigma0,
@@ -61,8 +71,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         .check()?;
         let p = Furuta::new(params, lugre);
-        study(&format!("LuGre sigma0 = {sigma0:e}"), &p, 1e-2, &[1, 5, 10, 20, 40, 80])?;
-        study(&format!("LuGre sigma0 = {sigma0:e}"), &p, 1e-3, &[1, 2, 4, 8])?;
+        study(&format!("LuGre sigma0 = {sigma0:e}"), &p, 1e-2, &[1, 10, 40, 80])?;
+        study(&format!("LuGre sigma0 = {sigma0:e}"), &p, 1e-3, &[1, 4, 16])?;
     }
     Ok(())
 }

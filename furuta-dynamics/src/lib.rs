@@ -34,10 +34,18 @@
 //!
 //! | case | sub-steps per sample | relative error of `J` |
 //! | --- | --- | --- |
-//! | Dahl σ0 = 2, h = 1 ms, 20 s (SPEC §5.1) | 1 / 4 | 4.4e-6 / 2.5e-7 |
+//! | Dahl σ0 = 2, h = 1 ms, 20 s (SPEC §5.1 `sim-dahl`) | 1 / 4 | 4.4e-6 / 2.5e-7 |
+//! | filtered static map, τ = 0.01 s, h = 1 ms, 20 s (`sim-static`) | 4 / 16 / 64 | 2.1e-4 / 1.0e-4 / 3.7e-8 |
 //! | LuGre σ0 = 1e5, h = 1 ms, 20 s | 1 / 4 | 3.4e-5 / 2.0e-5 |
 //! | LuGre σ0 = 1e5, h = 1 ms, 5 s transient | 4 / 16 | 2.4e-4 / 2.2e-5 |
-//! | LuGre σ0 = 1e6, h = 10 ms, 5 s | 40 | 8.6e-5 |
+//! | LuGre σ0 = 1e6, h = 10 ms, 20 s / 5 s | 40 | 3.6e-6 / 8.6e-5 |
+//!
+//! References: 400 sub-steps (20 s runs), 256 or 400 (5 s runs, tests). Arm reversals with a
+//! discontinuous map inside the state update (`sim-static`) and sticking transients of stiff
+//! bristles are resolved at first order, hence the slower convergence there: **for `sim-static`
+//! use 64 sub-steps per 1 ms sample** (`with_max_substep(1e-3 / 64.0)`; the filtered map is
+//! cheap). That closed loop is also sensitive: DOPRI5 at rtol 1e-8 / 1e-10 / 1e-12 spreads its
+//! 5 s `J` by 1.4e-4.
 //!
 //! Against the adaptive Dormand–Prince 5(4) integrator ([`dopri`], rtol 1e-11) over 2 s of
 //! 1 ms samples, the largest state deviation is 1.9e-10 without friction (1 sub-step),

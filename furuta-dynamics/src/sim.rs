@@ -13,7 +13,9 @@
 //!    bristle `z(ϑΔ) = advance(v̄, z₀, ϑΔ)` (the model's exact update with `v̄` held).
 //!    It is solved by a safeguarded secant method. For a discontinuous static map the equation
 //!    may have no root; the solution is then set-valued (`v̄` sits at the discontinuity and
-//!    `F̄` is whatever keeps it there), which gives true sticking of Coulomb friction.
+//!    `F̄` is whatever keeps it there), which gives true sticking of Coulomb friction. When
+//!    only the state update jumps with `sgn(v̄)` (a filtered map, whose force is a continuous
+//!    state) the same balance is used for one sub-step but the arm is not held: it reverses.
 //! 2. **Mechanics, explicit.** Classical RK4 on `(θ, θ̇, φ, φ̇)` with `τ = u − F̄` held.
 //! 3. **Bristle, exact.** `z₁ = advance(v̄, z₀, Δ)` with `v̄` from the RK4 end velocity.
 //!
