@@ -53,8 +53,9 @@
 //! LuGre (σ0 = 50, 10 sub-steps).
 //!
 //! Speed (criterion, `benches/step.rs`, one 1 ms sample, measured on a shared 2-core machine
-//! at load average ≈ 8, so these are upper bounds): frictionless 0.22 µs (1 sub-step);
-//! Dahl 0.65 µs (1 sub-step) / 2.4 µs (4); LuGre σ0 = 1e5 1.15 µs (1) / 3.5 µs (4).
+//! at load average ≈ 8, so these are upper bounds; range over three runs): frictionless
+//! 0.22–0.38 µs (1 sub-step); Dahl 0.65–0.69 µs (1 sub-step) / 2.4–3.1 µs (4, the default);
+//! LuGre σ0 = 1e5 1.15–1.40 µs (1) / 3.5–4.4 µs (4). The 0.25 µs target is not met.
 
 //! # Energy
 //!
