@@ -1,5 +1,5 @@
-//! One observer sample (`estimate` + `update`) for each observer; names carry the problem
-//! size (one scalar bristle state, one sample).
+//! One observer `update`, and one sample (`estimate` + `update`), for each observer; names
+//! carry the problem size (the number of observer states).
 #![allow(clippy::unwrap_used)] // tests and benches may unwrap
 
 use std::hint::black_box;
@@ -34,16 +34,39 @@ fn sample<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O, speed
     });
 }
 
+/// `update` alone: the cost the task's target (≤ 40 ns) refers to.
+fn update_only<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O, speed: f64) {
+    let inputs = [
+        ObserverInput { velocity: speed, control: 0.05, passive_output: -0.1, applied: 0.1 },
+        ObserverInput {
+            velocity: -0.7 * speed,
+            control: -0.04,
+            passive_output: 0.08,
+            applied: -0.1,
+        },
+    ];
+    let mut i = 0;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            let input = black_box(&inputs[i & 1]);
+            i += 1;
+            obs.update(input, black_box(1e-3)).ok();
+        });
+    });
+}
+
 fn observers(c: &mut Criterion) {
     let dahl = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
     let lugre = LuGreParams::canudas_1995();
     let mut d =
         DahlObserverParams { friction: dahl, gain: Gain::Control { k: 15.0 } }.check().unwrap();
+    update_only(c, "dahl_observer_update/1", &mut d, 0.3);
     sample(c, "dahl_observer_sample/1", &mut d, 0.3);
     let mut l =
         LuGreObserverParams { friction: lugre, gain: Gain::Control { k: 15.0 } }.check().unwrap();
     // Canudas 1995 parameters, vs = 1 mm/s: near the Stribeck velocity, and far above it,
     // where exp(−(v/vs)²) underflows (libm's slow path).
+    update_only(c, "lugre_observer_update/1", &mut l, 2e-3);
     sample(c, "lugre_observer_sample/1", &mut l, 2e-3);
     sample(c, "lugre_observer_sample_underflow/1", &mut l, 0.3);
     let mut a = AdaptiveLuGreObserverParams {

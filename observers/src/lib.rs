@@ -41,8 +41,23 @@
 //!
 //! # Performance
 //!
-//! One `estimate` + `update` (criterion, `benches/update.rs`, this machine): see the crate
-//! README for the measured figures.
+//! Criterion, `benches/update.rs`, `cargo bench -p observers --bench update -- --warm-up-time 1
+//! --measurement-time 2`, measured on the shared 2-core build machine under a load of about 8
+//! (the benchmark process got 42–49 % of a core, so the idle figures are about half):
+//!
+//! | benchmark | wall time per call |
+//! | --- | --- |
+//! | `dahl_observer_update/1` | 46 ns |
+//! | `dahl_observer_sample/1` (estimate + update) | 52 ns |
+//! | `lugre_observer_update/1` (Canudas 1995, `v ≈ vs`) | 106 ns |
+//! | `lugre_observer_sample/1` | 148 ns |
+//! | `lugre_observer_sample_underflow/1` (`v = 300 vs`) | 251 ns |
+//! | `adaptive_lugre_observer_sample/1` | 151 ns |
+//! | `disturbance_observer_sample/2` | 96 ns |
+//!
+//! The LuGre update costs two transcendental calls (the Stribeck `exp` and the exact update's
+//! `exp_m1`) against one for Dahl. Far above the Stribeck velocity `exp(−(v/vs)²)` underflows
+//! and libm takes its slow path; `friction_models`'s Stribeck curve could skip the `exp` there.
 #![deny(missing_docs)]
 
 pub mod adaptive;
