@@ -135,7 +135,7 @@ impl FrictionObserver for AdaptiveLuGreObserver {
     }
 
     fn update(&mut self, input: &ObserverInput, h: f64) -> Result<()> {
-        input.check_finite(h)?;
+        input.check(h)?;
         let (k, dynamic, g) = self.correction_and_dynamic_part(input);
         let step = -self.p.adaptation_gain * input.passive_output * dynamic * h;
         // A non-finite step (overflow of huge inputs) saturates at the bound it points to.

@@ -74,7 +74,7 @@ impl FrictionObserver for DahlObserver {
 
     #[inline]
     fn update(&mut self, input: &ObserverInput, h: f64) -> Result<()> {
-        input.check_finite(h)?;
+        input.check(h)?;
         let p = self.model.params();
         let k = self.correction(input);
         self.z = advance_exact_with_correction(input.velocity, self.z, h, p.sigma0, p.coulomb, k);

@@ -85,7 +85,7 @@ impl FrictionObserver for DisturbanceObserver {
     }
 
     fn update(&mut self, input: &ObserverInput, h: f64) -> Result<()> {
-        input.check_finite(h)?;
+        input.check(h)?;
         let (j, w0) = (self.p.inertia, self.p.bandwidth);
         let x = w0 * h;
         let decay = (-x).exp();

@@ -45,7 +45,15 @@
 //! `Ẇ = −xᵀQx − R(1 + 2σ1 k (1 − σ1|φ̇|/g)) v² − ρ a e²`: the guarantee holds while
 //! `1 + 2σ1k(1 − σ1|φ̇|/g) ≥ 0`, always for `|φ̇| ≤ g/σ1`. The thesis prints the factor as
 //! `1 + σ1|q̇|/g_fr` in a mixed notation that is not dimensionless; the derivation above
-//! gives `1 − σ1|v|/g`, which is what the observers implement.
+//! gives `1 − σ1|v|/g`, which is what the observers implement. The thesis's LuGre Theorem
+//! 3.2 gain `2Q2(σ0 + σ1σ0|q̇|/g)/(ρ − 4Q2σ1σ0)` (printed for a general `Q`, in the same
+//! mixed notation) is not used: for the LQ loop, where the identity above is exact, the
+//! derivation gives `K = (2Rσ0/ρ)(1 − σ1|v|/g) v`, the same observer as Theorem 3.1.
+//!
+//! Velocity mode (SPEC §1.4, §5): the state is the tracking error `(θ, θ̇, φ̇ − φ̇_ref)` and
+//! the design is recomputed each sample; the identity `y = −2Rv` holds pointwise for the
+//! current design, so `K = k v` with `v` the current state-feedback output still applies
+//! (the time variation of `S` is outside the theorem).
 //!
 //! What the theorems do *not* give by themselves: `V → 0` needs the closed loop *with the
 //! observer* to be zero-state detectable through `y`. For the LQ output `y ∝ v` it is (at

@@ -101,7 +101,7 @@ impl FrictionObserver for LuGreObserver {
 
     #[inline]
     fn update(&mut self, input: &ObserverInput, h: f64) -> Result<()> {
-        input.check_finite(h)?;
+        input.check(h)?;
         let p = self.model.params();
         let t = lugre_terms(&self.model, input.velocity);
         let k = self.gain.correction(input, p.sigma0, t.factor);

@@ -23,8 +23,8 @@ pub struct ObserverInput {
 }
 
 impl ObserverInput {
-    /// All fields finite, else the first offending one as [`ObserverError::NonFiniteInput`].
-    pub(crate) fn check_finite(&self, h: f64) -> Result<()> {
+    /// A valid sample period and finite fields, else the matching error.
+    pub(crate) fn check(&self, h: f64) -> Result<()> {
         if !(h.is_finite() && h >= 0.0) {
             return Err(ObserverError::InvalidSamplePeriod { value: h });
         }

@@ -7,9 +7,11 @@
 mod common;
 
 use common::{InertiaDahl, double_integrator_lq};
-use friction_models::DahlParams;
+use friction_models::{DahlParams, LuGreParams};
 use nalgebra::Vector2;
-use observers::{DahlObserverParams, FrictionObserver, Gain, ObserverInput, lq};
+use observers::{
+    DahlObserverParams, FrictionObserver, Gain, LuGreObserverParams, ObserverInput, lq,
+};
 use proptest::prelude::*;
 
 const H: f64 = 1e-3;
@@ -93,6 +95,20 @@ proptest! {
         c.set_state(zhat * 0.05);
         let (ka, kc) = (a.correction(&input), c.correction(&input));
         prop_assert!((ka - kc).abs() <= 1e-9 * (ka.abs() + 1e-12));
+        a.update(&input, H).unwrap();
+        c.update(&input, H).unwrap();
+        prop_assert!((a.state() - c.state()).abs() <= 1e-9 * (a.state().abs() + 1e-12));
+
+        // LuGre: both carry the factor 1 − σ1|v|/g, so they coincide as well.
+        let lugre = LuGreParams { sigma0: friction.sigma0, ..LuGreParams::canudas_1995() };
+        let mut a = LuGreObserverParams { friction: lugre, gain: Gain::PassiveOutput { rho } }.check().unwrap();
+        let mut c = LuGreObserverParams { friction: lugre, gain: Gain::Control { k } }.check().unwrap();
+        a.set_state(zhat * 1e-3);
+        c.set_state(zhat * 1e-3);
+        let (ka, kc) = (a.correction(&input), c.correction(&input));
+        prop_assert!((ka - kc).abs() <= 1e-9 * (ka.abs() + 1e-12));
+        let (fa, fc) = (a.estimate(&input), c.estimate(&input));
+        prop_assert!((fa - fc).abs() <= 1e-9 * (fa.abs() + 1e-12));
         a.update(&input, H).unwrap();
         c.update(&input, H).unwrap();
         prop_assert!((a.state() - c.state()).abs() <= 1e-9 * (a.state().abs() + 1e-12));
