@@ -12,6 +12,18 @@ pub enum ExperimentError {
     /// A friction model rejected its parameters.
     #[error(transparent)]
     Friction(#[from] friction_models::FrictionError),
+    /// The pendulum model rejected its parameters or a step failed.
+    #[error(transparent)]
+    Dynamics(#[from] furuta_dynamics::DynamicsError),
+    /// An LQ design failed.
+    #[error(transparent)]
+    Control(#[from] control::ControlError),
+    /// Identification failed.
+    #[error(transparent)]
+    Estimation(#[from] estimation::EstimationError),
+    /// An observer rejected its parameters.
+    #[error(transparent)]
+    Observer(#[from] observers::ObserverError),
     /// A parameter of a scenario, the lab or the simulation loop is invalid.
     #[error("parameter `{name}` = {value} is invalid: {reason}")]
     InvalidParameter {

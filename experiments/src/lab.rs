@@ -110,7 +110,12 @@ pub fn spec_with_scale(
 }
 
 /// A lab scenario at the calibrated friction level.
-pub fn spec(stem: &str, description: &str, compensator: CompensatorSpec, mode: ModeSpec) -> ScenarioSpec {
+pub fn spec(
+    stem: &str,
+    description: &str,
+    compensator: CompensatorSpec,
+    mode: ModeSpec,
+) -> ScenarioSpec {
     spec_with_scale(stem, description, compensator, mode, FRICTION_SCALE)
 }
 

@@ -37,7 +37,12 @@ pub const LAB_OBSERVER_GAIN: f64 = 15.0;
 fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec)> {
     vec![
         ("sim-nofric", "no friction, no compensation", FrictionSpec::None, CompensatorSpec::None),
-        ("sim-static", "filtered static friction, no compensation", SIM_STATIC, CompensatorSpec::None),
+        (
+            "sim-static",
+            "filtered static friction, no compensation",
+            SIM_STATIC,
+            CompensatorSpec::None,
+        ),
         (
             "sim-static-oracle",
             "filtered static friction, static map with the true parameters",
@@ -70,7 +75,10 @@ fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec
             "sim-dahl-observer",
             "Dahl friction, Dahl observer with RLS-identified parameters and K = k v",
             SIM_DAHL,
-            CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k: SIM_OBSERVER_GAIN },
+            CompensatorSpec::DahlObserver {
+                parameters: DahlSource::Identified,
+                k: SIM_OBSERVER_GAIN,
+            },
         ),
         (
             "sim-dahl-pi",
@@ -82,7 +90,10 @@ fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec
             "sim-dahl-ffb",
             "Dahl friction, friction feedback through saturation and 1/(0.01 s + 1)",
             SIM_DAHL,
-            CompensatorSpec::FrictionFeedback { time_constant: 0.01, saturation: SIM_FFB_SATURATION },
+            CompensatorSpec::FrictionFeedback {
+                time_constant: 0.01,
+                saturation: SIM_FFB_SATURATION,
+            },
         ),
     ]
 }
@@ -107,12 +118,18 @@ fn lab_table() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
         (
             "lab-ffb",
             "virtual lab, friction feedback through saturation and 1/(0.05 s + 1)",
-            CompensatorSpec::FrictionFeedback { time_constant: 0.05, saturation: lab::FFB_SATURATION },
+            CompensatorSpec::FrictionFeedback {
+                time_constant: 0.05,
+                saturation: lab::FFB_SATURATION,
+            },
         ),
         (
             "lab-dahl-observer",
             "virtual lab, Dahl observer with RLS-identified parameters",
-            CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k: LAB_OBSERVER_GAIN },
+            CompensatorSpec::DahlObserver {
+                parameters: DahlSource::Identified,
+                k: LAB_OBSERVER_GAIN,
+            },
         ),
     ]
 }
@@ -122,7 +139,13 @@ fn modes() -> [ModeSpec; 2] {
 }
 
 /// The simulation scenario `stem-mode` (SPEC §5.1): `h = 1 ms`, CARE designs, exact sensors.
-fn sim_spec(stem: &str, description: &str, friction: FrictionSpec, compensator: CompensatorSpec, mode: ModeSpec) -> ScenarioSpec {
+fn sim_spec(
+    stem: &str,
+    description: &str,
+    friction: FrictionSpec,
+    compensator: CompensatorSpec,
+    mode: ModeSpec,
+) -> ScenarioSpec {
     ScenarioSpec {
         id: format!("{stem}-{}", mode.short()),
         description: description.to_owned(),
@@ -169,7 +192,10 @@ pub fn ids() -> Vec<String> {
 /// # Errors
 /// [`ExperimentError::UnknownScenario`].
 pub fn find(id: &str) -> Result<ScenarioSpec> {
-    all().into_iter().find(|s| s.id == id).ok_or_else(|| ExperimentError::UnknownScenario { id: id.to_owned() })
+    all()
+        .into_iter()
+        .find(|s| s.id == id)
+        .ok_or_else(|| ExperimentError::UnknownScenario { id: id.to_owned() })
 }
 
 #[cfg(test)]
@@ -185,9 +211,20 @@ mod tests {
         sorted.dedup();
         assert_eq!(sorted.len(), ids.len());
         for stem in [
-            "sim-nofric", "sim-static", "sim-static-oracle", "sim-static-rls", "sim-dahl",
-            "sim-dahl-oracle", "sim-dahl-observer", "sim-dahl-pi", "sim-dahl-ffb", "lab-none",
-            "lab-static", "lab-pi", "lab-ffb", "lab-dahl-observer",
+            "sim-nofric",
+            "sim-static",
+            "sim-static-oracle",
+            "sim-static-rls",
+            "sim-dahl",
+            "sim-dahl-oracle",
+            "sim-dahl-observer",
+            "sim-dahl-pi",
+            "sim-dahl-ffb",
+            "lab-none",
+            "lab-static",
+            "lab-pi",
+            "lab-ffb",
+            "lab-dahl-observer",
         ] {
             for m in ["pos", "vel"] {
                 assert!(ids.contains(&format!("{stem}-{m}")), "{stem}-{m}");

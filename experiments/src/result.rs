@@ -78,8 +78,10 @@ impl Summary {
     /// # Errors
     /// [`ExperimentError::Serialise`] (never for finite data; non-finite numbers become null).
     pub fn to_json(&self) -> Result<String> {
-        let mut s = serde_json::to_string_pretty(self)
-            .map_err(|e| ExperimentError::Serialise { what: "summary.json", reason: e.to_string() })?;
+        let mut s = serde_json::to_string_pretty(self).map_err(|e| ExperimentError::Serialise {
+            what: "summary.json",
+            reason: e.to_string(),
+        })?;
         s.push('\n');
         Ok(s)
     }

@@ -25,13 +25,13 @@
 //! [`crate::scenario`]. Nothing is allocated per sample except the recorded rows, whose
 //! buffers are reserved up front.
 
-use control::{Compensator, CompensatorInput};
 use estimation::{DahlIdentifier, FrictionEstimator, RecursiveEstimator, StaticIdentifier};
 use friction_models::FrictionModel;
 use furuta_dynamics::{Actuator, Furuta, FurutaState, Measurement, Sensors};
 use nalgebra::SVector;
 use observers::{FrictionObserver, ObserverInput};
 
+use crate::compensation::{Compensator, CompensatorInput};
 use crate::error::{ExperimentError, Result};
 use crate::metric::{CostAccumulator, Divergence, check_divergence};
 use crate::output::TimeSeries;
@@ -68,7 +68,11 @@ impl FrictionObserver for NoObserver {
     fn estimate(&self, _input: &ObserverInput) -> f64 {
         0.0
     }
-    fn update(&mut self, _input: &ObserverInput, _h: f64) -> observers::Result<()> {
+    fn update(
+        &mut self,
+        _input: &ObserverInput,
+        _h: f64,
+    ) -> std::result::Result<(), observers::ObserverError> {
         Ok(())
     }
     fn reset(&mut self) {}
@@ -94,9 +98,9 @@ pub enum Identifier {
     /// No identification.
     None,
     /// Coulomb + viscous per direction (SPEC §4.2).
-    Static(StaticIdentifier),
+    Static(Box<StaticIdentifier>),
     /// The Dahl regression (SPEC §4.3).
-    Dahl(DahlIdentifier),
+    Dahl(Box<DahlIdentifier>),
 }
 
 /// Fixed settings of one run.
@@ -121,7 +125,8 @@ impl LoopSettings {
     /// [`ExperimentError::InvalidParameter`] for a non-positive `h`, `T` or `substeps`, or
     /// a horizon shorter than one sample.
     pub fn samples(&self) -> Result<usize> {
-        let bad = |name, value, reason| Err(ExperimentError::InvalidParameter { name, value, reason });
+        let bad =
+            |name, value, reason| Err(ExperimentError::InvalidParameter { name, value, reason });
         if !(self.h.is_finite() && self.h > 0.0) {
             return bad("h", self.h, "sample period must be finite and positive");
         }
@@ -217,7 +222,6 @@ impl<F: FrictionModel, M, K: Compensator, O: FrictionObserver> ClosedLoop<'_, F,
         let mut state = settings.initial;
         let mut u_prev = 0.0;
         let mut divergence = None;
-        let mut row = [0.0; TRACE_COLUMNS.len()];
         for k in 0..n {
             let t = k as f64 * h;
             let mech = [state.theta, state.theta_dot, state.phi, state.phi_dot];
@@ -228,24 +232,28 @@ impl<F: FrictionModel, M, K: Compensator, O: FrictionObserver> ClosedLoop<'_, F,
             let y = self.sensors.measure(&state);
             let v = self.mode.feedback(t, &y)?;
             let estimate = self.estimator.update(&y.as_vector(), u_prev);
-            let mut obs_input =
-                ObserverInput { velocity: y.phi_dot, control: v, passive_output: 0.0, applied: 0.0 };
+            let mut obs_input = ObserverInput {
+                velocity: y.phi_dot,
+                control: v,
+                passive_output: 0.0,
+                applied: 0.0,
+            };
             let observer_estimate = self.observer.estimate(&obs_input);
             let friction_estimate = match self.estimate_source {
                 EstimateSource::Estimator => estimate.unwrap_or(0.0),
                 EstimateSource::Observer => observer_estimate,
             };
-            let u = self.compensator.compensate(
-                v,
-                &CompensatorInput { t, h, velocity: y.phi_dot, friction_estimate },
-            );
+            let u = self
+                .compensator
+                .compensate(v, &CompensatorInput { t, h, velocity: y.phi_dot, friction_estimate });
             if !u.is_finite() {
-                divergence = Some(Divergence { time: t, reason: format!("command u = {u} is not finite") });
+                divergence =
+                    Some(Divergence { time: t, reason: format!("command u = {u} is not finite") });
                 break;
             }
             cost.add(&self.mode.cost_state(t, &state), u);
             if k % settings.record_every == 0 {
-                row = [
+                let row = [
                     t,
                     state.theta,
                     state.theta_dot,
@@ -262,7 +270,9 @@ impl<F: FrictionModel, M, K: Compensator, O: FrictionObserver> ClosedLoop<'_, F,
                 ];
                 trace.push(&row)?;
             }
-            if let Err(e) = self.plant.step(&mut state, self.actuator.apply(u), h, settings.substeps) {
+            if let Err(e) =
+                self.plant.step(&mut state, self.actuator.apply(u), h, settings.substeps)
+            {
                 divergence = Some(Divergence { time: t, reason: e.to_string() });
                 break;
             }
@@ -274,13 +284,12 @@ impl<F: FrictionModel, M, K: Compensator, O: FrictionObserver> ClosedLoop<'_, F,
             if let Some(f) = estimate {
                 match &mut self.identifier {
                     Identifier::None => {}
-                    Identifier::Static(id) => id.update(&y.phi_dot, f)?,
-                    Identifier::Dahl(id) => id.update(&y.phi_dot, f)?,
+                    Identifier::Static(id) => id.update(&self.estimator.velocity(), f)?,
+                    Identifier::Dahl(id) => id.update(&self.estimator.velocity(), f)?,
                 }
             }
             u_prev = u;
         }
-        let _ = row;
         Ok(RunOutcome {
             j: if divergence.is_none() { cost.value() } else { None },
             divergence,

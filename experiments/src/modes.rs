@@ -1,0 +1,196 @@
+//! The two modes of the thesis (§4.2, SPEC §3.1, §5): position control and velocity
+//! tracking, each an LQ state feedback on the linearisation of SPEC §1.4.
+//!
+//! Continuous designs solve the CARE; discrete designs discretise the linear model with
+//! zero-order hold at the sample period (`control::discretize::zoh_static`) and solve the DARE. The gain may be multiplied by a factor (the lab's 2, thesis §7).
+
+use control::discretize::zoh_static;
+use control::lq::{dlqr_static, lqr_static};
+use furuta_dynamics::{
+    FurutaParams, FurutaState, Measurement, linearize_position, linearize_velocity,
+};
+use nalgebra::{RowSVector, SMatrix, SVector, Vector3, Vector4};
+
+use crate::error::{ExperimentError, Result};
+use crate::sim::Mode;
+use crate::spec::DesignKind;
+
+/// Position-mode weights `Q = diag(100, 1, 5, 0.1)`, `R = 70` (SPEC §3.1).
+pub const POSITION_Q: [f64; 4] = [100.0, 1.0, 5.0, 0.1];
+/// Position-mode `R`.
+pub const POSITION_R: f64 = 70.0;
+/// Velocity-mode weights `Q = diag(100, 1, 10)`, `R = 60` (SPEC §3.1).
+pub const VELOCITY_Q: [f64; 3] = [100.0, 1.0, 10.0];
+/// Velocity-mode `R`.
+pub const VELOCITY_R: f64 = 60.0;
+
+/// A mode's LQ gain `L` (`v = −L x`): CARE, or ZOH at `h` then DARE.
+///
+/// # Errors
+/// [`ExperimentError::Control`] when the Riccati solver finds no stabilising solution.
+pub fn design<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &[f64; N],
+    r: f64,
+    kind: DesignKind,
+    h: f64,
+) -> Result<RowSVector<f64, N>> {
+    let q = SMatrix::<f64, N, N>::from_diagonal(&SVector::from_column_slice(q));
+    let d = match kind {
+        DesignKind::Continuous => lqr_static(a, b, &q, r)?,
+        DesignKind::Discrete => {
+            let (ad, bd) = zoh_static::<N, 1>(a, &nalgebra::SMatrix::<f64, N, 1>::from(*b), h)?;
+            let bd = SVector::<f64, N>::from(bd);
+            dlqr_static(&ad, &bd, &q, r)?
+        }
+    };
+    Ok(d.gain)
+}
+
+/// Position control: `v = −factor · L (y − 0)` on `(θ, θ̇, φ, φ̇)`, `φ_ref = 0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PositionMode {
+    gain: RowSVector<f64, 4>,
+}
+
+impl PositionMode {
+    /// The design for `params` (linearised at `φ̇0 = 0`), multiplied by `factor`.
+    ///
+    /// # Errors
+    /// A failed design or a non-finite factor.
+    pub fn new(params: &FurutaParams, kind: DesignKind, h: f64, factor: f64) -> Result<Self> {
+        check_factor(factor)?;
+        let lin = linearize_position(params, 0.0);
+        let gain = design::<4>(&lin.a, &lin.b, &POSITION_Q, POSITION_R, kind, h)? * factor;
+        Ok(Self { gain })
+    }
+
+    /// The gain `L` (including the factor).
+    pub fn gain(&self) -> &RowSVector<f64, 4> {
+        &self.gain
+    }
+}
+
+fn check_factor(factor: f64) -> Result<()> {
+    if factor.is_finite() && factor > 0.0 {
+        Ok(())
+    } else {
+        Err(ExperimentError::InvalidParameter {
+            name: "design.factor",
+            value: factor,
+            reason: "must be finite and positive",
+        })
+    }
+}
+
+impl Mode<4> for PositionMode {
+    fn feedback(&mut self, _t: f64, y: &Measurement) -> Result<f64> {
+        Ok(-(self.gain * y.as_vector())[0])
+    }
+    fn cost_state(&self, _t: f64, x: &FurutaState) -> SVector<f64, 4> {
+        Vector4::new(x.theta, x.theta_dot, x.phi, x.phi_dot)
+    }
+    fn reference(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn weights(&self) -> (SVector<f64, 4>, f64) {
+        (SVector::from(POSITION_Q), POSITION_R)
+    }
+    fn reset(&mut self) {}
+}
+
+/// Velocity tracking of `φ̇_ref(t) = A sin(−ω t)` on `(θ, θ̇, φ̇ − φ̇_ref)`, with the design
+/// recomputed every sample at `φ̇0 = φ̇_ref(t_k)` (the linearisation depends on `φ̇0`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct VelocityMode {
+    params: FurutaParams,
+    kind: DesignKind,
+    h: f64,
+    factor: f64,
+    amplitude: f64,
+    angular_frequency: f64,
+}
+
+impl VelocityMode {
+    /// Velocity tracking for `params`.
+    ///
+    /// # Errors
+    /// A non-finite factor, amplitude or frequency.
+    pub fn new(
+        params: &FurutaParams,
+        kind: DesignKind,
+        h: f64,
+        factor: f64,
+        amplitude: f64,
+        angular_frequency: f64,
+    ) -> Result<Self> {
+        check_factor(factor)?;
+        for (name, value) in
+            [("mode.amplitude", amplitude), ("mode.angular_frequency", angular_frequency)]
+        {
+            if !value.is_finite() {
+                return Err(ExperimentError::InvalidParameter {
+                    name,
+                    value,
+                    reason: "must be finite",
+                });
+            }
+        }
+        Ok(Self { params: *params, kind, h, factor, amplitude, angular_frequency })
+    }
+
+    /// The reference `φ̇_ref(t) = A sin(−ω t)`.
+    pub fn reference_speed(&self, t: f64) -> f64 {
+        self.amplitude * (-self.angular_frequency * t).sin()
+    }
+
+    /// The gain at the operating point `φ̇0` (including the factor).
+    ///
+    /// # Errors
+    /// A failed design.
+    pub fn gain_at(&self, phi_dot0: f64) -> Result<RowSVector<f64, 3>> {
+        let lin = linearize_velocity(&self.params, phi_dot0);
+        Ok(design::<3>(&lin.a, &lin.b, &VELOCITY_Q, VELOCITY_R, self.kind, self.h)? * self.factor)
+    }
+}
+
+impl Mode<3> for VelocityMode {
+    fn feedback(&mut self, t: f64, y: &Measurement) -> Result<f64> {
+        let r = self.reference_speed(t);
+        let gain = self.gain_at(r)?;
+        Ok(-(gain * Vector3::new(y.theta, y.theta_dot, y.phi_dot - r))[0])
+    }
+    fn cost_state(&self, t: f64, x: &FurutaState) -> SVector<f64, 3> {
+        Vector3::new(x.theta, x.theta_dot, x.phi_dot - self.reference_speed(t))
+    }
+    fn reference(&self, t: f64) -> f64 {
+        self.reference_speed(t)
+    }
+    fn weights(&self) -> (SVector<f64, 3>, f64) {
+        (SVector::from(VELOCITY_Q), VELOCITY_R)
+    }
+    fn reset(&mut self) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn position_gain_matches_the_thesis() {
+        // SPEC §1.2: L ≈ [−2.6042, −0.44718, −0.26726, −0.18520].
+        let m = PositionMode::new(&FurutaParams::lund_2002(), DesignKind::Continuous, 1e-3, 1.0)
+            .unwrap();
+        let expected = [-2.6042, -0.44718, -0.26726, -0.18520];
+        for (g, e) in m.gain().iter().zip(expected) {
+            assert!((g - e).abs() < 1e-4, "{g} vs {e}");
+        }
+        // The discrete design at a short period approaches the continuous one.
+        let d =
+            PositionMode::new(&FurutaParams::lund_2002(), DesignKind::Discrete, 1e-4, 2.0).unwrap();
+        for (g, e) in d.gain().iter().zip(expected) {
+            assert!((g - 2.0 * e).abs() < 0.02 * e.abs(), "{g} vs {e}");
+        }
+    }
+}
