@@ -39,7 +39,7 @@ pub const PENDULUM_OFFSET: f64 = 0.004;
 /// Seed of the sensor noise.
 pub const SEED: u64 = 2004;
 /// The one calibrated number (see the module docs).
-pub const FRICTION_SCALE: f64 = 1.0;
+pub const FRICTION_SCALE: f64 = 0.5375;
 /// Time over which the PI's `Ki` is ramped from 0 (s).
 pub const PI_RAMP_TIME: f64 = 5.0;
 /// Saturation of the friction-feedback estimate (N·m).

@@ -7,6 +7,7 @@ pub mod compensation;
 pub mod config;
 pub mod error;
 pub mod lab;
+pub mod lugre_track;
 pub mod metric;
 pub mod modes;
 pub mod output;
@@ -17,5 +18,6 @@ pub mod result;
 pub mod scenario;
 pub mod sim;
 pub mod spec;
+pub mod study;
 
 pub use error::{ExperimentError, Result};

@@ -4,12 +4,14 @@
 //! Continuous designs solve the CARE; discrete designs discretise the linear model with
 //! zero-order hold at the sample period (`control::discretize::zoh_static`) and solve the DARE. The gain may be multiplied by a factor (the lab's 2, thesis §7).
 
+use control::controller::{Controller, Design, StateFeedback, VelocityTracking};
 use control::discretize::zoh_static;
 use control::lq::{dlqr_static, lqr_static};
+use control::weights::Weights;
 use furuta_dynamics::{
     FurutaParams, FurutaState, Measurement, linearize_position, linearize_velocity,
 };
-use nalgebra::{RowSVector, SMatrix, SVector, Vector3, Vector4};
+use nalgebra::{Matrix3, RowSVector, SMatrix, SVector, Vector3, Vector4};
 
 use crate::error::{ExperimentError, Result};
 use crate::sim::Mode;
@@ -51,7 +53,7 @@ pub fn design<const N: usize>(
 /// Position control: `v = −factor · L (y − 0)` on `(θ, θ̇, φ, φ̇)`, `φ_ref = 0`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PositionMode {
-    gain: RowSVector<f64, 4>,
+    feedback: StateFeedback<4>,
 }
 
 impl PositionMode {
@@ -62,13 +64,13 @@ impl PositionMode {
     pub fn new(params: &FurutaParams, kind: DesignKind, h: f64, factor: f64) -> Result<Self> {
         check_factor(factor)?;
         let lin = linearize_position(params, 0.0);
-        let gain = design::<4>(&lin.a, &lin.b, &POSITION_Q, POSITION_R, kind, h)? * factor;
-        Ok(Self { gain })
+        let gain = design::<4>(&lin.a, &lin.b, &POSITION_Q, POSITION_R, kind, h)?;
+        Ok(Self { feedback: StateFeedback::new(gain)?.with_factor(factor)? })
     }
 
-    /// The gain `L` (including the factor).
+    /// The gain `L` (without the factor).
     pub fn gain(&self) -> &RowSVector<f64, 4> {
-        &self.gain
+        self.feedback.gain()
     }
 }
 
@@ -85,8 +87,8 @@ fn check_factor(factor: f64) -> Result<()> {
 }
 
 impl Mode<4> for PositionMode {
-    fn feedback(&mut self, _t: f64, y: &Measurement) -> Result<f64> {
-        Ok(-(self.gain * y.as_vector())[0])
+    fn feedback(&mut self, t: f64, y: &Measurement) -> Result<f64> {
+        Ok(self.feedback.control(t, &y.as_vector())?)
     }
     fn cost_state(&self, _t: f64, x: &FurutaState) -> SVector<f64, 4> {
         Vector4::new(x.theta, x.theta_dot, x.phi, x.phi_dot)
@@ -97,26 +99,39 @@ impl Mode<4> for PositionMode {
     fn weights(&self) -> (SVector<f64, 4>, f64) {
         (SVector::from(POSITION_Q), POSITION_R)
     }
-    fn reset(&mut self) {}
+    fn reset(&mut self) {
+        self.feedback.reset();
+    }
 }
 
+/// The reference `φ̇_ref(t)` of a velocity run.
+pub type Reference = Box<dyn Fn(f64) -> f64 + Send + Sync>;
+/// The velocity-mode linearisation `φ̇0 ↦ (A, B)` (SPEC §1.4).
+pub type Linearisation = Box<dyn Fn(f64) -> (Matrix3<f64>, Vector3<f64>) + Send + Sync>;
+
 /// Velocity tracking of `φ̇_ref(t) = A sin(−ω t)` on `(θ, θ̇, φ̇ − φ̇_ref)`, with the design
-/// recomputed every sample at `φ̇0 = φ̇_ref(t_k)` (the linearisation depends on `φ̇0`).
-#[derive(Debug, Clone, PartialEq)]
+/// recomputed every sample at `φ̇0 = φ̇_ref(t_k)` (control's `VelocityTracking`).
 pub struct VelocityMode {
-    params: FurutaParams,
-    kind: DesignKind,
-    h: f64,
-    factor: f64,
+    tracking: VelocityTracking<Reference, Linearisation>,
     amplitude: f64,
     angular_frequency: f64,
+}
+
+impl std::fmt::Debug for VelocityMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VelocityMode")
+            .field("tracking", &self.tracking)
+            .field("amplitude", &self.amplitude)
+            .field("angular_frequency", &self.angular_frequency)
+            .finish()
+    }
 }
 
 impl VelocityMode {
     /// Velocity tracking for `params`.
     ///
     /// # Errors
-    /// A non-finite factor, amplitude or frequency.
+    /// A non-finite factor, amplitude or frequency, or a bad sample period.
     pub fn new(
         params: &FurutaParams,
         kind: DesignKind,
@@ -137,7 +152,20 @@ impl VelocityMode {
                 });
             }
         }
-        Ok(Self { params: *params, kind, h, factor, amplitude, angular_frequency })
+        let p = *params;
+        let reference: Reference = Box::new(move |t| amplitude * (-angular_frequency * t).sin());
+        let linearisation: Linearisation = Box::new(move |w0| {
+            let lin = linearize_velocity(&p, w0);
+            (lin.a, lin.b)
+        });
+        let design = match kind {
+            DesignKind::Continuous => Design::Continuous,
+            DesignKind::Discrete => Design::Discrete { h },
+        };
+        let tracking = VelocityTracking::new(reference, linearisation, design)?
+            .with_weights(Weights::diagonal(VELOCITY_Q, VELOCITY_R))
+            .with_factor(factor)?;
+        Ok(Self { tracking, amplitude, angular_frequency })
     }
 
     /// The reference `φ̇_ref(t) = A sin(−ω t)`.
@@ -145,21 +173,18 @@ impl VelocityMode {
         self.amplitude * (-self.angular_frequency * t).sin()
     }
 
-    /// The gain at the operating point `φ̇0` (including the factor).
+    /// The gain at the operating point `φ̇0` (without the factor).
     ///
     /// # Errors
     /// A failed design.
     pub fn gain_at(&self, phi_dot0: f64) -> Result<RowSVector<f64, 3>> {
-        let lin = linearize_velocity(&self.params, phi_dot0);
-        Ok(design::<3>(&lin.a, &lin.b, &VELOCITY_Q, VELOCITY_R, self.kind, self.h)? * self.factor)
+        Ok(self.tracking.gain_at(phi_dot0)?)
     }
 }
 
 impl Mode<3> for VelocityMode {
     fn feedback(&mut self, t: f64, y: &Measurement) -> Result<f64> {
-        let r = self.reference_speed(t);
-        let gain = self.gain_at(r)?;
-        Ok(-(gain * Vector3::new(y.theta, y.theta_dot, y.phi_dot - r))[0])
+        Ok(self.tracking.control(t, &Vector3::new(y.theta, y.theta_dot, y.phi_dot))?)
     }
     fn cost_state(&self, t: f64, x: &FurutaState) -> SVector<f64, 3> {
         Vector3::new(x.theta, x.theta_dot, x.phi_dot - self.reference_speed(t))
@@ -170,7 +195,9 @@ impl Mode<3> for VelocityMode {
     fn weights(&self) -> (SVector<f64, 3>, f64) {
         (SVector::from(VELOCITY_Q), VELOCITY_R)
     }
-    fn reset(&mut self) {}
+    fn reset(&mut self) {
+        self.tracking.reset();
+    }
 }
 
 #[cfg(test)]
@@ -190,7 +217,7 @@ mod tests {
         let d =
             PositionMode::new(&FurutaParams::lund_2002(), DesignKind::Discrete, 1e-4, 2.0).unwrap();
         for (g, e) in d.gain().iter().zip(expected) {
-            assert!((g - 2.0 * e).abs() < 0.02 * e.abs(), "{g} vs {e}");
+            assert!((g - e).abs() < 0.02 * e.abs(), "{g} vs {e}");
         }
     }
 }

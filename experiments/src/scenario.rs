@@ -156,7 +156,7 @@ fn evaluation_parts(
         reason: "identified parameters requested but the identification run produced none",
     };
     Ok(match *spec {
-        CompensatorSpec::None => (AnyCompensator::None, None),
+        CompensatorSpec::None => (AnyCompensator::none(), None),
         CompensatorSpec::StaticMap { parameters, dead_zone } => {
             let (positive, negative) = match parameters {
                 StaticSource::Given { coulomb, viscous } => {
@@ -168,13 +168,13 @@ fn evaluation_parts(
                     _ => return Err(missing()),
                 },
             };
-            (AnyCompensator::StaticMap { positive, negative, dead_zone }, None)
+            (AnyCompensator::static_map(positive, negative, dead_zone)?, None)
         }
         CompensatorSpec::Pi { ki, ramp_time } => {
-            (AnyCompensator::Pi { ki, ramp_time: ramp_time.unwrap_or(0.0), integral: 0.0 }, None)
+            (AnyCompensator::pi(ki, ramp_time.unwrap_or(0.0))?, None)
         }
         CompensatorSpec::FrictionFeedback { time_constant, saturation } => {
-            (AnyCompensator::FrictionFeedback { time_constant, saturation, filtered: 0.0 }, None)
+            (AnyCompensator::friction_feedback(time_constant, saturation)?, None)
         }
         CompensatorSpec::DahlObserver { parameters, k } => {
             let friction = match parameters {
@@ -188,8 +188,12 @@ fn evaluation_parts(
             };
             let gain = if k == 0.0 { Gain::None } else { Gain::Control { k } };
             let observer = DahlObserverParams { friction, gain }.check()?;
-            (AnyCompensator::Observer, Some(observer))
+            (AnyCompensator::observer(), Some(observer))
         }
+        // Run by `crate::lugre_track::run`, which `run` dispatches to first.
+        CompensatorSpec::LugreObserver(_)
+        | CompensatorSpec::DisturbanceObserver(_)
+        | CompensatorSpec::AdaptiveLugreObserver(_) => (AnyCompensator::observer(), None),
     })
 }
 
@@ -334,7 +338,8 @@ fn identify(spec: &ScenarioSpec) -> Result<(Identified, RunOutcome)> {
             ..
         }
     );
-    let run = run_loop(spec, spec.identification_horizon, AnyCompensator::None, None, identifier)?;
+    let run =
+        run_loop(spec, spec.identification_horizon, AnyCompensator::none(), None, identifier)?;
     let identified = match &run.identifier {
         Identifier::Static(id) => {
             let e = id.try_estimate()?;
@@ -388,6 +393,9 @@ fn unreachable_identifier() -> Result<Identified> {
 pub fn run(spec: &ScenarioSpec) -> Result<ScenarioResult> {
     let start = Instant::now();
     check_spec(spec)?;
+    if crate::lugre_track::handles(&spec.compensator) {
+        return crate::lugre_track::run(spec);
+    }
     let (identified, identification_trace) = if spec.compensator.needs_identification() {
         let (id, run) = identify(spec)?;
         if let Some(d) = run.divergence {
@@ -454,7 +462,7 @@ pub fn run_with_observer(spec: &ScenarioSpec, friction: DahlParams, k: f64) -> R
     let gain = if k == 0.0 { Gain::None } else { Gain::Control { k } };
     let observer = DahlObserverParams { friction, gain }.check()?;
     let _ = observer.state();
-    run_loop(spec, spec.horizon, AnyCompensator::Observer, Some(observer), Identifier::None)
+    run_loop(spec, spec.horizon, AnyCompensator::observer(), Some(observer), Identifier::None)
 }
 
 /// Checks every parameter of `spec` by building its components, without running it.

@@ -25,13 +25,13 @@
 //! [`crate::scenario`]. Nothing is allocated per sample except the recorded rows, whose
 //! buffers are reserved up front.
 
+use control::compensator::{Compensator, CompensatorInput};
 use estimation::{DahlIdentifier, FrictionEstimator, RecursiveEstimator, StaticIdentifier};
 use friction_models::FrictionModel;
 use furuta_dynamics::{Actuator, Furuta, FurutaState, Measurement, Sensors};
 use nalgebra::SVector;
 use observers::{FrictionObserver, ObserverInput};
 
-use crate::compensation::{Compensator, CompensatorInput};
 use crate::error::{ExperimentError, Result};
 use crate::metric::{CostAccumulator, Divergence, check_divergence};
 use crate::output::TimeSeries;

@@ -297,6 +297,12 @@ pub enum CompensatorSpec {
         #[serde(default)]
         k: f64,
     },
+    /// `u = v + F̂` from a LuGre observer (the LuGre track, [`crate::lugre_track`]).
+    LugreObserver(crate::lugre_track::LugreObserverSpec),
+    /// `u = v + d̂` from a disturbance observer ([`crate::lugre_track`]).
+    DisturbanceObserver(crate::lugre_track::DisturbanceObserverSpec),
+    /// `u = v + F̂` from an adaptive LuGre observer ([`crate::lugre_track`]).
+    AdaptiveLugreObserver(crate::lugre_track::AdaptiveObserverSpec),
 }
 
 impl CompensatorSpec {

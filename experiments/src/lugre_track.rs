@@ -1,0 +1,582 @@
+//! The LuGre track (beyond the thesis): the simulation of SPEC §5.1 with a LuGre plant,
+//! identified by the staged method of SPEC §4.4 and compensated by the LuGre observer with
+//! the gains of Theorems 3.1 and 3.2, beside the thesis's methods and the observers added
+//! beyond it.
+//!
+//! # The plant
+//!
+//! `lund-2002` pendulum, `h = 1 ms`, CARE designs, exact sensors (as SPEC §5.1), with the
+//! symmetric LuGre arm friction [`SIM_LUGRE`]:
+//!
+//! | `σ0` | `σ1` | `σ2` | `fc` | `fs` | `vs` |
+//! | --- | --- | --- | --- | --- | --- |
+//! | 30 N·m/rad | 0.05 N·m·s/rad | 0.04 N·m·s/rad | 0.1 N·m | 0.15 N·m | 0.1 rad/s |
+//!
+//! The Coulomb and viscous levels are those of the thesis's Dahl simulation (`fc = 0.1`,
+//! `fv = 0.04`); the stiction excess of 50 % and `vs = 0.1 rad/s` put the Stribeck dip in
+//! the arm-speed range of the runs; `σ0 = 30` gives a bristle length `fs/σ0 = 5 mrad` and a
+//! presliding resonance near 130 rad/s, well inside the 1 kHz sampling; the model is
+//! dissipative (`σ2 = 0.04 > σ1 (fs − fc)/fc = 0.025`).
+//!
+//! # The methods
+//!
+//! | id stem | compensation |
+//! | --- | --- |
+//! | `sim-lugre-none` | none |
+//! | `sim-lugre-pi` | PI `1 + 30/s` |
+//! | `sim-lugre-ffb` | friction feedback, saturation [`FFB_SATURATION`], `1/(0.01 s + 1)` |
+//! | `sim-lugre-dahl-observer` | Dahl observer, RLS Dahl identification (SPEC §4.3), `K = k v` |
+//! | `sim-lugre-oracle` | LuGre observer with the true parameters, `K = 0` |
+//! | `sim-lugre-observer31` | LuGre observer, staged identification, Theorem 3.1 `K = −(σ0/ρ)(1 − σ1|v|/g) y` |
+//! | `sim-lugre-observer32` | LuGre observer, staged identification, Theorem 3.2 `K = k (1 − σ1|v|/g) v` |
+//! | `sim-lugre-dob` | disturbance observer `J ω̇ = u − d`, `J = Ja`, both poles at `−ω0` |
+//! | `sim-lugre-adaptive` | adaptive LuGre observer (level `θ̂` and `ẑ`), staged identification |
+//!
+//! The passive output of Theorem 3.1 is `y = −2 R v` with `R` the mode's LQ weight
+//! (`observers::lq`: for the Riccati solution `2BᵀSx = −2Rv`); the simulation loop hands the
+//! observers `v`, and [`LqPassiveOutput`] forms `y` from it. For an LQ loop Theorem 3.1 with
+//! `ρ` and Theorem 3.2 with `k = 2Rσ0/ρ` are the same observer; the two scenarios have their
+//! own gains, each chosen by its own sweep ([`gain_sweep`], asserted by
+//! `tests/lugre_track.rs`): [`OBSERVER31_RHO`], [`OBSERVER32_GAIN`], [`DOB_BANDWIDTH`],
+//! [`ADAPTATION_GAIN`].
+//!
+//! The identified scenarios follow SPEC §4.4: the staged experiments (constant-velocity runs,
+//! presliding ramp, torque step; `estimation::LuGreIdentification` with its default plan and
+//! the scenario's sensors) run on the scenario's plant before the evaluation run; the result
+//! is cached per plant friction (it is a deterministic function of it) and its parameters go
+//! into the summary.
+
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use estimation::{FrictionEstimator, IdentificationPlan, LuGreIdentification};
+use friction_models::{LuGreParams, MicroDamping};
+use furuta_dynamics::{ActuatorParams, Furuta, FurutaState, SensorParams};
+use observers::{
+    AdaptiveLuGreObserverParams, DisturbanceObserverParams, FrictionObserver, Gain,
+    LuGreObserverParams, ObserverInput,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::compensation::AnyCompensator;
+use crate::error::{ExperimentError, Result};
+use crate::modes::{POSITION_R, PositionMode, VELOCITY_R, VelocityMode};
+use crate::result::{ScenarioResult, ScenarioSummary, Status};
+use crate::scenario::{RECORD_PERIOD, friction, plant_params};
+use crate::sim::{ClosedLoop, EstimateSource, Identifier, LoopSettings, RunOutcome};
+use crate::spec::{
+    CompensatorSpec, DahlSource, DesignKind, DesignSpec, FrictionSpec, ModeSpec, PlantSpec,
+    ScenarioSpec,
+};
+
+/// The LuGre track's plant friction (module docs).
+pub const SIM_LUGRE: FrictionSpec = FrictionSpec::Lugre {
+    sigma0: 30.0,
+    sigma1: 0.05,
+    coulomb: 0.1,
+    stiction: 0.15,
+    stribeck_velocity: 0.1,
+    viscous: 0.04,
+};
+
+/// Integral gain of `sim-lugre-pi` (1/s), as `sim-dahl-pi`.
+pub const PI_GAIN: f64 = 30.0;
+/// Low-pass time constant of `sim-lugre-ffb` (s), as `sim-dahl-ffb`.
+pub const FFB_TIME_CONSTANT: f64 = 0.01;
+/// Saturation of the friction-feedback estimate (N·m): twice the stiction level `fs`, so the
+/// differentiation spikes are clipped while the friction itself passes.
+pub const FFB_SATURATION: f64 = 0.3;
+/// Theorem 3.2 gain of the Dahl observer on the LuGre plant (rad/(s·N·m)), chosen by
+/// [`gain_sweep`] on `sim-lugre-dahl-observer-pos`.
+pub const DAHL_OBSERVER_GAIN: f64 = 3.0;
+/// Theorem 3.1 storage weight `ρ` of `sim-lugre-observer31`, chosen by [`gain_sweep`] on
+/// `sim-lugre-observer31-pos`.
+pub const OBSERVER31_RHO: f64 = 1400.0;
+/// Theorem 3.2 gain `k` of `sim-lugre-observer32` (rad/(s·N·m)), chosen by [`gain_sweep`] on
+/// `sim-lugre-observer32-pos`.
+pub const OBSERVER32_GAIN: f64 = 3.0;
+/// Bandwidth `ω0` of `sim-lugre-dob` (rad/s), chosen by [`gain_sweep`] on `sim-lugre-dob-pos`.
+pub const DOB_BANDWIDTH: f64 = 30.0;
+/// Adaptation gain `γ` of `sim-lugre-adaptive`, chosen by [`gain_sweep`] on
+/// `sim-lugre-adaptive-pos` (with `ρ` = [`OBSERVER31_RHO`]).
+pub const ADAPTATION_GAIN: f64 = 1.0;
+/// Projection bounds of the adaptive observer's level `θ̂` (around the identified 1).
+pub const ADAPTIVE_LEVEL_BOUNDS: (f64, f64) = (0.25, 4.0);
+
+fn default_micro_damping_constant() -> bool {
+    true
+}
+
+/// Given LuGre parameters (constant `σ1`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LugreValues {
+    /// Stiffness `σ0`.
+    pub sigma0: f64,
+    /// Micro-damping `σ1`.
+    pub sigma1: f64,
+    /// Coulomb level `fc`.
+    pub coulomb: f64,
+    /// Stiction level `fs`.
+    pub stiction: f64,
+    /// Stribeck velocity `vs`.
+    pub stribeck_velocity: f64,
+    /// Viscous coefficient `σ2`.
+    pub viscous: f64,
+    /// Constant micro-damping (the only kind offered here; kept for the file format).
+    #[serde(default = "default_micro_damping_constant")]
+    pub constant_micro_damping: bool,
+}
+
+impl LugreValues {
+    fn params(&self) -> LuGreParams {
+        LuGreParams {
+            sigma0: self.sigma0,
+            sigma1: self.sigma1,
+            sigma2: self.viscous,
+            coulomb: self.coulomb,
+            stiction: self.stiction,
+            stribeck_velocity: self.stribeck_velocity,
+            micro_damping: MicroDamping::Constant,
+        }
+    }
+}
+
+/// Where a LuGre-model observer's parameters come from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum LugreSource {
+    /// Given values (the oracle).
+    Given(LugreValues),
+    /// The staged identification of SPEC §4.4 on the scenario's plant.
+    Identified,
+}
+
+/// The correction term of the LuGre observer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "theorem", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum LugreGainSpec {
+    /// `K = 0`.
+    None,
+    /// Theorem 3.1, `K = −(σ0/ρ)(1 − σ1|v|/g) y`, `y = −2 R v`.
+    #[serde(rename = "3.1")]
+    PassiveOutput {
+        /// Storage weight `ρ > 0`.
+        rho: f64,
+    },
+    /// Theorem 3.2, `K = k (1 − σ1|v|/g) v`.
+    #[serde(rename = "3.2")]
+    Control {
+        /// Gain `k > 0` (rad/(s·N·m)).
+        k: f64,
+    },
+}
+
+impl LugreGainSpec {
+    fn gain(self) -> Gain {
+        match self {
+            Self::None => Gain::None,
+            Self::PassiveOutput { rho } => Gain::PassiveOutput { rho },
+            Self::Control { k } => Gain::Control { k },
+        }
+    }
+}
+
+/// `u = v + F̂` from a LuGre observer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LugreObserverSpec {
+    /// Parameter source.
+    pub parameters: LugreSource,
+    /// Correction term.
+    pub gain: LugreGainSpec,
+}
+
+/// `u = v + d̂` from the disturbance observer (`J` = the plant's `Ja`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceObserverSpec {
+    /// Bandwidth `ω0` (rad/s): both error poles at `−ω0`.
+    pub bandwidth: f64,
+}
+
+/// `u = v + F̂` from the adaptive LuGre observer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveObserverSpec {
+    /// Nominal model.
+    pub parameters: LugreSource,
+    /// Storage weight `ρ` of its Theorem 3.1 correction.
+    pub rho: f64,
+    /// Adaptation gain `γ`.
+    pub adaptation_gain: f64,
+}
+
+/// The observer of a LuGre-track compensator, if `spec` is one.
+pub fn handles(spec: &CompensatorSpec) -> bool {
+    matches!(
+        spec,
+        CompensatorSpec::LugreObserver(_)
+            | CompensatorSpec::DisturbanceObserver(_)
+            | CompensatorSpec::AdaptiveLugreObserver(_)
+    )
+}
+
+/// Wraps an observer so that its passive output is `y = −2 R v`, formed from the
+/// state-feedback output the loop provides (`observers::lq::passive_output_from_control`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LqPassiveOutput<O> {
+    /// The wrapped observer.
+    pub inner: O,
+    /// The mode's `R`.
+    pub r: f64,
+}
+
+impl<O> LqPassiveOutput<O> {
+    #[inline]
+    fn with_output(&self, input: &ObserverInput) -> ObserverInput {
+        ObserverInput {
+            passive_output: observers::lq::passive_output_from_control(self.r, input.control),
+            ..*input
+        }
+    }
+}
+
+impl<O: FrictionObserver> FrictionObserver for LqPassiveOutput<O> {
+    #[inline]
+    fn estimate(&self, input: &ObserverInput) -> f64 {
+        self.inner.estimate(&self.with_output(input))
+    }
+    #[inline]
+    fn update(&mut self, input: &ObserverInput, h: f64) -> std::result::Result<(), observers::ObserverError> {
+        let i = self.with_output(input);
+        self.inner.update(&i, h)
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+    fn state(&self) -> f64 {
+        self.inner.state()
+    }
+}
+
+/// Cache of staged identifications, keyed by the plant (pendulum, friction, sensors).
+type IdentificationKey = (PlantSpec, FrictionSpec, crate::spec::SensorSpec, u64);
+static IDENTIFIED: Mutex<Vec<(IdentificationKey, LuGreParams)>> = Mutex::new(Vec::new());
+
+/// The staged LuGre identification (SPEC §4.4) of the plant of `spec`, with the default plan
+/// of the estimation crate and the scenario's sensors (its seed), cached.
+///
+/// # Errors
+/// A failed experiment or fit.
+pub fn identify_lugre(spec: &ScenarioSpec) -> Result<LuGreParams> {
+    let key = (spec.plant, spec.friction, spec.sensors, spec.seed);
+    if let Some(p) = IDENTIFIED.lock().ok().and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, p)| *p)) {
+        return Ok(p);
+    }
+    let plan = IdentificationPlan {
+        sensors: SensorParams {
+            encoder_counts_per_rev: spec.sensors.encoder_counts_per_rev,
+            noise_std: spec.sensors.noise_std,
+            pendulum_angle_offset: spec.sensors.pendulum_angle_offset,
+            seed: spec.seed,
+        },
+        ..IdentificationPlan::default()
+    };
+    let est = LuGreIdentification::run(plant_params(&spec.plant)?, friction(&spec.friction)?, &plan)?;
+    if let Ok(mut cache) = IDENTIFIED.lock() {
+        cache.push((key, est.params));
+    }
+    Ok(est.params)
+}
+
+fn resolve(source: LugreSource, spec: &ScenarioSpec) -> Result<(LuGreParams, bool)> {
+    match source {
+        LugreSource::Given(v) => Ok((v.params(), false)),
+        LugreSource::Identified => Ok((identify_lugre(spec)?, true)),
+    }
+}
+
+fn lugre_map(p: &LuGreParams) -> BTreeMap<String, f64> {
+    [
+        ("sigma0", p.sigma0),
+        ("sigma1", p.sigma1),
+        ("sigma2", p.sigma2),
+        ("coulomb", p.coulomb),
+        ("stiction", p.stiction),
+        ("stribeck_velocity", p.stribeck_velocity),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_owned(), v))
+    .collect()
+}
+
+/// One closed loop of `spec` with `observer` feeding the compensation `u = v + F̂`.
+fn run_loop<O: FrictionObserver>(spec: &ScenarioSpec, observer: O) -> Result<RunOutcome> {
+    let params = plant_params(&spec.plant)?;
+    let plant = Furuta::new(params, friction(&spec.friction)?);
+    let h = spec.sample_period;
+    let substeps = match spec.substeps {
+        Some(0) => {
+            return Err(ExperimentError::InvalidParameter {
+                name: "substeps",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        Some(n) => n,
+        None => plant.substeps_for(h),
+    };
+    let sensors = SensorParams {
+        encoder_counts_per_rev: spec.sensors.encoder_counts_per_rev,
+        noise_std: spec.sensors.noise_std,
+        pendulum_angle_offset: spec.sensors.pendulum_angle_offset,
+        seed: spec.seed,
+    }
+    .check()?;
+    let actuator = ActuatorParams { gain: spec.actuator.gain, saturation: spec.actuator.saturation }.check()?;
+    let settings = LoopSettings {
+        h,
+        horizon: spec.horizon,
+        substeps,
+        record_every: ((RECORD_PERIOD / h).round() as usize).max(1),
+        initial: FurutaState::at_rest(spec.initial_theta),
+    };
+    macro_rules! go {
+        ($mode:expr, $n:literal) => {
+            ClosedLoop {
+                plant: &plant,
+                mode: $mode,
+                compensator: AnyCompensator::observer(),
+                observer,
+                estimate_source: EstimateSource::Observer,
+                sensors,
+                actuator,
+                estimator: FrictionEstimator::new(params, h)?,
+                identifier: Identifier::None,
+            }
+            .run::<$n>(&settings)
+        };
+    }
+    match spec.mode {
+        ModeSpec::Position => go!(PositionMode::new(&params, spec.design.kind, h, spec.design.factor)?, 4),
+        ModeSpec::Velocity { amplitude, angular_frequency } => go!(
+            VelocityMode::new(&params, spec.design.kind, h, spec.design.factor, amplitude, angular_frequency)?,
+            3
+        ),
+    }
+}
+
+fn check_positive(name: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ExperimentError::InvalidParameter { name, value, reason: "must be finite and positive" })
+    }
+}
+
+/// Runs a scenario whose compensator is one of the LuGre track's observers
+/// ([`handles`]): identification (if asked for), then the evaluation run.
+///
+/// # Errors
+/// Invalid parameters, a failed identification or design; a compensator this module does not
+/// handle is [`ExperimentError::InvalidParameter`].
+pub fn run(spec: &ScenarioSpec) -> Result<ScenarioResult> {
+    let start = Instant::now();
+    let r = match spec.mode {
+        ModeSpec::Position => POSITION_R,
+        ModeSpec::Velocity { .. } => VELOCITY_R,
+    };
+    let (outcome, identified) = match spec.compensator {
+        CompensatorSpec::LugreObserver(o) => {
+            let (model, identified) = resolve(o.parameters, spec)?;
+            if let LugreGainSpec::PassiveOutput { rho } = o.gain {
+                check_positive("compensator.gain.rho", rho)?;
+            }
+            if let LugreGainSpec::Control { k } = o.gain {
+                check_positive("compensator.gain.k", k)?;
+            }
+            let inner = LuGreObserverParams { friction: model, gain: o.gain.gain() }.check()?;
+            (run_loop(spec, LqPassiveOutput { inner, r })?, identified.then(|| lugre_map(&model)))
+        }
+        CompensatorSpec::DisturbanceObserver(o) => {
+            check_positive("compensator.bandwidth", o.bandwidth)?;
+            let ja = plant_params(&spec.plant)?.ja();
+            let observer = DisturbanceObserverParams { inertia: ja, bandwidth: o.bandwidth }.check()?;
+            (run_loop(spec, observer)?, None)
+        }
+        CompensatorSpec::AdaptiveLugreObserver(o) => {
+            check_positive("compensator.rho", o.rho)?;
+            check_positive("compensator.adaptation_gain", o.adaptation_gain)?;
+            let (model, identified) = resolve(o.parameters, spec)?;
+            let inner = AdaptiveLuGreObserverParams {
+                friction: model,
+                rho: o.rho,
+                adaptation_gain: o.adaptation_gain,
+                initial_level: 1.0,
+                min_level: ADAPTIVE_LEVEL_BOUNDS.0,
+                max_level: ADAPTIVE_LEVEL_BOUNDS.1,
+            }
+            .check()?;
+            (run_loop(spec, LqPassiveOutput { inner, r })?, identified.then(|| lugre_map(&model)))
+        }
+        _ => {
+            return Err(ExperimentError::InvalidParameter {
+                name: "compensator",
+                value: f64::NAN,
+                reason: "not an observer of the LuGre track",
+            });
+        }
+    };
+    let summary = ScenarioSummary {
+        id: spec.id.clone(),
+        status: if outcome.j.is_some() { Status::Ok } else { Status::Diverged },
+        j: outcome.j,
+        diverged_at: outcome.divergence.as_ref().map(|d| d.time),
+        reason: outcome.divergence.map(|d| d.reason),
+        identified: identified.unwrap_or_default(),
+        seed: spec.seed,
+        sample_period: spec.sample_period,
+        horizon: spec.horizon,
+        samples: outcome.samples,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    };
+    Ok(ScenarioResult { summary, trace: outcome.trace, identification_trace: None })
+}
+
+/// The true parameters of [`SIM_LUGRE`] as observer values (the oracle).
+pub fn true_values() -> LugreValues {
+    match SIM_LUGRE {
+        FrictionSpec::Lugre { sigma0, sigma1, coulomb, stiction, stribeck_velocity, viscous } => {
+            LugreValues { sigma0, sigma1, coulomb, stiction, stribeck_velocity, viscous, constant_micro_damping: true }
+        }
+        // SIM_LUGRE is a `Lugre` constant; this arm only satisfies the match.
+        _ => LugreValues {
+            sigma0: 1.0,
+            sigma1: 0.0,
+            coulomb: 1.0,
+            stiction: 1.0,
+            stribeck_velocity: 1.0,
+            viscous: 0.0,
+            constant_micro_damping: true,
+        },
+    }
+}
+
+/// Every `(stem, description, compensator)` of the LuGre track.
+pub fn table() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
+    vec![
+        ("sim-lugre-none", "LuGre friction, no compensation", CompensatorSpec::None),
+        ("sim-lugre-pi", "LuGre friction, PI 1 + 30/s", CompensatorSpec::Pi { ki: PI_GAIN, ramp_time: None }),
+        (
+            "sim-lugre-ffb",
+            "LuGre friction, friction feedback through saturation and 1/(0.01 s + 1)",
+            CompensatorSpec::FrictionFeedback { time_constant: FFB_TIME_CONSTANT, saturation: FFB_SATURATION },
+        ),
+        (
+            "sim-lugre-dahl-observer",
+            "LuGre friction, Dahl observer with RLS-identified parameters and K = k v",
+            CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k: DAHL_OBSERVER_GAIN },
+        ),
+        (
+            "sim-lugre-oracle",
+            "LuGre friction, LuGre observer with the true parameters and K = 0",
+            CompensatorSpec::LugreObserver(LugreObserverSpec {
+                parameters: LugreSource::Given(true_values()),
+                gain: LugreGainSpec::None,
+            }),
+        ),
+        (
+            "sim-lugre-observer31",
+            "LuGre friction, LuGre observer (staged identification), Theorem 3.1 gain",
+            CompensatorSpec::LugreObserver(LugreObserverSpec {
+                parameters: LugreSource::Identified,
+                gain: LugreGainSpec::PassiveOutput { rho: OBSERVER31_RHO },
+            }),
+        ),
+        (
+            "sim-lugre-observer32",
+            "LuGre friction, LuGre observer (staged identification), Theorem 3.2 gain K = k v",
+            CompensatorSpec::LugreObserver(LugreObserverSpec {
+                parameters: LugreSource::Identified,
+                gain: LugreGainSpec::Control { k: OBSERVER32_GAIN },
+            }),
+        ),
+        (
+            "sim-lugre-dob",
+            "LuGre friction, disturbance observer (J = Ja)",
+            CompensatorSpec::DisturbanceObserver(DisturbanceObserverSpec { bandwidth: DOB_BANDWIDTH }),
+        ),
+        (
+            "sim-lugre-adaptive",
+            "LuGre friction, adaptive LuGre observer (staged identification)",
+            CompensatorSpec::AdaptiveLugreObserver(AdaptiveObserverSpec {
+                parameters: LugreSource::Identified,
+                rho: OBSERVER31_RHO,
+                adaptation_gain: ADAPTATION_GAIN,
+            }),
+        ),
+    ]
+}
+
+/// The LuGre-track scenario `stem-mode`.
+pub fn spec(stem: &str, description: &str, compensator: CompensatorSpec, mode: ModeSpec) -> ScenarioSpec {
+    ScenarioSpec {
+        id: format!("{stem}-{}", mode.short()),
+        description: description.to_owned(),
+        plant: PlantSpec::Lund2002,
+        friction: SIM_LUGRE,
+        mode,
+        design: DesignSpec { kind: DesignKind::Continuous, factor: 1.0 },
+        sample_period: 1e-3,
+        horizon: 20.0,
+        identification_horizon: 20.0,
+        initial_theta: 0.1,
+        compensator,
+        sensors: crate::spec::SensorSpec::default(),
+        actuator: crate::spec::ActuatorSpec::default(),
+        seed: 0,
+        substeps: None,
+    }
+}
+
+/// Every LuGre-track scenario, each stem in position then velocity mode.
+pub fn specs() -> Vec<ScenarioSpec> {
+    let mut out = Vec::new();
+    for (stem, description, compensator) in table() {
+        for mode in [ModeSpec::Position, ModeSpec::thesis_velocity()] {
+            out.push(spec(stem, description, compensator, mode));
+        }
+    }
+    out
+}
+
+/// J of `base` with its tuning parameter set to each of `grid` by `set`, run through
+/// [`crate::scenario::run`]: the sweep that chose the track's gains. `None` for a diverged
+/// run.
+///
+/// # Errors
+/// As [`crate::scenario::run`].
+pub fn gain_sweep(
+    base: &ScenarioSpec,
+    grid: &[f64],
+    set: impl Fn(&mut CompensatorSpec, f64),
+) -> Result<Vec<(f64, Option<f64>)>> {
+    grid.iter()
+        .map(|&g| {
+            let mut s = base.clone();
+            set(&mut s.compensator, g);
+            Ok((g, crate::scenario::run(&s)?.summary.j))
+        })
+        .collect()
+}
+
+/// The grid point of lowest `J` of a sweep (diverged points never win).
+pub fn best(sweep: &[(f64, Option<f64>)]) -> Option<f64> {
+    sweep
+        .iter()
+        .filter_map(|&(g, j)| j.map(|j| (g, j)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(g, _)| g)
+}

@@ -1,0 +1,586 @@
+//! `study-observer`: why did the Dahl observer trail friction feedback on the rig
+//! (thesis §7.4: `J` = 1.055 against 0.512)? A designed experiment on the virtual lab
+//! ([`crate::lab`]), beyond the thesis.
+//!
+//! # Factors and levels
+//!
+//! | factor | levels | lab baseline | ideal level |
+//! | --- | --- | --- | --- |
+//! | sample period `h` | 1, 2, 5, 10, 20 ms | 10 ms | 1 ms |
+//! | sensor noise | none, the lab's ([`crate::lab::NOISE_STD`]), twice the lab's | the lab's | none |
+//! | plant friction | Dahl, LuGre (the lab's asymmetric Stribeck LuGre) | LuGre | Dahl |
+//! | observer parameters | identified (the thesis's RLS run), true × (1 + e) with e = −30, −15, 0, +15, +30 % on `fc` and `σ0` | identified | e = 0 |
+//! | observer gain `k` of `K = k v` | log sweep, [`crate::registry::LAB_OBSERVER_GAIN`] × 3^j, j = −4 … 1 | the lab's | the best of the sweep at the baseline |
+//!
+//! "Noise none" removes the Gaussian velocity noise only; the encoders' quantisation and the
+//! bent pendulum stay (they are the rig, not its noise). The Dahl plant is the Dahl model
+//! closest to the lab's LuGre: its `σ0`, and the mean of the two directions' Coulomb and
+//! viscous levels ([`dahl_equivalent`]); "true" observer parameters are these numbers for
+//! both plants (for the LuGre plant the observer's model structure is wrong whatever its
+//! numbers, which is what the plant factor measures). Everything else is the lab: DARE designs
+//! at each `h`, the factor 2, the actuator gain, position mode (the thesis's lab table), the
+//! methods' gains from [`crate::registry`].
+//!
+//! # Design
+//!
+//! The full grid (5 × 3 × 2 × 6 × 6 = 1080 cells, × seeds) would be wasteful; the study runs
+//!
+//! 1. one factor at a time around the baseline, every level of every factor (18 distinct
+//!    cells): the curves `J(h)`, `J(k)`, `J(e)` per method;
+//! 2. the 2⁵ full factorial of every factor at its baseline and its ideal level (32 cells):
+//!    main effects of each factor on the gap `J_observer − J_ffb` ([`analysis`]).
+//!
+//! Each cell runs [`StudyDesign::seeds`] noise seeds (the same seeds in every cell, so the
+//! gap is paired by seed). Friction feedback and no compensation do not depend on the
+//! observer's parameters or gain; they are run once per (h, noise, plant, seed). All runs are
+//! 20 s like the thesis's (the horizon is a design parameter; the test suite uses a short
+//! one).
+//!
+//! Runs are independent, executed with rayon and collected in job order, so the result is
+//! the same, byte for byte, serial or parallel (tested).
+
+pub mod analysis;
+pub mod factor2;
+pub mod output;
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ExperimentError, Result};
+use crate::spec::{CompensatorSpec, DahlSource, FrictionSpec, ScenarioSpec};
+
+/// The plant friction of a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantFriction {
+    /// The Dahl model closest to the lab's friction ([`dahl_equivalent`]).
+    Dahl,
+    /// The lab's asymmetric LuGre friction with Stribeck effect.
+    Lugre,
+}
+
+impl PlantFriction {
+    /// Short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dahl => "dahl",
+            Self::Lugre => "lugre",
+        }
+    }
+}
+
+/// Where the observer's parameters come from in a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum ParameterError {
+    /// The thesis's procedure: an identification run (RLS, SPEC §4.3) in the cell's
+    /// conditions, then the evaluation run with the frozen estimates.
+    Identified,
+    /// The true (Dahl-equivalent) parameters with `fc` and `σ0` scaled by `1 + e`.
+    Relative {
+        /// `e` (−0.3 … 0.3).
+        error: f64,
+    },
+}
+
+impl ParameterError {
+    /// Label for tables: `identified` or `+15 %`.
+    pub fn label(self) -> String {
+        match self {
+            Self::Identified => "identified".to_owned(),
+            Self::Relative { error } => format!("{:+.0} %", error * 100.0),
+        }
+    }
+}
+
+/// One cell of the study: a level of every factor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    /// Sample period (s).
+    pub sample_period: f64,
+    /// Velocity-noise level, a multiple of the lab's standard deviations.
+    pub noise: f64,
+    /// Plant friction.
+    pub plant: PlantFriction,
+    /// Observer parameters.
+    pub parameters: ParameterError,
+    /// Observer gain `k` (rad/(s·N·m)).
+    pub gain: f64,
+}
+
+impl Cell {
+    fn same(&self, other: &Self) -> bool {
+        self == other
+    }
+
+    /// The key of the runs that do not depend on the observer (none, friction feedback).
+    fn plant_key(&self) -> (u64, u64, PlantFriction) {
+        (self.sample_period.to_bits(), self.noise.to_bits(), self.plant)
+    }
+}
+
+/// The compared methods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// No compensation (`lab-none`).
+    None,
+    /// Friction feedback (`lab-ffb`).
+    FrictionFeedback,
+    /// The Dahl observer (`lab-dahl-observer`) with the cell's parameters and gain.
+    Observer,
+}
+
+impl Method {
+    /// All methods, in table order.
+    pub const ALL: [Method; 3] = [Method::None, Method::FrictionFeedback, Method::Observer];
+
+    /// Short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::FrictionFeedback => "ffb",
+            Self::Observer => "observer",
+        }
+    }
+}
+
+/// The factors, in the order of [`analysis`]'s tables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Factor {
+    /// Sample period.
+    SamplePeriod,
+    /// Sensor noise.
+    Noise,
+    /// Plant friction model.
+    PlantFriction,
+    /// Observer parameter error.
+    ParameterError,
+    /// Observer gain.
+    Gain,
+}
+
+impl Factor {
+    /// All factors.
+    pub const ALL: [Factor; 5] =
+        [Factor::SamplePeriod, Factor::Noise, Factor::PlantFriction, Factor::ParameterError, Factor::Gain];
+
+    /// The name used in the generated text.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::SamplePeriod => "the sample period",
+            Self::Noise => "the sensor noise",
+            Self::PlantFriction => "the friction model mismatch (LuGre plant, Dahl observer)",
+            Self::ParameterError => "the observer's parameter error",
+            Self::Gain => "the observer gain k",
+        }
+    }
+
+    /// Short column name.
+    pub fn short(self) -> &'static str {
+        match self {
+            Self::SamplePeriod => "h",
+            Self::Noise => "noise",
+            Self::PlantFriction => "plant",
+            Self::ParameterError => "parameters",
+            Self::Gain => "k",
+        }
+    }
+}
+
+/// The study's levels and settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyDesign {
+    /// Sample-period levels (s).
+    pub sample_periods: Vec<f64>,
+    /// Noise levels (multiples of the lab's).
+    pub noise_levels: Vec<f64>,
+    /// Plant levels.
+    pub plants: Vec<PlantFriction>,
+    /// Observer-parameter levels.
+    pub parameter_errors: Vec<ParameterError>,
+    /// Observer-gain levels.
+    pub gains: Vec<f64>,
+    /// The lab baseline.
+    pub baseline: Cell,
+    /// Ideal levels of `h`, noise, plant and parameters (the ideal gain is the best of the
+    /// one-factor sweep of `k` at the baseline, found by the study).
+    pub ideal: Cell,
+    /// Noise seeds per cell.
+    pub seeds: u64,
+    /// Horizon of every run (s).
+    pub horizon: f64,
+    /// Run the 2⁵ factorial after the one-factor-at-a-time sweeps.
+    pub factorial: bool,
+}
+
+impl StudyDesign {
+    /// The study of the module docs: every level, 4 seeds, 20 s.
+    pub fn full() -> Self {
+        let k = crate::registry::LAB_OBSERVER_GAIN;
+        let baseline = Cell {
+            sample_period: crate::lab::SAMPLE_PERIOD,
+            noise: 1.0,
+            plant: PlantFriction::Lugre,
+            parameters: ParameterError::Identified,
+            gain: k,
+        };
+        Self {
+            sample_periods: vec![1e-3, 2e-3, 5e-3, 1e-2, 2e-2],
+            noise_levels: vec![0.0, 1.0, 2.0],
+            plants: vec![PlantFriction::Dahl, PlantFriction::Lugre],
+            parameter_errors: std::iter::once(ParameterError::Identified)
+                .chain([-0.3, -0.15, 0.0, 0.15, 0.3].map(|error| ParameterError::Relative { error }))
+                .collect(),
+            gains: (-4..=1).map(|j| k * 3f64.powi(j)).collect(),
+            baseline,
+            ideal: Cell {
+                sample_period: 1e-3,
+                noise: 0.0,
+                plant: PlantFriction::Dahl,
+                parameters: ParameterError::Relative { error: 0.0 },
+                gain: k,
+            },
+            seeds: 4,
+            horizon: 20.0,
+            factorial: true,
+        }
+    }
+
+    /// A reduced study for the test suite: two levels per factor, one seed, a short horizon.
+    pub fn reduced(horizon: f64) -> Self {
+        let full = Self::full();
+        let k = full.baseline.gain;
+        Self {
+            sample_periods: vec![5e-3, 1e-2],
+            noise_levels: vec![0.0, 1.0],
+            plants: vec![PlantFriction::Dahl, PlantFriction::Lugre],
+            parameter_errors: vec![ParameterError::Identified, ParameterError::Relative { error: 0.0 }],
+            gains: vec![k / 3.0, k],
+            ideal: Cell { sample_period: 5e-3, ..full.ideal },
+            seeds: 1,
+            horizon,
+            factorial: true,
+            ..full
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        let bad = |name, value, reason| Err(ExperimentError::InvalidParameter { name, value, reason });
+        if self.seeds == 0 {
+            return bad("study.seeds", 0.0, "at least one seed");
+        }
+        if !(self.horizon.is_finite() && self.horizon > 0.0) {
+            return bad("study.horizon", self.horizon, "must be finite and positive");
+        }
+        for &h in &self.sample_periods {
+            if !(h.is_finite() && h > 0.0) {
+                return bad("study.sample_periods", h, "must be finite and positive");
+            }
+        }
+        for &n in &self.noise_levels {
+            if !(n.is_finite() && n >= 0.0) {
+                return bad("study.noise_levels", n, "must be finite and non-negative");
+            }
+        }
+        for &k in &self.gains {
+            if !(k.is_finite() && k > 0.0) {
+                return bad("study.gains", k, "must be finite and positive");
+            }
+        }
+        for p in &self.parameter_errors {
+            if let ParameterError::Relative { error } = p {
+                if !(error.is_finite() && *error > -1.0) {
+                    return bad("study.parameter_errors", *error, "must be finite and above −100 %");
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The one-factor-at-a-time cells: the baseline with one factor moved to each of its
+    /// levels, tagged with the factor (the baseline itself is tagged `None`).
+    pub fn one_factor_cells(&self) -> Vec<(Option<Factor>, Cell)> {
+        let b = self.baseline;
+        let mut out = vec![(None, b)];
+        let mut push = |f: Factor, c: Cell| {
+            if !c.same(&b) {
+                out.push((Some(f), c));
+            }
+        };
+        for &h in &self.sample_periods {
+            push(Factor::SamplePeriod, Cell { sample_period: h, ..b });
+        }
+        for &n in &self.noise_levels {
+            push(Factor::Noise, Cell { noise: n, ..b });
+        }
+        for &p in &self.plants {
+            push(Factor::PlantFriction, Cell { plant: p, ..b });
+        }
+        for &p in &self.parameter_errors {
+            push(Factor::ParameterError, Cell { parameters: p, ..b });
+        }
+        for &k in &self.gains {
+            push(Factor::Gain, Cell { gain: k, ..b });
+        }
+        out
+    }
+
+    /// The 2⁵ factorial cells with `ideal` (its gain the best of the sweep); bit `i` of the
+    /// index set means factor `Factor::ALL[i]` at its ideal level.
+    pub fn factorial_cells(&self, ideal: &Cell) -> Vec<(u32, Cell)> {
+        let b = self.baseline;
+        (0..32u32)
+            .map(|mask| {
+                let pick = |i: u32| mask & (1 << i) != 0;
+                (
+                    mask,
+                    Cell {
+                        sample_period: if pick(0) { ideal.sample_period } else { b.sample_period },
+                        noise: if pick(1) { ideal.noise } else { b.noise },
+                        plant: if pick(2) { ideal.plant } else { b.plant },
+                        parameters: if pick(3) { ideal.parameters } else { b.parameters },
+                        gain: if pick(4) { ideal.gain } else { b.gain },
+                    },
+                )
+            })
+            .collect()
+    }
+}
+
+/// The Dahl model closest to the lab's friction: the lab's `σ0` and the means of the two
+/// directions' Coulomb and viscous levels, as `(σ0, fc, fv)`.
+///
+/// # Errors
+/// [`ExperimentError::InvalidParameter`] if the lab's friction is not an asymmetric LuGre or
+/// LuGre model.
+pub fn dahl_equivalent() -> Result<(f64, f64, f64)> {
+    match crate::lab::friction(crate::lab::FRICTION_SCALE) {
+        FrictionSpec::AsymmetricLugre { sigma0, positive, negative, .. } => Ok((
+            sigma0,
+            0.5 * (positive.coulomb + negative.coulomb),
+            0.5 * (positive.viscous + negative.viscous),
+        )),
+        FrictionSpec::Lugre { sigma0, coulomb, viscous, .. } => Ok((sigma0, coulomb, viscous)),
+        _ => Err(ExperimentError::InvalidParameter {
+            name: "lab::friction",
+            value: f64::NAN,
+            reason: "the study needs a LuGre lab friction",
+        }),
+    }
+}
+
+/// The scenario of one run: `method` in `cell` with noise seed index `seed`.
+///
+/// # Errors
+/// An unregistered lab scenario or a non-LuGre lab friction.
+pub fn cell_spec(cell: &Cell, method: Method, seed: u64, horizon: f64) -> Result<ScenarioSpec> {
+    let stem = match method {
+        Method::None => "lab-none",
+        Method::FrictionFeedback => "lab-ffb",
+        Method::Observer => "lab-dahl-observer",
+    };
+    let mut spec = crate::registry::find(&format!("{stem}-pos"))?;
+    let (sigma0, coulomb, viscous) = dahl_equivalent()?;
+    spec.id = format!("study-{}-{}", method.name(), seed);
+    spec.sample_period = cell.sample_period;
+    spec.horizon = horizon;
+    spec.identification_horizon = horizon;
+    spec.seed = crate::lab::SEED + seed;
+    spec.sensors.noise_std = crate::lab::NOISE_STD.map(|s| s * cell.noise);
+    if cell.plant == PlantFriction::Dahl {
+        spec.friction = FrictionSpec::Dahl { sigma0, coulomb, viscous };
+    }
+    if method == Method::Observer {
+        let parameters = match cell.parameters {
+            ParameterError::Identified => DahlSource::Identified,
+            ParameterError::Relative { error } => DahlSource::Given {
+                sigma0: sigma0 * (1.0 + error),
+                coulomb: coulomb * (1.0 + error),
+                viscous,
+            },
+        };
+        spec.compensator = CompensatorSpec::DahlObserver { parameters, k: cell.gain };
+    }
+    Ok(spec)
+}
+
+/// One run's result.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// `J`, `None` if the run (or its identification run) diverged.
+    #[serde(rename = "J")]
+    pub j: Option<f64>,
+}
+
+/// Mean and spread of `J` over the seeds of a cell and method.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellStats {
+    /// `J` per seed (`None`: diverged).
+    #[serde(rename = "J")]
+    pub j: Vec<Option<f64>>,
+    /// Mean over the seeds that did not diverge.
+    pub mean: Option<f64>,
+    /// Sample standard deviation over those seeds (0 for one).
+    pub std: Option<f64>,
+    /// Seeds that diverged.
+    pub diverged: usize,
+}
+
+impl CellStats {
+    /// Statistics of per-seed values.
+    pub fn from_runs(j: Vec<Option<f64>>) -> Self {
+        let ok: Vec<f64> = j.iter().filter_map(|x| *x).collect();
+        let n = ok.len();
+        let mean = (n > 0).then(|| ok.iter().sum::<f64>() / n as f64);
+        let std = mean.map(|m| {
+            if n > 1 { (ok.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { 0.0 }
+        });
+        let diverged = j.len() - n;
+        Self { j, mean, std, diverged }
+    }
+}
+
+/// The results of one cell: every method's statistics and the paired gap.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellResult {
+    /// The cell.
+    pub cell: Cell,
+    /// Per method.
+    pub methods: BTreeMap<Method, CellStats>,
+    /// `J_observer − J_ffb` per seed, mean over seeds where both ran (`None` if none did).
+    pub gap: Option<f64>,
+}
+
+impl CellResult {
+    fn new(cell: Cell, runs: &BTreeMap<Method, Vec<Option<f64>>>) -> Self {
+        let methods: BTreeMap<Method, CellStats> =
+            runs.iter().map(|(m, j)| (*m, CellStats::from_runs(j.clone()))).collect();
+        let empty = Vec::new();
+        let obs = runs.get(&Method::Observer).unwrap_or(&empty);
+        let ffb = runs.get(&Method::FrictionFeedback).unwrap_or(&empty);
+        let pairs: Vec<f64> =
+            obs.iter().zip(ffb).filter_map(|(o, f)| Some((*o)? - (*f)?)).collect();
+        let gap = (!pairs.is_empty()).then(|| pairs.iter().sum::<f64>() / pairs.len() as f64);
+        Self { cell, methods, gap }
+    }
+
+    /// Mean `J` of a method.
+    pub fn mean(&self, m: Method) -> Option<f64> {
+        self.methods.get(&m).and_then(|s| s.mean)
+    }
+}
+
+/// The whole study's results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyResults {
+    /// The design that was run.
+    pub design: StudyDesign,
+    /// One-factor-at-a-time cells (`factor` `None`: the baseline).
+    pub one_factor: Vec<(Option<Factor>, CellResult)>,
+    /// The ideal cell used by the factorial (its gain found by the `k` sweep).
+    pub ideal: Cell,
+    /// Factorial cells by mask (bit `i`: `Factor::ALL[i]` ideal); empty if not run.
+    pub factorial: Vec<(u32, CellResult)>,
+    /// The actuator-gain × feedback-factor sweep.
+    pub factor2: factor2::Factor2Results,
+}
+
+/// A unique run: the spec and where its result goes.
+struct Job {
+    spec: ScenarioSpec,
+}
+
+fn run_jobs(jobs: &[Job], parallel: bool, tick: &(dyn Fn() + Sync)) -> Result<Vec<Option<f64>>> {
+    let one = |j: &Job| {
+        let r = crate::scenario::run(&j.spec).map(|r| r.summary.j);
+        tick();
+        r
+    };
+    if parallel { jobs.par_iter().map(one).collect() } else { jobs.iter().map(one).collect() }
+}
+
+/// Runs `cells` (every method, every seed), sharing the observer-independent runs.
+fn run_cells(
+    design: &StudyDesign,
+    cells: &[Cell],
+    parallel: bool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<CellResult>> {
+    // Unique jobs, in a fixed order: observer runs per cell, then plant runs per plant key.
+    let mut jobs = Vec::new();
+    let mut plant_keys: Vec<(u64, u64, PlantFriction)> = Vec::new();
+    let mut plant_cells: Vec<Cell> = Vec::new();
+    for c in cells {
+        for s in 0..design.seeds {
+            jobs.push(Job { spec: cell_spec(c, Method::Observer, s, design.horizon)? });
+        }
+        if !plant_keys.contains(&c.plant_key()) {
+            plant_keys.push(c.plant_key());
+            plant_cells.push(*c);
+        }
+    }
+    for c in &plant_cells {
+        for m in [Method::None, Method::FrictionFeedback] {
+            for s in 0..design.seeds {
+                jobs.push(Job { spec: cell_spec(c, m, s, design.horizon)? });
+            }
+        }
+    }
+    let j = run_jobs(&jobs, parallel, tick)?;
+    let seeds = design.seeds as usize;
+    let observer_runs = cells.len() * seeds;
+    let mut out = Vec::with_capacity(cells.len());
+    for (ci, c) in cells.iter().enumerate() {
+        let mut runs = BTreeMap::new();
+        let slice = |start: usize| j.get(start..start + seeds).map(<[_]>::to_vec).unwrap_or_default();
+        runs.insert(Method::Observer, slice(ci * seeds));
+        let pi = plant_keys.iter().position(|k| *k == c.plant_key()).unwrap_or(0);
+        for (mi, m) in [Method::None, Method::FrictionFeedback].into_iter().enumerate() {
+            let start = observer_runs + (pi * 2 + mi) * seeds;
+            runs.insert(m, slice(start));
+        }
+        out.push(CellResult::new(*c, &runs));
+    }
+    Ok(out)
+}
+
+/// Number of runs of the whole study (for the progress bar).
+pub fn run_count(design: &StudyDesign) -> u64 {
+    let cells = design.one_factor_cells().len() as u64 + if design.factorial { 32 } else { 0 };
+    cells * design.seeds * 3 + factor2::run_count(design)
+}
+
+/// Runs the study: the one-factor sweeps, then (with the best gain found) the factorial,
+/// then the feedback-factor sweep. `tick` is called after every run.
+///
+/// # Errors
+/// An invalid design, or a scenario error (not a divergence: diverged runs are results).
+pub fn run_study(design: &StudyDesign, parallel: bool, tick: &(dyn Fn() + Sync)) -> Result<StudyResults> {
+    design.check()?;
+    let tagged = design.one_factor_cells();
+    let cells: Vec<Cell> = tagged.iter().map(|(_, c)| *c).collect();
+    let results = run_cells(design, &cells, parallel, tick)?;
+    let one_factor: Vec<(Option<Factor>, CellResult)> =
+        tagged.iter().map(|(f, _)| *f).zip(results).collect();
+    // The ideal gain: the best mean observer J of the k sweep (the baseline's k included).
+    let best_gain = one_factor
+        .iter()
+        .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
+        .filter_map(|(_, r)| r.mean(Method::Observer).map(|j| (r.cell.gain, j)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(design.baseline.gain, |(k, _)| k);
+    let ideal = Cell { gain: best_gain, ..design.ideal };
+    let factorial = if design.factorial {
+        let fc = design.factorial_cells(&ideal);
+        let cells: Vec<Cell> = fc.iter().map(|(_, c)| *c).collect();
+        fc.iter().map(|(m, _)| *m).zip(run_cells(design, &cells, parallel, tick)?).collect()
+    } else {
+        Vec::new()
+    };
+    let factor2 = factor2::run(design, parallel, tick)?;
+    Ok(StudyResults { design: design.clone(), one_factor, ideal, factorial, factor2 })
+}
