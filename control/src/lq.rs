@@ -12,7 +12,7 @@ use faer::{Mat, MatRef};
 use nalgebra::{Complex, DMatrix, RowSVector, SMatrix, SVector};
 
 use crate::error::{ControlError, Equation};
-use crate::riccati::{self, RiccatiOptions, RiccatiSolution, check_poles};
+use crate::riccati::{self, RiccatiOptions, RiccatiSolution};
 
 /// An LQ design for dynamic sizes.
 #[derive(Debug, Clone)]
@@ -45,14 +45,28 @@ pub struct LqDesignN<const N: usize> {
     pub s: SMatrix<f64, N, N>,
     /// Gain `L`, `u = −Lx`.
     pub gain: RowSVector<f64, N>,
-    /// Eigenvalues of `A − bL`.
-    pub closed_loop_poles: Vec<Complex<f64>>,
+    /// Closed-loop matrix `A − bL` (its eigenvalues: [`LqDesignN::closed_loop_poles`]).
+    pub closed_loop: SMatrix<f64, N, N>,
     /// Doubling (or sign-function) iterations.
     pub iterations: usize,
     /// Relative residual of `S`.
     pub residual: f64,
     /// Which algorithm produced the design.
     pub solver: Solver,
+}
+
+impl<const N: usize> LqDesignN<N> {
+    /// Eigenvalues of `A − bL` (computed on request: the per-sample designs of the
+    /// controllers do not need them, their stability is certified without them).
+    ///
+    /// # Errors
+    /// [`ControlError::EigenvalueFailure`] if the eigenvalue iteration fails.
+    pub fn closed_loop_poles(&self) -> Result<Vec<Complex<f64>>, ControlError> {
+        let acl = &self.closed_loop;
+        Mat::from_fn(N, N, |i, j| acl[(i, j)])
+            .eigenvalues()
+            .map_err(|_| ControlError::EigenvalueFailure { name: "A − bL" })
+    }
 }
 
 fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
@@ -314,7 +328,7 @@ fn finish_static<const N: usize>(
     iterations: usize,
     options: &RiccatiOptions,
 ) -> Option<LqDesignN<N>> {
-    let (residual, gain) = match equation {
+    let (residual, gain, res) = match equation {
         Equation::Continuous => {
             let ats = a.transpose() * s;
             let sb = s * b;
@@ -323,7 +337,7 @@ fn finish_static<const N: usize>(
             let scale = q.norm() + 2.0 * ats.norm() + sgs.norm();
             let norm = res.norm();
             let rel = if norm == 0.0 { 0.0 } else { norm / scale };
-            (rel, sb.transpose() / r)
+            (rel, sb.transpose() / r, res)
         }
         Equation::Discrete => {
             let sa = s * a;
@@ -339,21 +353,25 @@ fn finish_static<const N: usize>(
             let scale = q.norm() + s.norm() + atsa.norm() + correction.norm();
             let norm = res.norm();
             let rel = if norm == 0.0 { 0.0 } else { norm / scale };
-            (rel, gain)
+            (rel, gain, res)
         }
     };
     if residual > options.residual_tolerance || residual.is_nan() {
         return None;
     }
     let acl = a - b * gain;
-    let acl_faer = Mat::from_fn(N, N, |i, j| acl[(i, j)]);
-    let poles = acl_faer.eigenvalues().ok()?;
-    let acl_norm = acl.abs().max();
-    check_poles(equation, &poles, acl_norm, options.stability_margin).ok()?;
+    // Lyapunov certificate instead of an eigenvalue solve. With Res the residual matrix,
+    // continuous: A_clᵀS + SA_cl = −(Q − Res + LᵀrL); discrete:
+    // A_clᵀSA_cl − S = −(Q − Res + LᵀrL). So S ≻ 0 and Q − Res ≻ 0 prove that A_cl is
+    // Hurwitz (Schur). The margin is then at least λ_min(Q − Res)/(2λ_max(S))
+    // (continuous); a failed certificate sends the problem to the reference solver, which
+    // checks the eigenvalues.
+    symmetric_part(s).cholesky()?;
+    symmetric_part(&(q - res)).cholesky()?;
     Some(LqDesignN {
         s: *s,
         gain,
-        closed_loop_poles: poles,
+        closed_loop: acl,
         iterations,
         residual,
         solver: Solver::Doubling,
@@ -383,7 +401,7 @@ fn reference_design<const N: usize>(
     Ok(LqDesignN {
         s: SMatrix::from_fn(|i, j| sol.s[(i, j)]),
         gain: RowSVector::from_fn(|_, j| sol.gain[(0, j)]),
-        closed_loop_poles: sol.closed_loop_poles,
+        closed_loop: SMatrix::from_fn(|i, j| a[(i, j)] - b[i] * sol.gain[(0, j)]),
         iterations: sol.iterations,
         residual: sol.residual,
         solver: Solver::Reference,

@@ -314,7 +314,7 @@ fn closed_loop_check(
 
 /// Stability check of a list of closed-loop eigenvalues (see
 /// [`RiccatiOptions::stability_margin`]).
-pub(crate) fn check_poles(
+fn check_poles(
     equation: Equation,
     poles: &[c64],
     acl_norm_max: f64,
