@@ -92,12 +92,12 @@ pub struct DesignReport {
     pub poles: Vec<[f64; 2]>,
 }
 
-fn to_report<const N: usize>(d: &control::lq::LqDesignN<N>) -> DesignReport {
-    DesignReport {
+fn to_report<const N: usize>(d: &control::lq::LqDesignN<N>) -> Result<DesignReport> {
+    Ok(DesignReport {
         s: d.s.row_iter().map(|r| r.iter().copied().collect()).collect(),
         l: d.gain.iter().copied().collect(),
-        poles: d.closed_loop_poles.iter().map(|p| [p.re, p.im]).collect(),
-    }
+        poles: d.closed_loop_poles()?.iter().map(|p| [p.re, p.im]).collect(),
+    })
 }
 
 /// CARE design, or ZOH at `sample` then DARE.
@@ -120,7 +120,7 @@ fn design_lq<const N: usize>(
             control::lq::dlqr_static(&ad, &nalgebra::SVector::<f64, N>::from(bd), &q, r)?
         }
     };
-    Ok(to_report(&d))
+    to_report(&d)
 }
 
 /// The design of `furuta design`.

@@ -249,7 +249,11 @@ impl<O: FrictionObserver> FrictionObserver for LqPassiveOutput<O> {
         self.inner.estimate(&self.with_output(input))
     }
     #[inline]
-    fn update(&mut self, input: &ObserverInput, h: f64) -> std::result::Result<(), observers::ObserverError> {
+    fn update(
+        &mut self,
+        input: &ObserverInput,
+        h: f64,
+    ) -> std::result::Result<(), observers::ObserverError> {
         let i = self.with_output(input);
         self.inner.update(&i, h)
     }
@@ -272,7 +276,9 @@ static IDENTIFIED: Mutex<Vec<(IdentificationKey, LuGreParams)>> = Mutex::new(Vec
 /// A failed experiment or fit.
 pub fn identify_lugre(spec: &ScenarioSpec) -> Result<LuGreParams> {
     let key = (spec.plant, spec.friction, spec.sensors, spec.seed);
-    if let Some(p) = IDENTIFIED.lock().ok().and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, p)| *p)) {
+    if let Some(p) =
+        IDENTIFIED.lock().ok().and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, p)| *p))
+    {
         return Ok(p);
     }
     let plan = IdentificationPlan {
@@ -284,7 +290,8 @@ pub fn identify_lugre(spec: &ScenarioSpec) -> Result<LuGreParams> {
         },
         ..IdentificationPlan::default()
     };
-    let est = LuGreIdentification::run(plant_params(&spec.plant)?, friction(&spec.friction)?, &plan)?;
+    let est =
+        LuGreIdentification::run(plant_params(&spec.plant)?, friction(&spec.friction)?, &plan)?;
     if let Ok(mut cache) = IDENTIFIED.lock() {
         cache.push((key, est.params));
     }
@@ -335,7 +342,9 @@ fn run_loop<O: FrictionObserver>(spec: &ScenarioSpec, observer: O) -> Result<Run
         seed: spec.seed,
     }
     .check()?;
-    let actuator = ActuatorParams { gain: spec.actuator.gain, saturation: spec.actuator.saturation }.check()?;
+    let actuator =
+        ActuatorParams { gain: spec.actuator.gain, saturation: spec.actuator.saturation }
+            .check()?;
     let settings = LoopSettings {
         h,
         horizon: spec.horizon,
@@ -360,9 +369,18 @@ fn run_loop<O: FrictionObserver>(spec: &ScenarioSpec, observer: O) -> Result<Run
         };
     }
     match spec.mode {
-        ModeSpec::Position => go!(PositionMode::new(&params, spec.design.kind, h, spec.design.factor)?, 4),
+        ModeSpec::Position => {
+            go!(PositionMode::new(&params, spec.design.kind, h, spec.design.factor)?, 4)
+        }
         ModeSpec::Velocity { amplitude, angular_frequency } => go!(
-            VelocityMode::new(&params, spec.design.kind, h, spec.design.factor, amplitude, angular_frequency)?,
+            VelocityMode::new(
+                &params,
+                spec.design.kind,
+                h,
+                spec.design.factor,
+                amplitude,
+                angular_frequency
+            )?,
             3
         ),
     }
@@ -372,7 +390,11 @@ fn check_positive(name: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ExperimentError::InvalidParameter { name, value, reason: "must be finite and positive" })
+        Err(ExperimentError::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite and positive",
+        })
     }
 }
 
@@ -403,7 +425,8 @@ pub fn run(spec: &ScenarioSpec) -> Result<ScenarioResult> {
         CompensatorSpec::DisturbanceObserver(o) => {
             check_positive("compensator.bandwidth", o.bandwidth)?;
             let ja = plant_params(&spec.plant)?.ja();
-            let observer = DisturbanceObserverParams { inertia: ja, bandwidth: o.bandwidth }.check()?;
+            let observer =
+                DisturbanceObserverParams { inertia: ja, bandwidth: o.bandwidth }.check()?;
             (run_loop(spec, observer)?, None)
         }
         CompensatorSpec::AdaptiveLugreObserver(o) => {
@@ -449,7 +472,15 @@ pub fn run(spec: &ScenarioSpec) -> Result<ScenarioResult> {
 pub fn true_values() -> LugreValues {
     match SIM_LUGRE {
         FrictionSpec::Lugre { sigma0, sigma1, coulomb, stiction, stribeck_velocity, viscous } => {
-            LugreValues { sigma0, sigma1, coulomb, stiction, stribeck_velocity, viscous, constant_micro_damping: true }
+            LugreValues {
+                sigma0,
+                sigma1,
+                coulomb,
+                stiction,
+                stribeck_velocity,
+                viscous,
+                constant_micro_damping: true,
+            }
         }
         // SIM_LUGRE is a `Lugre` constant; this arm only satisfies the match.
         _ => LugreValues {
@@ -468,16 +499,26 @@ pub fn true_values() -> LugreValues {
 pub fn table() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
     vec![
         ("sim-lugre-none", "LuGre friction, no compensation", CompensatorSpec::None),
-        ("sim-lugre-pi", "LuGre friction, PI 1 + 30/s", CompensatorSpec::Pi { ki: PI_GAIN, ramp_time: None }),
+        (
+            "sim-lugre-pi",
+            "LuGre friction, PI 1 + 30/s",
+            CompensatorSpec::Pi { ki: PI_GAIN, ramp_time: None },
+        ),
         (
             "sim-lugre-ffb",
             "LuGre friction, friction feedback through saturation and 1/(0.01 s + 1)",
-            CompensatorSpec::FrictionFeedback { time_constant: FFB_TIME_CONSTANT, saturation: FFB_SATURATION },
+            CompensatorSpec::FrictionFeedback {
+                time_constant: FFB_TIME_CONSTANT,
+                saturation: FFB_SATURATION,
+            },
         ),
         (
             "sim-lugre-dahl-observer",
             "LuGre friction, Dahl observer with RLS-identified parameters and K = k v",
-            CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k: DAHL_OBSERVER_GAIN },
+            CompensatorSpec::DahlObserver {
+                parameters: DahlSource::Identified,
+                k: DAHL_OBSERVER_GAIN,
+            },
         ),
         (
             "sim-lugre-oracle",
@@ -506,7 +547,9 @@ pub fn table() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
         (
             "sim-lugre-dob",
             "LuGre friction, disturbance observer (J = Ja)",
-            CompensatorSpec::DisturbanceObserver(DisturbanceObserverSpec { bandwidth: DOB_BANDWIDTH }),
+            CompensatorSpec::DisturbanceObserver(DisturbanceObserverSpec {
+                bandwidth: DOB_BANDWIDTH,
+            }),
         ),
         (
             "sim-lugre-adaptive",
@@ -521,7 +564,12 @@ pub fn table() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
 }
 
 /// The LuGre-track scenario `stem-mode`.
-pub fn spec(stem: &str, description: &str, compensator: CompensatorSpec, mode: ModeSpec) -> ScenarioSpec {
+pub fn spec(
+    stem: &str,
+    description: &str,
+    compensator: CompensatorSpec,
+    mode: ModeSpec,
+) -> ScenarioSpec {
     ScenarioSpec {
         id: format!("{stem}-{}", mode.short()),
         description: description.to_owned(),

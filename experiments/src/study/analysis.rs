@@ -109,7 +109,10 @@ pub fn factorial_effects(gaps: &BTreeMap<u32, f64>) -> (Vec<FactorEffect>, Optio
             let d: Vec<f64> = (0..32u32)
                 .filter(|m| m & (bi | bj) == 0)
                 .filter_map(|m| {
-                    Some(gaps.get(&(m | bi | bj))? - gaps.get(&(m | bi))? - gaps.get(&(m | bj))? + gaps.get(&m)?)
+                    Some(
+                        gaps.get(&(m | bi | bj))? - gaps.get(&(m | bi))? - gaps.get(&(m | bj))?
+                            + gaps.get(&m)?,
+                    )
                 })
                 .collect();
             if d.is_empty() {
@@ -118,7 +121,8 @@ pub fn factorial_effects(gaps: &BTreeMap<u32, f64>) -> (Vec<FactorEffect>, Optio
             let effect = 0.5 * d.iter().sum::<f64>() / d.len() as f64;
             let Some(s) = share(effect) else { continue };
             if largest.is_none_or(|l| effect.abs() > l.effect.abs()) {
-                largest = Some(Interaction { a: Factor::ALL[i], b: Factor::ALL[j], effect, share: s });
+                largest =
+                    Some(Interaction { a: Factor::ALL[i], b: Factor::ALL[j], effect, share: s });
             }
         }
     }
@@ -127,9 +131,12 @@ pub fn factorial_effects(gaps: &BTreeMap<u32, f64>) -> (Vec<FactorEffect>, Optio
 
 /// Analyses a study's results.
 pub fn analyse(results: &StudyResults) -> Analysis {
-    let baseline = results.factorial.iter().find(|(m, _)| *m == 0).map(|(_, r)| r).or_else(|| {
-        results.one_factor.iter().find(|(f, _)| f.is_none()).map(|(_, r)| r)
-    });
+    let baseline = results
+        .factorial
+        .iter()
+        .find(|(m, _)| *m == 0)
+        .map(|(_, r)| r)
+        .or_else(|| results.one_factor.iter().find(|(f, _)| f.is_none()).map(|(_, r)| r));
     let baseline_j = Method::ALL.iter().map(|&m| (m, baseline.and_then(|r| r.mean(m)))).collect();
     let gaps: BTreeMap<u32, f64> =
         results.factorial.iter().filter_map(|(m, r)| r.gap.map(|g| (*m, g))).collect();
@@ -162,7 +169,8 @@ fn join_names(names: &[String]) -> String {
 pub fn conclusions(a: &Analysis) -> String {
     let mut s = String::new();
     let j = |m: Method| a.baseline_j.get(&m).copied().flatten();
-    let (Some(g0), Some(j_obs), Some(j_ffb)) = (a.baseline_gap, j(Method::Observer), j(Method::FrictionFeedback))
+    let (Some(g0), Some(j_obs), Some(j_ffb)) =
+        (a.baseline_gap, j(Method::Observer), j(Method::FrictionFeedback))
     else {
         let _ = write!(
             s,
@@ -183,22 +191,36 @@ pub fn conclusions(a: &Analysis) -> String {
             ". The virtual lab does not reproduce the rig's gap (observer − friction feedback = {g0:+.3}), so the effects below say what moves the difference, not why the rig failed."
         );
     } else {
-        let _ = write!(s, ": the observer trails by {g0:.3}, {} of friction feedback's J.", pct(g0 / j_ffb));
+        let _ = write!(
+            s,
+            ": the observer trails by {g0:.3}, {} of friction feedback's J.",
+            pct(g0 / j_ffb)
+        );
     }
-    let mut ranked: Vec<&FactorEffect> = a.effects.iter().filter(|e| e.main_effect_share.is_some()).collect();
-    ranked.sort_by(|x, y| y.main_effect_share.unwrap_or(0.0).total_cmp(&x.main_effect_share.unwrap_or(0.0)));
+    let mut ranked: Vec<&FactorEffect> =
+        a.effects.iter().filter(|e| e.main_effect_share.is_some()).collect();
+    ranked.sort_by(|x, y| {
+        y.main_effect_share.unwrap_or(0.0).total_cmp(&x.main_effect_share.unwrap_or(0.0))
+    });
     let describe = |e: &FactorEffect| {
-        let mut d = format!("{} (main effect {}", e.factor.name(), pct(e.main_effect_share.unwrap_or(0.0)));
+        let mut d =
+            format!("{} (main effect {}", e.factor.name(), pct(e.main_effect_share.unwrap_or(0.0)));
         if let Some(al) = e.alone_share {
             let _ = write!(d, "; alone {}", pct(al));
         }
         d.push(')');
         d
     };
-    let explaining: Vec<String> =
-        ranked.iter().filter(|e| e.main_effect_share.unwrap_or(0.0) >= EXPLAINS_SHARE).map(|e| describe(e)).collect();
-    let widening: Vec<String> =
-        ranked.iter().filter(|e| e.main_effect_share.unwrap_or(0.0) <= -EXPLAINS_SHARE).map(|e| describe(e)).collect();
+    let explaining: Vec<String> = ranked
+        .iter()
+        .filter(|e| e.main_effect_share.unwrap_or(0.0) >= EXPLAINS_SHARE)
+        .map(|e| describe(e))
+        .collect();
+    let widening: Vec<String> = ranked
+        .iter()
+        .filter(|e| e.main_effect_share.unwrap_or(0.0) <= -EXPLAINS_SHARE)
+        .map(|e| describe(e))
+        .collect();
     let minor: Vec<String> = ranked
         .iter()
         .filter(|e| e.main_effect_share.unwrap_or(0.0).abs() < EXPLAINS_SHARE)
@@ -224,7 +246,12 @@ pub fn conclusions(a: &Analysis) -> String {
         let _ = write!(s, " At its ideal level {} widens the gap instead.", join_names(&widening));
     }
     if !minor.is_empty() {
-        let _ = write!(s, " {} change it by less than {} each.", capitalise(&join_names(&minor)), pct(EXPLAINS_SHARE));
+        let _ = write!(
+            s,
+            " {} change it by less than {} each.",
+            capitalise(&join_names(&minor)),
+            pct(EXPLAINS_SHARE)
+        );
     }
     if let Some(i) = a.largest_interaction.filter(|i| i.share.abs() >= INTERACTION_SHARE) {
         let _ = write!(
@@ -236,7 +263,11 @@ pub fn conclusions(a: &Analysis) -> String {
         );
     }
     if let Some(gi) = a.all_ideal_gap {
-        let _ = write!(s, " With every factor at its ideal level the gap is {gi:+.3} ({} of it closed)", pct((g0 - gi) / g0));
+        let _ = write!(
+            s,
+            " With every factor at its ideal level the gap is {gi:+.3} ({} of it closed)",
+            pct((g0 - gi) / g0)
+        );
         if gi < 0.0 {
             let _ = write!(s, ": the observer then beats friction feedback.");
         } else {
@@ -244,7 +275,8 @@ pub fn conclusions(a: &Analysis) -> String {
         }
     }
     if a.best_gain == a.baseline_gain {
-        let _ = write!(s, " The lab's gain k = {} is already the best of the sweep.", a.baseline_gain);
+        let _ =
+            write!(s, " The lab's gain k = {} is already the best of the sweep.", a.baseline_gain);
     } else {
         let _ = write!(
             s,

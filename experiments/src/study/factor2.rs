@@ -62,7 +62,11 @@ pub fn run_count(design: &StudyDesign) -> u64 {
 ///
 /// # Errors
 /// A scenario error.
-pub fn run(design: &StudyDesign, parallel: bool, tick: &(dyn Fn() + Sync)) -> Result<Factor2Results> {
+pub fn run(
+    design: &StudyDesign,
+    parallel: bool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Factor2Results> {
     let mut keys = Vec::new();
     let mut jobs = Vec::new();
     for &g in &ACTUATOR_GAINS {
@@ -166,7 +170,8 @@ pub fn conclusions(r: &Factor2Results) -> String {
     };
     for &g in &ACTUATOR_GAINS {
         if let Some((helps, hurts, verdict)) = v.get(&format!("{g}")) {
-            let none = |f| r.mean(g, f, "lab-none").map_or("diverged".to_owned(), |j| format!("{j:.3}"));
+            let none =
+                |f| r.mean(g, f, "lab-none").map_or("diverged".to_owned(), |j| format!("{j:.3}"));
             let _ = write!(
                 s,
                 "With actuator gain {g} the factor 2 {} J (lower for {helps}, higher for {hurts} of {} methods; no compensation {} → {}). ",
@@ -190,7 +195,9 @@ pub fn conclusions(r: &Factor2Results) -> String {
         (Some(FactorVerdict::Hurts), _) => {
             "The factor 2 hurts even with a weak actuator: an actuator gain mismatch does not explain it."
         }
-        _ => "The numbers do not single out an actuator gain mismatch as the reason for the factor 2.",
+        _ => {
+            "The numbers do not single out an actuator gain mismatch as the reason for the factor 2."
+        }
     };
     s.push_str(verdict);
     let mut best = (0usize, ACTUATOR_GAINS[0], FACTORS[0]);

@@ -165,8 +165,13 @@ pub enum Factor {
 
 impl Factor {
     /// All factors.
-    pub const ALL: [Factor; 5] =
-        [Factor::SamplePeriod, Factor::Noise, Factor::PlantFriction, Factor::ParameterError, Factor::Gain];
+    pub const ALL: [Factor; 5] = [
+        Factor::SamplePeriod,
+        Factor::Noise,
+        Factor::PlantFriction,
+        Factor::ParameterError,
+        Factor::Gain,
+    ];
 
     /// The name used in the generated text.
     pub fn name(self) -> &'static str {
@@ -233,7 +238,9 @@ impl StudyDesign {
             noise_levels: vec![0.0, 1.0, 2.0],
             plants: vec![PlantFriction::Dahl, PlantFriction::Lugre],
             parameter_errors: std::iter::once(ParameterError::Identified)
-                .chain([-0.3, -0.15, 0.0, 0.15, 0.3].map(|error| ParameterError::Relative { error }))
+                .chain(
+                    [-0.3, -0.15, 0.0, 0.15, 0.3].map(|error| ParameterError::Relative { error }),
+                )
                 .collect(),
             gains: (-4..=1).map(|j| k * 3f64.powi(j)).collect(),
             baseline,
@@ -258,7 +265,10 @@ impl StudyDesign {
             sample_periods: vec![5e-3, 1e-2],
             noise_levels: vec![0.0, 1.0],
             plants: vec![PlantFriction::Dahl, PlantFriction::Lugre],
-            parameter_errors: vec![ParameterError::Identified, ParameterError::Relative { error: 0.0 }],
+            parameter_errors: vec![
+                ParameterError::Identified,
+                ParameterError::Relative { error: 0.0 },
+            ],
             gains: vec![k / 3.0, k],
             ideal: Cell { sample_period: 5e-3, ..full.ideal },
             seeds: 1,
@@ -269,7 +279,8 @@ impl StudyDesign {
     }
 
     fn check(&self) -> Result<()> {
-        let bad = |name, value, reason| Err(ExperimentError::InvalidParameter { name, value, reason });
+        let bad =
+            |name, value, reason| Err(ExperimentError::InvalidParameter { name, value, reason });
         if self.seeds == 0 {
             return bad("study.seeds", 0.0, "at least one seed");
         }
@@ -294,7 +305,11 @@ impl StudyDesign {
         for p in &self.parameter_errors {
             if let ParameterError::Relative { error } = p {
                 if !(error.is_finite() && *error > -1.0) {
-                    return bad("study.parameter_errors", *error, "must be finite and above −100 %");
+                    return bad(
+                        "study.parameter_errors",
+                        *error,
+                        "must be finite and above −100 %",
+                    );
                 }
             }
         }
@@ -437,7 +452,11 @@ impl CellStats {
         let n = ok.len();
         let mean = (n > 0).then(|| ok.iter().sum::<f64>() / n as f64);
         let std = mean.map(|m| {
-            if n > 1 { (ok.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { 0.0 }
+            if n > 1 {
+                (ok.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+            } else {
+                0.0
+            }
         });
         let diverged = j.len() - n;
         Self { j, mean, std, diverged }
@@ -536,7 +555,8 @@ fn run_cells(
     let mut out = Vec::with_capacity(cells.len());
     for (ci, c) in cells.iter().enumerate() {
         let mut runs = BTreeMap::new();
-        let slice = |start: usize| j.get(start..start + seeds).map(<[_]>::to_vec).unwrap_or_default();
+        let slice =
+            |start: usize| j.get(start..start + seeds).map(<[_]>::to_vec).unwrap_or_default();
         runs.insert(Method::Observer, slice(ci * seeds));
         let pi = plant_keys.iter().position(|k| *k == c.plant_key()).unwrap_or(0);
         for (mi, m) in [Method::None, Method::FrictionFeedback].into_iter().enumerate() {
@@ -559,7 +579,11 @@ pub fn run_count(design: &StudyDesign) -> u64 {
 ///
 /// # Errors
 /// An invalid design, or a scenario error (not a divergence: diverged runs are results).
-pub fn run_study(design: &StudyDesign, parallel: bool, tick: &(dyn Fn() + Sync)) -> Result<StudyResults> {
+pub fn run_study(
+    design: &StudyDesign,
+    parallel: bool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<StudyResults> {
     design.check()?;
     let tagged = design.one_factor_cells();
     let cells: Vec<Cell> = tagged.iter().map(|(_, c)| *c).collect();

@@ -33,7 +33,9 @@ fn cell_columns(c: &Cell) -> String {
 /// `study-cells.csv`: one row per cell and method.
 pub fn cells_csv(results: &StudyResults) -> String {
     let seeds = results.design.seeds;
-    let mut s = String::from("section,factor,mask,sample_period,noise,plant,parameters,k,method,mean,std,diverged,gap");
+    let mut s = String::from(
+        "section,factor,mask,sample_period,noise,plant,parameters,k,method,mean,std,diverged,gap",
+    );
     for i in 0..seeds {
         let _ = write!(s, ",J_seed{i}");
     }
@@ -101,7 +103,11 @@ struct StudyJson<'a> {
     factor2_conclusions: &'a str,
 }
 
-fn one_factor_points(results: &StudyResults, factor: Factor, x: impl Fn(&Cell) -> Option<f64>) -> Vec<(f64, &CellResult)> {
+fn one_factor_points(
+    results: &StudyResults,
+    factor: Factor,
+    x: impl Fn(&Cell) -> Option<f64>,
+) -> Vec<(f64, &CellResult)> {
     let mut pts: Vec<(f64, &CellResult)> = results
         .one_factor
         .iter()
@@ -147,9 +153,17 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
     let mut e_series = method_series(&e, &[Method::Observer]);
     if let Some((_, base)) = results.one_factor.iter().find(|(f, _)| f.is_none()) {
         let xs: Vec<f64> = e.iter().map(|(x, _)| *x).collect();
-        for (m, label) in [(Method::Observer, "Dahl observer, identified"), (Method::FrictionFeedback, "friction feedback")] {
+        for (m, label) in [
+            (Method::Observer, "Dahl observer, identified"),
+            (Method::FrictionFeedback, "friction feedback"),
+        ] {
             let y = base.mean(m).unwrap_or(f64::NAN);
-            e_series.push(Series { label: label.to_owned(), x: xs.clone(), y: vec![y; xs.len()], style: LineStyle::Dashed });
+            e_series.push(Series {
+                label: label.to_owned(),
+                x: xs.clone(),
+                y: vec![y; xs.len()],
+                style: LineStyle::Dashed,
+            });
         }
     }
     let f2 = &results.factor2;
@@ -164,8 +178,15 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
                 .map(|m| Series {
                     label: (*m).to_owned(),
                     x: factor2::ACTUATOR_GAINS.to_vec(),
-                    y: factor2::ACTUATOR_GAINS.iter().map(|&g| f2.mean(g, f, m).unwrap_or(f64::NAN)).collect(),
-                    style: if *m == "lab-dahl-observer" { LineStyle::Dashed } else { LineStyle::Solid },
+                    y: factor2::ACTUATOR_GAINS
+                        .iter()
+                        .map(|&g| f2.mean(g, f, m).unwrap_or(f64::NAN))
+                        .collect(),
+                    style: if *m == "lab-dahl-observer" {
+                        LineStyle::Dashed
+                    } else {
+                        LineStyle::Solid
+                    },
                 })
                 .collect(),
         })
@@ -174,7 +195,8 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         (
             "j-vs-sample-period",
             Figure {
-                title: "study-observer: J against the sample period (lab baseline otherwise)".into(),
+                title: "study-observer: J against the sample period (lab baseline otherwise)"
+                    .into(),
                 panels: vec![panel("J(h)", "sample period h (ms)", method_series(&h, &all))],
                 columns: 1,
             },
@@ -182,7 +204,8 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         (
             "j-vs-gain",
             Figure {
-                title: "study-observer: J against the observer gain k (lab baseline otherwise)".into(),
+                title: "study-observer: J against the observer gain k (lab baseline otherwise)"
+                    .into(),
                 panels: vec![panel("J(k)", "log10 k (k in rad/(s·N·m))", method_series(&k, &all))],
                 columns: 1,
             },
@@ -197,7 +220,11 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         ),
         (
             "factor2",
-            Figure { title: "Actuator gain × feedback factor (lab, position mode)".into(), panels: f2_panels, columns: 2 },
+            Figure {
+                title: "Actuator gain × feedback factor (lab, position mode)".into(),
+                panels: f2_panels,
+                columns: 2,
+            },
         ),
     ]
 }
@@ -237,16 +264,36 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
         d.seeds,
         d.horizon
     );
-    let _ = writeln!(md, "### Conclusions (generated from the numbers)\n\n{}\n", conclusions(analysis));
-    let _ = writeln!(md, "### Share of the gap per factor\n\n| factor | closes alone | main effect (share of gap) | pairs |\n| --- | --- | --- | --- |");
+    let _ =
+        writeln!(md, "### Conclusions (generated from the numbers)\n\n{}\n", conclusions(analysis));
+    let _ = writeln!(
+        md,
+        "### Share of the gap per factor\n\n| factor | closes alone | main effect (share of gap) | pairs |\n| --- | --- | --- | --- |"
+    );
     for e in &analysis.effects {
         let p = |x: Option<f64>| x.map_or("-".to_owned(), |v| format!("{:.0} %", 100.0 * v));
-        let _ = writeln!(md, "| {} | {} | {} | {} |", e.factor.name(), p(e.alone_share), p(e.main_effect_share), e.pairs);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            e.factor.name(),
+            p(e.alone_share),
+            p(e.main_effect_share),
+            e.pairs
+        );
     }
     if let Some(i) = analysis.largest_interaction {
-        let _ = writeln!(md, "\nLargest two-factor interaction: {} × {}, {:.0} % of the gap.", i.a.name(), i.b.name(), 100.0 * i.share);
+        let _ = writeln!(
+            md,
+            "\nLargest two-factor interaction: {} × {}, {:.0} % of the gap.",
+            i.a.name(),
+            i.b.name(),
+            100.0 * i.share
+        );
     }
-    let _ = writeln!(md, "\n### One factor at a time (J mean ± spread over seeds)\n\n| factor | cell | none | friction feedback | Dahl observer | gap |\n| --- | --- | --- | --- | --- | --- |");
+    let _ = writeln!(
+        md,
+        "\n### One factor at a time (J mean ± spread over seeds)\n\n| factor | cell | none | friction feedback | Dahl observer | gap |\n| --- | --- | --- | --- | --- | --- |"
+    );
     for (f, r) in &results.one_factor {
         let _ = writeln!(
             md,
@@ -262,19 +309,36 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     for (stem, _) in figures(results).iter().take(3) {
         let _ = writeln!(md, "\n![{stem}]({link_prefix}{stem}.png)");
     }
-    let _ = writeln!(md, "\n### The factor 2 on the state feedback\n\n{}\n", factor2::conclusions(&results.factor2));
-    let _ = writeln!(md, "| actuator gain | factor | {} |\n| --- | --- |{}", factor2::METHODS.join(" | "), " --- |".repeat(factor2::METHODS.len()));
+    let _ = writeln!(
+        md,
+        "\n### The factor 2 on the state feedback\n\n{}\n",
+        factor2::conclusions(&results.factor2)
+    );
+    let _ = writeln!(
+        md,
+        "| actuator gain | factor | {} |\n| --- | --- |{}",
+        factor2::METHODS.join(" | "),
+        " --- |".repeat(factor2::METHODS.len())
+    );
     for &g in &factor2::ACTUATOR_GAINS {
         for &f in &factor2::FACTORS {
             let cells: Vec<String> = factor2::METHODS
                 .iter()
-                .map(|m| results.factor2.mean(g, f, m).map_or("diverged".to_owned(), |j| format!("{j:.3}")))
+                .map(|m| {
+                    results
+                        .factor2
+                        .mean(g, f, m)
+                        .map_or("diverged".to_owned(), |j| format!("{j:.3}"))
+                })
                 .collect();
             let _ = writeln!(md, "| {g} | {f} | {} |", cells.join(" | "));
         }
     }
     let _ = writeln!(md, "\n![factor2]({link_prefix}factor2.png)\n");
-    let _ = writeln!(md, "Files: `study-cells.csv` (every cell, J per seed), `factor2.csv`, `study.json`.\n");
+    let _ = writeln!(
+        md,
+        "Files: `study-cells.csv` (every cell, J per seed), `factor2.csv`, `study.json`.\n"
+    );
     md
 }
 
@@ -287,10 +351,19 @@ pub fn write_study(dir: &Path, results: &StudyResults, link_prefix: &str) -> Res
     ensure_dir(dir)?;
     let analysis = analyse(results);
     write_atomic(&dir.join("study-cells.csv"), cells_csv(results).as_bytes())?;
-    write_atomic(&dir.join("factor2.csv"), factor2_csv(&results.factor2, results.design.seeds).as_bytes())?;
+    write_atomic(
+        &dir.join("factor2.csv"),
+        factor2_csv(&results.factor2, results.design.seeds).as_bytes(),
+    )?;
     let text = conclusions(&analysis);
     let f2 = factor2::conclusions(&results.factor2);
-    let doc = StudyJson { id: "study-observer", results, analysis: &analysis, conclusions: &text, factor2_conclusions: &f2 };
+    let doc = StudyJson {
+        id: "study-observer",
+        results,
+        analysis: &analysis,
+        conclusions: &text,
+        factor2_conclusions: &f2,
+    };
     let mut json = serde_json::to_string_pretty(&doc)
         .map_err(|e| ExperimentError::Serialise { what: "study.json", reason: e.to_string() })?;
     json.push('\n');
@@ -319,7 +392,9 @@ pub fn run_and_write(
     } else {
         indicatif::ProgressBar::hidden()
     };
-    if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} study runs {elapsed}") {
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} study runs {elapsed}")
+    {
         bar.set_style(style);
     }
     let results = super::run_study(design, parallel, &|| bar.inc(1))?;
