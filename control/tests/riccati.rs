@@ -1,7 +1,7 @@
 //! Riccati solvers: closed forms, properties on random stabilisable systems, errors.
 #![allow(clippy::unwrap_used)]
 
-use control::lq::{dlqr, dlqr_static, lqr, lqr_static};
+use control::lq::{Solver, dlqr, dlqr_static, lqr, lqr_static};
 use control::riccati::{RiccatiOptions, care, care_residual, dare, dare_residual};
 use control::{ControlError, NoSolutionReason};
 use faer::{Mat, mat};
@@ -213,6 +213,8 @@ fn compare_static<const N: usize>(
     let s_ref = SMatrix::<f64, N, N>::from_fn(|i, j| cont.s[(i, j)]);
     prop_assert!((cont_static.s - s_ref).norm() <= 1e-8 * s_ref.norm());
     prop_assert!(cont_static.residual <= 1e-10);
+    // The fast path itself must be what answered (not its fallback).
+    prop_assert_eq!(cont_static.solver, Solver::Doubling);
     // A discrete problem from the same data: scale to spectral radius 0.9.
     let rho = a.complex_eigenvalues().iter().map(|x| x.norm()).fold(1e-3, f64::max);
     let ad = sa * (0.9 / rho);
@@ -221,6 +223,7 @@ fn compare_static<const N: usize>(
     let disc_static = dlqr_static(&ad, &sb, &sq, r).unwrap();
     let s_ref = SMatrix::<f64, N, N>::from_fn(|i, j| disc.s[(i, j)]);
     prop_assert!((disc_static.s - s_ref).norm() <= 1e-8 * s_ref.norm());
+    prop_assert_eq!(disc_static.solver, Solver::Doubling);
     Ok(())
 }
 

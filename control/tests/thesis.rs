@@ -58,3 +58,20 @@ fn reference_path_reproduces_thesis_riccati_solution_and_poles() {
         assert!((p.re - re).abs() < 0.01 && (p.im - im).abs() < 0.01, "pole {p}");
     }
 }
+
+/// With the same Q, R per sample, the discrete design converges to the continuous one as
+/// h → 0 (the per-sample cost is the integral cost divided by h).
+#[test]
+fn discrete_design_converges_to_continuous_as_h_shrinks() {
+    let model = linearize_position(&FurutaParams::lund_2002(), 0.0);
+    let w = Weights::position();
+    let cont = lqr_static(&model.a, &model.b, &w.q, w.r).unwrap().gain;
+    let mut errors = Vec::new();
+    for h in [1e-2, 1e-3, 1e-4] {
+        let (ad, bd) = control::discretize::zoh_static(&model.a, &model.b, h).unwrap();
+        let disc = control::lq::dlqr_static(&ad, &bd, &w.q, w.r).unwrap().gain;
+        errors.push((disc - cont).norm() / cont.norm());
+    }
+    assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
+    assert!(errors[2] < 1e-2, "{errors:?}");
+}
