@@ -78,7 +78,7 @@ pub mod state;
 pub use dopri::{DoPriOptions, DoPriStats};
 pub use error::DynamicsError;
 pub use linear::{LinearModel, linearize_position, linearize_velocity};
-pub use model::{DEFAULT_MAX_SUBSTEP, Furuta};
+pub use model::{DEFAULT_MAX_SUBSTEP, Furuta, NONSTIFF_MAX_SUBSTEP};
 pub use params::{FurutaParams, LumpedParams, PhysicalParams, PointMassParams};
 pub use sensors::{Actuator, ActuatorParams, Measurement, SensorParams, Sensors};
 pub use sim::SampledPlant;

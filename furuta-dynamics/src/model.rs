@@ -20,14 +20,26 @@ pub struct Furuta<F: FrictionModel> {
     pub(crate) max_substep: f64,
 }
 
-/// Largest sub-step [`crate::SampledPlant::step_sample`] uses by default (s). See the crate
-/// docs for the convergence study behind it.
+/// Largest sub-step [`crate::SampledPlant::step_sample`] uses by default (s) when the friction
+/// is stiff or discontinuous (Coulomb jumps, filtered maps, stiff bristles). See the crate docs
+/// for the convergence study behind it.
 pub const DEFAULT_MAX_SUBSTEP: f64 = 2.5e-4;
+
+/// Largest sub-step [`crate::SampledPlant::step_sample`] uses by default (s) when the friction
+/// is smooth and non-stiff at this sub-step (no friction, viscous, Dahl with a soft bristle),
+/// as decided by [`Furuta::new`] from a probe of the friction model (the rule is in the
+/// [module docs](crate::sim)). One sub-step per 1 ms sample.
+pub const NONSTIFF_MAX_SUBSTEP: f64 = 1e-3;
 
 impl<F: FrictionModel> Furuta<F> {
     /// A pendulum with arm friction `friction` and no pendulum-joint damping.
+    ///
+    /// The default largest sub-step ([`Furuta::max_substep`]) is [`NONSTIFF_MAX_SUBSTEP`] if
+    /// the friction is smooth and non-stiff at that sub-step (probed here, see the
+    /// [module docs](crate::sim)), [`DEFAULT_MAX_SUBSTEP`] otherwise.
     pub fn new(params: FurutaParams, friction: F) -> Self {
-        Self { params, friction, pendulum_damping: 0.0, max_substep: DEFAULT_MAX_SUBSTEP }
+        let max_substep = crate::sim::default_max_substep(&params, &friction);
+        Self { params, friction, pendulum_damping: 0.0, max_substep }
     }
 
     /// Adds viscous damping `bp ≥ 0` (N·m·s/rad) in the pendulum joint: torque `−bp θ̇`.

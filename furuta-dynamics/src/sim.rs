@@ -27,6 +27,35 @@
 //! `σ0` (tested with `σ0 = 1e6` at `h = 10 ms`). Frictionless, the scheme is RK4 (order 4);
 //! with friction it is of order 2 (verified by a convergence test).
 //!
+//! # Explicit sub-steps for non-stiff friction
+//!
+//! When the friction is smooth and non-stiff over a sub-step, the splitting above is replaced
+//! by classical RK4 on the full ODE `(θ, θ̇, φ, φ̇, z)` ([`FrictionModel::force`] and
+//! [`FrictionModel::state_derivative`] at every stage): fourth order, one friction evaluation
+//! per stage, no solve. The criterion, checked per sub-step:
+//!
+//! - the friction loop's Jacobian `[[−b ∂F/∂v, −b ∂F/∂z], [∂ż/∂v, ∂ż/∂z]]` (one-sided
+//!   differences at the sub-step's start and end) has an eigenvalue bound `ρ` with `Δ ρ ≤ 0.5`
+//!   (for Dahl this bounds the bristle relaxation rate `σ0|v|/fc`, the bristle spring
+//!   `√(b σ0)` and the viscous rate `b fv`; at `Δ ρ = 0.5` RK4 is far inside its stability
+//!   region and matches the fastest mode to `3e-4` per step);
+//! - the arm velocity is not (nearly) zero at the start and keeps its sign at every stage and
+//!   at the end: every model's non-smoothness — `sgn(v)`, `|v|`, Coulomb jumps, the
+//!   filtered map's jumping state law — sits at `v = 0`, so reversals and sticking stay on
+//!   the implicit path;
+//! - the force does not depend on the applied torque at the start (Karnopp's stick band);
+//! - the result is finite.
+//!
+//! Otherwise the sub-step is (re)done implicitly from its start. The end probe is carried to
+//! the next sub-step. In all sub-steps the four RK4 stages share one `sin_cos`: the stage
+//! angles differ from the start by `Δθ̇/2` or `Δθ̇`, handled by the angle-addition formulas
+//! with short Taylor polynomials (exact to rounding).
+//!
+//! [`Furuta::new`] picks the default sub-step from the same test: if it passes at
+//! [`crate::NONSTIFF_MAX_SUBSTEP`] = 1 ms for probed states (arm speeds `10⁻³…10` rad/s
+//! either way, bristle at rest and at its steady states, and across `v = 0`, with the
+//! largest `b`), one sub-step per 1 ms sample; otherwise [`crate::DEFAULT_MAX_SUBSTEP`].
+//!
 //! For the Karnopp model the "applied" torque passed to
 //! [`FrictionModel::force_with_applied`] is `(α + v₀/Δ)/b` with `α` evaluated at `τ = u`: the
 //! friction torque that would bring the arm to rest at the end of the sub-step (motor torque,
@@ -37,7 +66,7 @@
 use friction_models::FrictionModel;
 
 use crate::error::{DynamicsError, Result};
-use crate::model::Furuta;
+use crate::model::{AccelTerms, Furuta};
 use crate::state::FurutaState;
 
 /// A plant simulated one sample at a time with the input held (zero-order hold).
@@ -63,6 +92,14 @@ impl<F: FrictionModel> SampledPlant for Furuta<F> {
 
 /// Probe increment of the arm velocity for the loop-stiffness estimate (rad/s).
 const STIFFNESS_PROBE: f64 = 1e-7;
+/// Probe increment of the friction state, relative to `1 + |z|` (every model of
+/// `friction-models` is affine in its state, so the difference is exact up to rounding).
+const STATE_PROBE: f64 = 1e-6;
+/// Largest `Δ ρ` (sub-step times the friction loop's spectral-radius bound) for which a
+/// sub-step is taken explicitly: far inside RK4's stability region (|Δλ| < 2.78 on the real
+/// axis, 2.83 on the imaginary one), where RK4's amplification matches `e^{Δλ}` to
+/// `(Δρ)⁵/120 ≈ 3e-4` relative on the fastest mode (slower modes much better).
+const FAST_STIFFNESS: f64 = 0.5;
 /// A converged bracket whose end residuals both exceed this many tolerances holds a jump.
 const JUMP_RESIDUAL: f64 = 1e3;
 /// Relative residual at which the held-force solve stops: far below the scheme's truncation
@@ -102,8 +139,10 @@ impl<F: FrictionModel> Furuta<F> {
         }
         let dt = h / substeps as f64;
         let mut x = *state;
+        // The friction probe at the current state, carried from an explicit sub-step's end.
+        let mut carried = None;
         for k in 0..substeps {
-            self.substep(&mut x, u, dt);
+            carried = self.substep(&mut x, u, dt, carried);
             if !x.is_finite() {
                 return Err(DynamicsError::NonFinite {
                     time: (k + 1) as f64 * dt,
@@ -119,9 +158,17 @@ impl<F: FrictionModel> Furuta<F> {
         Ok(())
     }
 
-    /// One sub-step of length `dt`.
+    /// One sub-step of length `dt`: explicit when the friction is non-stiff and smooth over
+    /// it, implicit otherwise (see the module docs). `carried` is the friction probe at `x`
+    /// if the previous sub-step computed it; the probe at the new `x` is returned when known.
     #[inline]
-    fn substep(&self, x: &mut FurutaState, u: f64, dt: f64) {
+    fn substep(
+        &self,
+        x: &mut FurutaState,
+        u: f64,
+        dt: f64,
+        carried: Option<Local>,
+    ) -> Option<Local> {
         let (s, c) = x.theta.sin_cos();
         let start = self.accel_terms(s, c, x.theta_dot, x.phi_dot);
         let v0 = x.phi_dot;
@@ -133,6 +180,120 @@ impl<F: FrictionModel> Furuta<F> {
         // the acceleration at zero, would let the arm creep at its band velocity).
         let applied = (alpha + v0 / dt) / b;
 
+        // At rest (or nearly) every model's non-smoothness at v = 0 is in reach: implicit.
+        if v0.abs() > STIFFNESS_PROBE * (1.0 + v0.abs()) {
+            let at0 = carried.unwrap_or_else(|| self.local(v0, z0));
+            // A force that depends on the applied torque (Karnopp's stick band) is a
+            // set-valued law: implicit.
+            if dt * at0.stiffness(b) <= FAST_STIFFNESS
+                && self.friction.force_with_applied(v0, z0, applied) == at0.force
+            {
+                if let Some((next, at1)) = self.explicit_substep(x, u, dt, s, c, &start, &at0) {
+                    *x = next;
+                    return Some(at1);
+                }
+            }
+        }
+        self.implicit_substep(x, u, dt, s, c, &start, alpha, applied);
+        None
+    }
+
+    /// Classical RK4 on the full ODE `(θ, θ̇, φ, φ̇, z)` (force and state derivative of the
+    /// friction model at every stage). `None` if the arm velocity reaches or crosses zero at a
+    /// stage or at the end, if the friction is stiff at the end (the stiffness grows with
+    /// `|v|` in the bristle models), or if the result is not finite: the caller then takes
+    /// the implicit sub-step instead.
+    #[allow(clippy::too_many_arguments, clippy::similar_names)]
+    #[inline]
+    fn explicit_substep(
+        &self,
+        x: &FurutaState,
+        u: f64,
+        dt: f64,
+        s: f64,
+        c: f64,
+        start: &AccelTerms,
+        at0: &Local,
+    ) -> Option<(FurutaState, Local)> {
+        let fr = &self.friction;
+        let (t0, td0, p0, v0, z0) = (x.theta, x.theta_dot, x.phi, x.phi_dot, x.friction_state);
+        let h2 = 0.5 * dt;
+        let (a1t, a1p) = start.accelerations(u - at0.force);
+        let g1 = at0.rate;
+
+        let (td2, v2, z2) = (td0 + h2 * a1t, v0 + h2 * a1p, z0 + h2 * g1);
+        let (s2, c2) = rotate(s, c, h2 * td0);
+        let (a2t, a2p) = self.accel_terms(s2, c2, td2, v2).accelerations(u - fr.force(v2, z2));
+        let g2 = fr.state_derivative(v2, z2);
+
+        let (td3, v3, z3) = (td0 + h2 * a2t, v0 + h2 * a2p, z0 + h2 * g2);
+        let (s3, c3) = rotate(s, c, h2 * td2);
+        let (a3t, a3p) = self.accel_terms(s3, c3, td3, v3).accelerations(u - fr.force(v3, z3));
+        let g3 = fr.state_derivative(v3, z3);
+
+        let (td4, v4, z4) = (td0 + dt * a3t, v0 + dt * a3p, z0 + dt * g3);
+        let (s4, c4) = rotate(s, c, dt * td3);
+        let (a4t, a4p) = self.accel_terms(s4, c4, td4, v4).accelerations(u - fr.force(v4, z4));
+        let g4 = fr.state_derivative(v4, z4);
+
+        let w = dt / 6.0;
+        let next = FurutaState {
+            theta: t0 + w * (td0 + 2.0 * td2 + 2.0 * td3 + td4),
+            theta_dot: td0 + w * (a1t + 2.0 * a2t + 2.0 * a3t + a4t),
+            phi: p0 + w * (v0 + 2.0 * v2 + 2.0 * v3 + v4),
+            phi_dot: v0 + w * (a1p + 2.0 * a2p + 2.0 * a3p + a4p),
+            friction_state: z0 + w * (g1 + 2.0 * g2 + 2.0 * g3 + g4),
+        };
+        let v1 = next.phi_dot;
+        if !(v0 * v2 > 0.0 && v0 * v3 > 0.0 && v0 * v4 > 0.0 && v0 * v1 > 0.0) {
+            return None;
+        }
+        let at1 = self.local(v1, next.friction_state);
+        // `b` of the start: it changes by O(Δ θ̇) relative over a sub-step.
+        let b = start.phi_per_torque;
+        (dt * at1.stiffness(b) <= FAST_STIFFNESS && next.is_finite()).then_some((next, at1))
+    }
+
+    /// The friction force, state derivative and their Jacobian at `(v, z)` by one-sided
+    /// differences (the velocity probe points away from `v = 0`, so it stays on `v`'s side
+    /// of the sign-dependent laws).
+    #[inline]
+    fn local(&self, v: f64, z: f64) -> Local {
+        let fr = &self.friction;
+        let force = fr.force(v, z);
+        let rate = fr.state_derivative(v, z);
+        let vp = v + (STIFFNESS_PROBE * (1.0 + v.abs())).copysign(v);
+        let dv = vp - v;
+        let zp = z + STATE_PROBE * (1.0 + z.abs());
+        let dz = zp - z;
+        Local {
+            force,
+            rate,
+            dfdv: (fr.force(vp, z) - force) / dv,
+            dfdz: (fr.force(v, zp) - force) / dz,
+            dgdv: (fr.state_derivative(vp, z) - rate) / dv,
+            dgdz: (fr.state_derivative(v, zp) - rate) / dz,
+        }
+    }
+
+    /// The implicit–explicit splitting sub-step of the module docs; `s`, `c`, `start`,
+    /// `alpha` (the arm acceleration with `τ = u`) and `applied` are evaluated at `x`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn implicit_substep(
+        &self,
+        x: &mut FurutaState,
+        u: f64,
+        dt: f64,
+        s: f64,
+        c: f64,
+        start: &AccelTerms,
+        alpha: f64,
+        applied: f64,
+    ) {
+        let v0 = x.phi_dot;
+        let z0 = x.friction_state;
+        let b = start.phi_per_torque;
         let (mut blend, slope, f_start) = self.probe(v0, z0, dt, b, applied);
         let mut solved = self.held_friction(v0, z0, dt, alpha, b, applied, blend, slope, f_start);
         // The probe sees the stiffness at the start velocity only. A sub-step whose arm
@@ -159,11 +320,11 @@ impl<F: FrictionModel> Furuta<F> {
         let (a1t, a1p) = start.accelerations(tau);
         let (k1t, k1p, k1td, k1pd) = (td0, pd0, a1t, a1p);
         let h2 = 0.5 * dt;
-        let (a2t, a2p) = self.accel_at(t0 + h2 * k1t, td0 + h2 * k1td, pd0 + h2 * k1pd, tau);
+        let (a2t, a2p) = self.accel_near(s, c, h2 * k1t, td0 + h2 * k1td, pd0 + h2 * k1pd, tau);
         let (k2t, k2p, k2td, k2pd) = (td0 + h2 * k1td, pd0 + h2 * k1pd, a2t, a2p);
-        let (a3t, a3p) = self.accel_at(t0 + h2 * k2t, td0 + h2 * k2td, pd0 + h2 * k2pd, tau);
+        let (a3t, a3p) = self.accel_near(s, c, h2 * k2t, td0 + h2 * k2td, pd0 + h2 * k2pd, tau);
         let (k3t, k3p, k3td, k3pd) = (td0 + h2 * k2td, pd0 + h2 * k2pd, a3t, a3p);
-        let (a4t, a4p) = self.accel_at(t0 + dt * k3t, td0 + dt * k3td, pd0 + dt * k3pd, tau);
+        let (a4t, a4p) = self.accel_near(s, c, dt * k3t, td0 + dt * k3td, pd0 + dt * k3pd, tau);
         let (k4t, k4p, k4td, k4pd) = (td0 + dt * k3td, pd0 + dt * k3pd, a4t, a4p);
         let w = dt / 6.0;
         x.theta = t0 + w * (k1t + 2.0 * k2t + 2.0 * k3t + k4t);
@@ -175,9 +336,18 @@ impl<F: FrictionModel> Furuta<F> {
         x.friction_state = self.friction.advance(v_bar, z0, dt);
     }
 
+    /// Accelerations at the angle `θ0 + d` given `(sin θ0, cos θ0)`.
     #[inline]
-    fn accel_at(&self, theta: f64, theta_dot: f64, phi_dot: f64, tau: f64) -> (f64, f64) {
-        let (s, c) = theta.sin_cos();
+    fn accel_near(
+        &self,
+        s: f64,
+        c: f64,
+        d: f64,
+        theta_dot: f64,
+        phi_dot: f64,
+        tau: f64,
+    ) -> (f64, f64) {
+        let (s, c) = rotate(s, c, d);
         self.accel_terms(s, c, theta_dot, phi_dot).accelerations(tau)
     }
 
@@ -329,9 +499,118 @@ struct Held {
     jump: bool,
 }
 
+/// The friction law linearised at one `(v, z)`: `F`, `ż = G` and their partial derivatives.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Local {
+    force: f64,
+    rate: f64,
+    dfdv: f64,
+    dfdz: f64,
+    dgdv: f64,
+    dgdz: f64,
+}
+
+impl Local {
+    /// Bound `ρ ≥ |λ|` on the eigenvalues of the friction loop
+    /// `d(v, z)/dt ≈ [[−b ∂F/∂v, −b ∂F/∂z], [∂G/∂v, ∂G/∂z]] (v, z)`, with `b` the arm's
+    /// acceleration per torque: `ρ = |T|/2 + √|T²/4 − D|` (trace `T`, determinant `D`).
+    /// NaN for a non-finite probe, which fails every `≤` test.
+    #[inline]
+    fn stiffness(&self, b: f64) -> f64 {
+        let a11 = -b * self.dfdv;
+        let a12 = -b * self.dfdz;
+        let half_trace = 0.5 * (a11 + self.dgdz);
+        let det = a11 * self.dgdz - a12 * self.dgdv;
+        half_trace.abs() + (half_trace * half_trace - det).abs().sqrt()
+    }
+}
+
+/// The default largest sub-step for a plant (see [`crate::NONSTIFF_MAX_SUBSTEP`]):
+/// [`crate::NONSTIFF_MAX_SUBSTEP`] if the friction loop passes the explicit sub-step's
+/// stiffness test at that sub-step at every probed state — arm velocities `±10⁻³ … ±10`
+/// rad/s with the state at `0` and at the model's steady states `±steady_state(v)`, and a
+/// centred difference across `v = 0` (`±10⁻⁹` rad/s, which sees the jump of a Coulomb force
+/// or of a filtered map's state law), with the largest `b` over all pendulum angles —
+/// [`crate::DEFAULT_MAX_SUBSTEP`] otherwise.
+pub(crate) fn default_max_substep<F: FrictionModel>(
+    params: &crate::params::FurutaParams,
+    friction: &F,
+) -> f64 {
+    let plant = Furuta {
+        params: *params,
+        friction,
+        pendulum_damping: 0.0,
+        max_substep: crate::model::DEFAULT_MAX_SUBSTEP,
+    };
+    // det M(θ) = Jp (Ja + Jp s²) − γ² c² is smallest at s = 0.
+    let b = params.jp() / (params.jp() * params.ja() - params.gamma() * params.gamma());
+    let dt = crate::model::NONSTIFF_MAX_SUBSTEP;
+    let passes = |l: &Local| dt * l.stiffness(b) <= FAST_STIFFNESS;
+    let delta = 1e-9;
+    let across = |f: &dyn Fn(f64) -> f64| (f(delta) - f(-delta)) / (2.0 * delta);
+    let at_zero = plant.local(delta, 0.0);
+    let across_zero = Local {
+        dfdv: across(&|v| friction.force(v, 0.0)),
+        dgdv: across(&|v| friction.state_derivative(v, 0.0)),
+        ..at_zero
+    };
+    let mut smooth = passes(&across_zero);
+    for magnitude in [1e-3, 1e-2, 1e-1, 1.0, 10.0] {
+        for v in [magnitude, -magnitude] {
+            let zs = friction.steady_state(v);
+            for z in [0.0, zs, -zs] {
+                smooth &= passes(&plant.local(v, z));
+            }
+        }
+    }
+    if smooth { dt } else { crate::model::DEFAULT_MAX_SUBSTEP }
+}
+
+/// `(sin(θ0 + d), cos(θ0 + d))` from `(sin θ0, cos θ0)`: the angle-addition formulas with
+/// Taylor polynomials of `sin d` (to `d⁹`) and `cos d` (to `d¹⁰`) for `|d| ≤ 0.1`, whose
+/// truncation (`< 3e-18` relative) is below rounding; `sin_cos` beyond. An RK4 stage moves
+/// the pendulum by `d = Δ θ̇ / 2` or `Δ θ̇`, far below 0.1 rad at the sub-steps used, so one
+/// `sin_cos` per sub-step serves all four stages.
+#[inline]
+fn rotate(s: f64, c: f64, d: f64) -> (f64, f64) {
+    let (sd, cd) = if d.abs() <= 0.1 {
+        let d2 = d * d;
+        (
+            d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0)))),
+            1.0 - d2 / 2.0
+                * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0)))),
+        )
+    } else {
+        d.sin_cos()
+    };
+    (s * cd + c * sd, c * cd - s * sd)
+}
+
 /// Implicit weight `ϑ = ½ + ½ κ²/(1+κ²)` for the loop stiffness `κ` per sub-step.
 #[inline]
 fn weight(kappa: f64) -> f64 {
     let k2 = kappa * kappa;
     if k2.is_finite() { 0.5 + 0.5 * k2 / (1.0 + k2) } else { 1.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rotate;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// The angle addition agrees with `sin_cos` of the sum to a few ulps.
+        #[test]
+        fn rotate_matches_sin_cos(theta in -7.0f64..7.0, d in -0.3f64..0.3) {
+            let (s, c) = theta.sin_cos();
+            let (rs, rc) = rotate(s, c, d);
+            let (es, ec) = (theta + d).sin_cos();
+            // The sum θ + d itself is rounded: allow its ulp on top of a few of the result's.
+            let tol = 4.0 * f64::EPSILON * (1.0 + theta.abs());
+            prop_assert!((rs - es).abs() <= tol, "{rs} vs {es}");
+            prop_assert!((rc - ec).abs() <= tol, "{rc} vs {ec}");
+        }
+    }
 }

@@ -113,13 +113,19 @@ fn cost_converged_at_default_substeps() {
     };
     let p = dahl_sim();
     let h = 1e-3;
-    assert_eq!(p.substeps_for(h), 4);
+    // Smooth and non-stiff: one (explicit RK4) sub-step per sample.
+    assert_eq!(p.substeps_for(h), 1);
     check("Dahl h=1ms", cost(&p, h, p.substeps_for(h), 5.0), cost(&p, h, 64, 5.0), 1e-4);
+    let none = Furuta::new(FurutaParams::lund_2002(), NoFriction);
+    assert_eq!(none.substeps_for(h), 1);
+    check("frictionless h=1ms", cost(&none, h, 1, 5.0), cost(&none, h, 64, 5.0), 1e-4);
     // sim-static: the static map through the low pass 1/(0.01 s + 1) (a plant state).
     let map =
         friction_models::CoulombViscousParams { coulomb: 0.1, viscous: 0.04 }.check().unwrap();
     let filtered = friction_models::FilteredParams { map, time_constant: 0.01 }.check().unwrap();
     let fs = Furuta::new(FurutaParams::lund_2002(), filtered);
+    // The filtered map's state law jumps at v = 0: the stiff default.
+    assert_eq!(fs.substeps_for(h), 4);
     let seq: Vec<f64> = [4, 16, 64, 256].iter().map(|&n| cost(&fs, h, n, 5.0)).collect();
     eprintln!("filtered static map J for 4, 16, 64, 256 sub-steps: {seq:?}");
     // This closed loop is sensitive: DOPRI5 at rtol 1e-8 / 1e-10 / 1e-12 spreads J by 1.4e-4

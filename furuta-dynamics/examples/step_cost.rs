@@ -1,0 +1,67 @@
+//! On-CPU cost of one 1 ms sample under the SPEC §1.2 LQ loop, independent of machine load.
+//!
+//! Criterion measures wall-clock time, which on a shared machine includes time the thread
+//! waits for a core. This program reads the thread's on-CPU time from Linux's
+//! `/proc/thread-self/schedstat` around 20 s closed-loop runs (20 000 samples of 1 ms, the
+//! SPEC §5.1 scenario length), so the figure stays meaningful under load. Linux only.
+//!
+//! `cargo run --release -p furuta-dynamics --example step_cost`
+
+use std::hint::black_box;
+
+use friction_models::{DahlParams, FrictionModel, LuGreParams, MicroDamping, NoFriction};
+use furuta_dynamics::{Furuta, FurutaParams, FurutaState, SampledPlant};
+
+const L_POS: [f64; 4] = [-2.6042, -0.44718, -0.26726, -0.18520];
+
+fn cpu_ns() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// On-CPU nanoseconds per sample over `runs` closed-loop runs of 20 s at the default sub-step
+/// count (with a ±0.05 N·m disturbance every 0.5 s so that the arm sticks and slips).
+fn per_sample<F: FrictionModel>(plant: &Furuta<F>, runs: u32) -> Option<f64> {
+    let h = 1e-3;
+    let start = cpu_ns()?;
+    let mut sum = 0.0;
+    for _ in 0..runs {
+        let mut x = FurutaState::at_rest(0.1);
+        for k in 0..20_000usize {
+            let m = x.mechanical();
+            let u = -(L_POS[0] * m[0] + L_POS[1] * m[1] + L_POS[2] * m[2] + L_POS[3] * m[3]);
+            let d = if (k / 500) % 2 == 0 { 0.05 } else { -0.05 };
+            plant.step_sample(&mut x, black_box(u + d), h).ok()?;
+        }
+        sum += x.phi;
+    }
+    black_box(sum);
+    Some((cpu_ns()? - start) / (f64::from(runs) * 20_000.0))
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let params = FurutaParams::lund_2002();
+    let dahl = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 }.check()?;
+    let lugre = LuGreParams {
+        sigma0: 1e5,
+        sigma1: 0.1 * 1e5_f64.sqrt(),
+        sigma2: 0.04,
+        coulomb: 0.05,
+        stiction: 0.07,
+        stribeck_velocity: 0.05,
+        micro_damping: MicroDamping::Constant,
+    }
+    .check()?;
+    let none = Furuta::new(params, NoFriction);
+    let dahl = Furuta::new(params, dahl);
+    let lugre = Furuta::new(params, lugre);
+    let runs = 20;
+    let report = |name: &str, n: usize, t: Option<f64>| match t {
+        Some(t) => println!("{name:>22} ({n} sub-steps): {t:7.1} ns per sample on-CPU"),
+        None => println!("{name:>22}: no figure (schedstat unreadable or step failed)"),
+    };
+    report("frictionless", none.substeps_for(1e-3), per_sample(&none, runs));
+    report("Dahl sigma0 = 2", dahl.substeps_for(1e-3), per_sample(&dahl, runs));
+    report("LuGre sigma0 = 1e5", lugre.substeps_for(1e-3), per_sample(&lugre, runs));
+    Ok(())
+}
