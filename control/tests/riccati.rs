@@ -342,3 +342,30 @@ fn residual_tolerance_is_enforced() {
         Err(e) => panic!("unexpected error {e}"),
     }
 }
+
+/// 20 states, 2 inputs: a lightly coupled chain with unstable modes.
+#[test]
+fn twenty_state_problems_are_solved_and_checked() {
+    let n = 20;
+    let a = DMatrix::from_fn(n, n, |i, j| {
+        if j == i + 1 {
+            1.0
+        } else if i == j {
+            0.3 * ((i as f64) - 9.5) / 9.5
+        } else if i == j + 1 {
+            -0.2
+        } else {
+            0.0
+        }
+    });
+    let b = DMatrix::from_fn(n, 2, |i, j| if (i + j) % 3 == 0 { 1.0 } else { 0.2 });
+    let q = DMatrix::identity(n, n);
+    let r = DMatrix::from_row_slice(2, 2, &[1.0, 0.2, 0.2, 2.0]);
+    let d = lqr(&a, &b, &q, &r).unwrap();
+    assert!(d.residual <= 1e-10, "{:e}", d.residual);
+    assert!(d.closed_loop_poles.iter().all(|p| p.re < 0.0));
+    let ad = &a * 0.05 + DMatrix::identity(n, n);
+    let d = dlqr(&ad, &b, &q, &r).unwrap();
+    assert!(d.residual <= 1e-10, "{:e}", d.residual);
+    assert!(d.closed_loop_poles.iter().all(|p| p.norm() < 1.0));
+}
