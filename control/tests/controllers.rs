@@ -88,24 +88,23 @@ fn mode_switching_parks_in_position_mode_when_reference_is_held() {
     let velocity = VelocityTracking::new(reference, velocity_model, Design::Continuous).unwrap();
     let p = linearize_position(&FurutaParams::lund_2002(), 0.0);
     let w = Weights::position();
-    let position = StateFeedback::new(lqr_static(&p.a, &p.b, &w.q, w.r).unwrap().gain).unwrap();
+    let gain = lqr_static(&p.a, &p.b, &w.q, w.r).unwrap().gain;
+    let position = StateFeedback::new(gain).unwrap();
     let mut c = ModeSwitching::new(velocity, position, 1e-9, 0.5).unwrap();
     let y = Vector4::new(0.01, 0.0, 0.7, 0.0);
-    let mut modes = Vec::new();
     for k in 0..40 {
         let t = f64::from(k) * 0.1;
-        c.control(t, &y).unwrap();
-        modes.push((t, c.mode()));
-    }
-    for (t, mode) in modes {
+        let v = c.control(t, &y).unwrap();
         let expected =
             if (1.5 - 1e-9..3.0 - 1e-9).contains(&t) { Mode::Position } else { Mode::Velocity };
-        assert_eq!(mode, expected, "t = {t}");
+        assert_eq!(c.mode(), expected, "t = {t}");
+        if expected == Mode::Position {
+            // The arm is held where position mode was entered (φ_ref = 0.7).
+            assert!((v + (gain * Vector4::new(0.01, 0.0, 0.0, 0.0))[(0, 0)]).abs() < 1e-15);
+        }
     }
-    // In position mode the arm is held where it was: at φ = φ_ref the arm term vanishes.
-    let mut c2 = c;
-    c2.reset();
-    assert_eq!(c2.mode(), Mode::Velocity);
+    c.reset();
+    assert_eq!(c.mode(), Mode::Velocity);
 }
 
 #[test]
