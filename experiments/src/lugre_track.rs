@@ -91,16 +91,26 @@ pub const FFB_SATURATION: f64 = 0.3;
 /// [`gain_sweep`] on `sim-lugre-dahl-observer-pos`.
 pub const DAHL_OBSERVER_GAIN: f64 = 3.0;
 /// Theorem 3.1 storage weight `ρ` of `sim-lugre-observer31`, chosen by [`gain_sweep`] on
-/// `sim-lugre-observer31-pos`.
-pub const OBSERVER31_RHO: f64 = 1400.0;
+/// `sim-lugre-observer31-pos` over 1.4e4 … 1.4e6 (N·m·rad⁻² storage units). It equals
+/// `2Rσ0/k` for the Theorem 3.2 optimum `k = 0.03` (R = 70, σ0 = 30): the two sweeps find the
+/// same observer, as the derivation says they must.
+pub const OBSERVER31_RHO: f64 = 140_000.0;
 /// Theorem 3.2 gain `k` of `sim-lugre-observer32` (rad/(s·N·m)), chosen by [`gain_sweep`] on
-/// `sim-lugre-observer32-pos`.
-pub const OBSERVER32_GAIN: f64 = 3.0;
+/// `sim-lugre-observer32-pos` over 0.003 … 1: J = 0.1641 at 0.003, 0.1612 at 0.03, 0.2164
+/// at 1. Small: with the identified model within 0.2 % of the plant, the copy of the model
+/// (`K = 0`, J = 0.1639 for the oracle) is nearly the best one can do, and a large correction
+/// only injects the state-feedback signal into the estimate.
+pub const OBSERVER32_GAIN: f64 = 0.03;
 /// Bandwidth `ω0` of `sim-lugre-dob` (rad/s), chosen by [`gain_sweep`] on `sim-lugre-dob-pos`.
 pub const DOB_BANDWIDTH: f64 = 30.0;
 /// Adaptation gain `γ` of `sim-lugre-adaptive`, chosen by [`gain_sweep`] on
-/// `sim-lugre-adaptive-pos` (with `ρ` = [`OBSERVER31_RHO`]).
-pub const ADAPTATION_GAIN: f64 = 1.0;
+/// `sim-lugre-adaptive-pos` (with `ρ` = [`OBSERVER31_RHO`]) over 0.001 … 1.
+///
+/// The sweep's `J` falls monotonically as `γ → 0` (0.2116 at 1, 0.1612 at 0.001, the
+/// non-adaptive observer's value): the staged identification gets the friction level right to
+/// 0.01 %, so adapting it can only add error. The adaptive observer earns its keep when the
+/// level is wrong (the study's parameter-error factor), not here.
+pub const ADAPTATION_GAIN: f64 = 0.001;
 /// Projection bounds of the adaptive observer's level `θ̂` (around the identified 1).
 pub const ADAPTIVE_LEVEL_BOUNDS: (f64, f64) = (0.25, 4.0);
 

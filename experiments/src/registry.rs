@@ -181,6 +181,8 @@ pub fn all() -> Vec<ScenarioSpec> {
     }
     out
 }
+    // The LuGre track (issue 8, beyond the thesis).
+    out.extend(crate::lugre_track::specs());
 
 /// The ids of [`all`], in order.
 pub fn ids() -> Vec<String> {
@@ -205,7 +207,7 @@ mod tests {
     #[test]
     fn every_spec_id_is_registered_once() {
         let ids = ids();
-        assert_eq!(ids.len(), 28);
+        assert_eq!(ids.len(), 28 + crate::lugre_track::specs().len());
         let mut sorted = ids.clone();
         sorted.sort();
         sorted.dedup();
