@@ -55,13 +55,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let none = Furuta::new(params, NoFriction);
     let dahl = Furuta::new(params, dahl);
     let lugre = Furuta::new(params, lugre);
-    let runs = 20;
+    // Optional arguments: which cases to run (`none`, `dahl`, `lugre`) and the run count.
+    let only = std::env::args().nth(1).unwrap_or_default();
+    let runs = std::env::args().nth(2).and_then(|r| r.parse().ok()).unwrap_or(20);
+    let wanted = |case: &str| only.is_empty() || only == "all" || only == case;
     let report = |name: &str, n: usize, t: Option<f64>| match t {
         Some(t) => println!("{name:>22} ({n} sub-steps): {t:7.1} ns per sample on-CPU"),
         None => println!("{name:>22}: no figure (schedstat unreadable or step failed)"),
     };
-    report("frictionless", none.substeps_for(1e-3), per_sample(&none, runs));
-    report("Dahl sigma0 = 2", dahl.substeps_for(1e-3), per_sample(&dahl, runs));
-    report("LuGre sigma0 = 1e5", lugre.substeps_for(1e-3), per_sample(&lugre, runs));
+    if wanted("none") {
+        report("frictionless", none.substeps_for(1e-3), per_sample(&none, runs));
+    }
+    if wanted("dahl") {
+        report("Dahl sigma0 = 2", dahl.substeps_for(1e-3), per_sample(&dahl, runs));
+    }
+    if wanted("lugre") {
+        report("LuGre sigma0 = 1e5", lugre.substeps_for(1e-3), per_sample(&lugre, runs));
+    }
     Ok(())
 }

@@ -18,6 +18,8 @@ pub struct Furuta<F: FrictionModel> {
     pub(crate) friction: F,
     pub(crate) pendulum_damping: f64,
     pub(crate) max_substep: f64,
+    /// See [`crate::sim::FrictionSurvey::stiffness_floor`].
+    pub(crate) stiffness_floor: f64,
 }
 
 /// Largest sub-step [`crate::SampledPlant::step_sample`] uses by default (s) when the friction
@@ -38,8 +40,14 @@ impl<F: FrictionModel> Furuta<F> {
     /// the friction is smooth and non-stiff at that sub-step (probed here, see the
     /// [module docs](crate::sim)), [`DEFAULT_MAX_SUBSTEP`] otherwise.
     pub fn new(params: FurutaParams, friction: F) -> Self {
-        let max_substep = crate::sim::default_max_substep(&params, &friction);
-        Self { params, friction, pendulum_damping: 0.0, max_substep }
+        let survey = crate::sim::survey(&params, &friction);
+        Self {
+            params,
+            friction,
+            pendulum_damping: 0.0,
+            max_substep: survey.max_substep,
+            stiffness_floor: survey.stiffness_floor,
+        }
     }
 
     /// Adds viscous damping `bp ≥ 0` (N·m·s/rad) in the pendulum joint: torque `−bp θ̇`.

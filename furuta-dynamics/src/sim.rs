@@ -139,8 +139,8 @@ impl<F: FrictionModel> Furuta<F> {
         }
         let dt = h / substeps as f64;
         let mut x = *state;
-        // The friction probe at the current state, carried from an explicit sub-step's end.
-        let mut carried = None;
+        // What is known of the friction at the current state (carried between sub-steps).
+        let mut carried = Probe::Unknown;
         for k in 0..substeps {
             carried = self.substep(&mut x, u, dt, carried);
             if !x.is_finite() {
@@ -159,16 +159,10 @@ impl<F: FrictionModel> Furuta<F> {
     }
 
     /// One sub-step of length `dt`: explicit when the friction is non-stiff and smooth over
-    /// it, implicit otherwise (see the module docs). `carried` is the friction probe at `x`
-    /// if the previous sub-step computed it; the probe at the new `x` is returned when known.
+    /// it, implicit otherwise (see the module docs). `carried` is what the previous sub-step
+    /// of the sample learnt about the friction at `x`; returns the same for the new `x`.
     #[inline]
-    fn substep(
-        &self,
-        x: &mut FurutaState,
-        u: f64,
-        dt: f64,
-        carried: Option<Local>,
-    ) -> Option<Local> {
+    fn substep(&self, x: &mut FurutaState, u: f64, dt: f64, carried: Probe) -> Probe {
         let (s, c) = x.theta.sin_cos();
         let start = self.accel_terms(s, c, x.theta_dot, x.phi_dot);
         let v0 = x.phi_dot;
@@ -180,22 +174,32 @@ impl<F: FrictionModel> Furuta<F> {
         // the acceleration at zero, would let the arm creep at its band velocity).
         let applied = (alpha + v0 / dt) / b;
 
+        let mut learnt = Probe::Unknown;
         // At rest (or nearly) every model's non-smoothness at v = 0 is in reach: implicit.
-        if v0.abs() > STIFFNESS_PROBE * (1.0 + v0.abs()) {
-            let at0 = carried.unwrap_or_else(|| self.local(v0, z0));
-            // A force that depends on the applied torque (Karnopp's stick band) is a
-            // set-valued law: implicit.
-            if dt * at0.stiffness(b) <= FAST_STIFFNESS
-                && self.friction.force_with_applied(v0, z0, applied) == at0.force
-            {
-                if let Some((next, at1)) = self.explicit_substep(x, u, dt, s, c, &start, &at0) {
-                    *x = next;
-                    return Some(at1);
+        // A plant whose friction is stiff at every surveyed state does not probe.
+        if v0.abs() > STIFFNESS_PROBE * (1.0 + v0.abs())
+            && dt * self.stiffness_floor <= FAST_STIFFNESS
+            && !matches!(carried, Probe::Stiff)
+        {
+            let at0 = match carried {
+                Probe::Known(at0) => at0,
+                _ => local(&self.friction, v0, z0),
+            };
+            if dt * at0.stiffness(b) <= FAST_STIFFNESS {
+                // A force that depends on the applied torque (Karnopp's stick band) is a
+                // set-valued law: implicit.
+                if self.friction.force_with_applied(v0, z0, applied) == at0.force {
+                    if let Some((next, at1)) = self.explicit_substep(x, u, dt, s, c, &start, &at0) {
+                        *x = next;
+                        return Probe::Known(at1);
+                    }
                 }
+            } else {
+                learnt = Probe::Stiff;
             }
         }
         self.implicit_substep(x, u, dt, s, c, &start, alpha, applied);
-        None
+        learnt
     }
 
     /// Classical RK4 on the full ODE `(θ, θ̇, φ, φ̇, z)` (force and state derivative of the
@@ -248,32 +252,10 @@ impl<F: FrictionModel> Furuta<F> {
         if !(v0 * v2 > 0.0 && v0 * v3 > 0.0 && v0 * v4 > 0.0 && v0 * v1 > 0.0) {
             return None;
         }
-        let at1 = self.local(v1, next.friction_state);
+        let at1 = local(&self.friction, v1, next.friction_state);
         // `b` of the start: it changes by O(Δ θ̇) relative over a sub-step.
         let b = start.phi_per_torque;
         (dt * at1.stiffness(b) <= FAST_STIFFNESS && next.is_finite()).then_some((next, at1))
-    }
-
-    /// The friction force, state derivative and their Jacobian at `(v, z)` by one-sided
-    /// differences (the velocity probe points away from `v = 0`, so it stays on `v`'s side
-    /// of the sign-dependent laws).
-    #[inline]
-    fn local(&self, v: f64, z: f64) -> Local {
-        let fr = &self.friction;
-        let force = fr.force(v, z);
-        let rate = fr.state_derivative(v, z);
-        let vp = v + (STIFFNESS_PROBE * (1.0 + v.abs())).copysign(v);
-        let dv = vp - v;
-        let zp = z + STATE_PROBE * (1.0 + z.abs());
-        let dz = zp - z;
-        Local {
-            force,
-            rate,
-            dfdv: (fr.force(vp, z) - force) / dv,
-            dfdz: (fr.force(v, zp) - force) / dz,
-            dgdv: (fr.state_derivative(vp, z) - rate) / dv,
-            dgdz: (fr.state_derivative(v, zp) - rate) / dz,
-        }
     }
 
     /// The implicit–explicit splitting sub-step of the module docs; `s`, `c`, `start`,
@@ -499,6 +481,19 @@ struct Held {
     jump: bool,
 }
 
+/// What a sub-step passes on about the friction at its end state.
+#[derive(Debug, Clone, Copy)]
+enum Probe {
+    /// Nothing.
+    Unknown,
+    /// The linearisation there.
+    Known(Local),
+    /// The friction was stiff at this sub-step's start: the rest of the sample is taken
+    /// implicitly without probing again (stiffness changes little within a sample; the next
+    /// sample probes afresh). This keeps the probe's cost off stiff plants.
+    Stiff,
+}
+
 /// The friction law linearised at one `(v, z)`: `F`, `ż = G` and their partial derivatives.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Local {
@@ -525,45 +520,84 @@ impl Local {
     }
 }
 
-/// The default largest sub-step for a plant (see [`crate::NONSTIFF_MAX_SUBSTEP`]):
-/// [`crate::NONSTIFF_MAX_SUBSTEP`] if the friction loop passes the explicit sub-step's
-/// stiffness test at that sub-step at every probed state — arm velocities `±10⁻³ … ±10`
-/// rad/s with the state at `0` and at the model's steady states `±steady_state(v)`, and a
-/// centred difference across `v = 0` (`±10⁻⁹` rad/s, which sees the jump of a Coulomb force
-/// or of a filtered map's state law), with the largest `b` over all pendulum angles —
-/// [`crate::DEFAULT_MAX_SUBSTEP`] otherwise.
-pub(crate) fn default_max_substep<F: FrictionModel>(
+/// The friction force, state derivative and their Jacobian at `(v, z)` by one-sided
+/// differences (the velocity probe points away from `v = 0`, so it stays on `v`'s side
+/// of the sign-dependent laws).
+#[inline]
+fn local<F: FrictionModel>(fr: &F, v: f64, z: f64) -> Local {
+    let force = fr.force(v, z);
+    let rate = fr.state_derivative(v, z);
+    let vp = v + (STIFFNESS_PROBE * (1.0 + v.abs())).copysign(v);
+    let per_dv = 1.0 / (vp - v);
+    let zp = z + STATE_PROBE * (1.0 + z.abs());
+    let per_dz = 1.0 / (zp - z);
+    Local {
+        force,
+        rate,
+        dfdv: (fr.force(vp, z) - force) * per_dv,
+        dfdz: (fr.force(v, zp) - force) * per_dz,
+        dgdv: (fr.state_derivative(vp, z) - rate) * per_dv,
+        dgdz: (fr.state_derivative(v, zp) - rate) * per_dz,
+    }
+}
+
+/// What [`Furuta::new`] learns about the friction model once (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FrictionSurvey {
+    /// The default largest sub-step: [`crate::NONSTIFF_MAX_SUBSTEP`] or
+    /// [`crate::DEFAULT_MAX_SUBSTEP`].
+    pub max_substep: f64,
+    /// The smallest stiffness bound `ρ` over the probed states, with the smallest `b` over all
+    /// pendulum angles. Sub-steps with `Δ · floor > 0.5` do not probe for the explicit path.
+    pub stiffness_floor: f64,
+}
+
+/// Probes the friction model: the explicit sub-step's stiffness test at
+/// [`crate::NONSTIFF_MAX_SUBSTEP`] with the largest `b` over all pendulum angles, at arm
+/// velocities `±10⁻³ … ±10` rad/s with the state at `0` and at the model's steady states
+/// `±steady_state(v)`, and by a centred difference across `v = 0` (`±10⁻⁹` rad/s, which sees
+/// the jump of a Coulomb force or of a filtered map's state law).
+pub(crate) fn survey<F: FrictionModel>(
     params: &crate::params::FurutaParams,
     friction: &F,
-) -> f64 {
-    let plant = Furuta {
-        params: *params,
-        friction,
-        pendulum_damping: 0.0,
-        max_substep: crate::model::DEFAULT_MAX_SUBSTEP,
-    };
-    // det M(θ) = Jp (Ja + Jp s²) − γ² c² is smallest at s = 0.
-    let b = params.jp() / (params.jp() * params.ja() - params.gamma() * params.gamma());
+) -> FrictionSurvey {
+    let (jp, ja, gamma) = (params.jp(), params.ja(), params.gamma());
+    // b = Jp / det M(θ), det M = Jp (Ja + Jp s²) − γ² c²: largest at s = 0, smallest at c = 0.
+    let b_max = jp / (jp * ja - gamma * gamma);
+    let b_min = 1.0 / (ja + jp);
     let dt = crate::model::NONSTIFF_MAX_SUBSTEP;
-    let passes = |l: &Local| dt * l.stiffness(b) <= FAST_STIFFNESS;
+    let passes = |l: &Local| dt * l.stiffness(b_max) <= FAST_STIFFNESS;
     let delta = 1e-9;
     let across = |f: &dyn Fn(f64) -> f64| (f(delta) - f(-delta)) / (2.0 * delta);
-    let at_zero = plant.local(delta, 0.0);
     let across_zero = Local {
         dfdv: across(&|v| friction.force(v, 0.0)),
         dgdv: across(&|v| friction.state_derivative(v, 0.0)),
-        ..at_zero
+        ..local(friction, delta, 0.0)
     };
     let mut smooth = passes(&across_zero);
+    let mut floor = f64::INFINITY;
     for magnitude in [1e-3, 1e-2, 1e-1, 1.0, 10.0] {
         for v in [magnitude, -magnitude] {
             let zs = friction.steady_state(v);
             for z in [0.0, zs, -zs] {
-                smooth &= passes(&plant.local(v, z));
+                let l = local(friction, v, z);
+                smooth &= passes(&l);
+                // `min` would drop a NaN; a NaN probe gives no floor (0: always probe).
+                let rho = l.stiffness(b_min);
+                floor = if rho < floor {
+                    rho
+                } else if rho.is_nan() {
+                    0.0
+                } else {
+                    floor
+                };
             }
         }
     }
-    if smooth { dt } else { crate::model::DEFAULT_MAX_SUBSTEP }
+    FrictionSurvey {
+        max_substep: if smooth { dt } else { crate::model::DEFAULT_MAX_SUBSTEP },
+        stiffness_floor: floor,
+    }
 }
 
 /// `(sin(θ0 + d), cos(θ0 + d))` from `(sin θ0, cos θ0)`: the angle-addition formulas with
@@ -573,13 +607,18 @@ pub(crate) fn default_max_substep<F: FrictionModel>(
 /// `sin_cos` per sub-step serves all four stages.
 #[inline]
 fn rotate(s: f64, c: f64, d: f64) -> (f64, f64) {
+    // Taylor coefficients as products, not divisions (a division by a constant is not
+    // folded into a multiplication, and these sit on the stages' dependency chain); the
+    // coefficients' rounding is far below the result's.
+    const S: [f64; 4] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
+    const C: [f64; 5] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0];
     let (sd, cd) = if d.abs() <= 0.1 {
+        // Estrin's scheme: shorter dependency chains than Horner's.
         let d2 = d * d;
-        (
-            d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0)))),
-            1.0 - d2 / 2.0
-                * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0)))),
-        )
+        let d4 = d2 * d2;
+        let sin_tail = (S[0] + d2 * S[1]) + d4 * (S[2] + d2 * S[3]);
+        let cos_tail = (C[0] + d2 * C[1]) + d4 * ((C[2] + d2 * C[3]) + d4 * C[4]);
+        (d + d * d2 * sin_tail, 1.0 + d2 * cos_tail)
     } else {
         d.sin_cos()
     };

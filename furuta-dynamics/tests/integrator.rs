@@ -271,3 +271,29 @@ impl FrictionModel for Broken {
         false
     }
 }
+
+#[test]
+fn default_substeps_follow_the_friction() {
+    let params = FurutaParams::lund_2002();
+    let h = 1e-3;
+    // Smooth and non-stiff at 1 ms: one sub-step per 1 ms sample, ten per 10 ms.
+    assert_eq!(dahl_sim().substeps_for(h), 1);
+    assert_eq!(dahl_sim().substeps_for(1e-2), 10);
+    assert_eq!(Furuta::new(params, NoFriction).substeps_for(h), 1);
+    let viscous =
+        friction_models::CoulombViscousParams { coulomb: 0.0, viscous: 0.04 }.check().unwrap();
+    assert_eq!(Furuta::new(params, viscous).substeps_for(h), 1);
+    // A Coulomb jump, Karnopp, a stiff bristle, a steep smooth sign: 0.25 ms sub-steps.
+    let cv = friction_models::CoulombViscousParams { coulomb: 0.1, viscous: 0.04 }.check().unwrap();
+    assert_eq!(Furuta::new(params, cv).substeps_for(h), 4);
+    let karnopp = friction_models::KarnoppParams { map: cv, stick_velocity: 1e-3 }.check().unwrap();
+    assert_eq!(Furuta::new(params, karnopp).substeps_for(h), 4);
+    assert_eq!(stiff_lugre(1e5).substeps_for(h), 4);
+    let steep = Furuta::new(params, SmoothCoulomb { fc: 0.1, fv: 0.04, eps: 1e-3 });
+    assert_eq!(steep.substeps_for(h), 4);
+    // A stiffer Dahl bristle (spring √(b σ0) ≈ 740 rad/s) is not taken at 1 ms either.
+    let stiff_dahl = DahlParams { sigma0: 1e3, coulomb: 0.1, viscous: 0.04 }.check().unwrap();
+    assert_eq!(Furuta::new(params, stiff_dahl).substeps_for(h), 4);
+    // An explicit choice wins.
+    assert_eq!(dahl_sim().with_max_substep(1e-4).unwrap().substeps_for(h), 10);
+}
