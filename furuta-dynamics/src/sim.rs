@@ -182,10 +182,10 @@ impl<F: FrictionModel> Furuta<F> {
             && !matches!(carried, Probe::Stiff)
         {
             let at0 = match carried {
-                Probe::Known(at0) => at0,
-                _ => local(&self.friction, v0, z0),
+                Probe::Known(at0) => Some(at0),
+                _ => local_if_soft(&self.friction, v0, z0, dt),
             };
-            if dt * at0.stiffness(b) <= FAST_STIFFNESS {
+            if let Some(at0) = at0.filter(|l| dt * l.stiffness(b) <= FAST_STIFFNESS) {
                 // A force that depends on the applied torque (Karnopp's stick band) is a
                 // set-valued law: implicit.
                 if self.friction.force_with_applied(v0, z0, applied) == at0.force {
@@ -252,7 +252,7 @@ impl<F: FrictionModel> Furuta<F> {
         if !(v0 * v2 > 0.0 && v0 * v3 > 0.0 && v0 * v4 > 0.0 && v0 * v1 > 0.0) {
             return None;
         }
-        let at1 = local(&self.friction, v1, next.friction_state);
+        let at1 = local_if_soft(&self.friction, v1, next.friction_state, dt)?;
         // `b` of the start: it changes by O(Δ θ̇) relative over a sub-step.
         let b = start.phi_per_torque;
         (dt * at1.stiffness(b) <= FAST_STIFFNESS && next.is_finite()).then_some((next, at1))
@@ -333,16 +333,28 @@ impl<F: FrictionModel> Furuta<F> {
         self.accel_terms(s, c, theta_dot, phi_dot).accelerations(tau)
     }
 
+    /// The friction force after the state is advanced over `dt` with `v` held from `z0`:
+    /// `force_with_applied(v, advance(v, z0, dt), applied)`. For a dynamic model (which by the
+    /// [`FrictionModel::force_with_applied`] contract ignores `applied`: only static
+    /// stick/slip laws use it) by [`FrictionModel::advance_with_force`], which models
+    /// override to share work (LuGre evaluates its Stribeck curve once instead of twice).
+    #[inline]
+    fn force_after(&self, v: f64, z0: f64, dt: f64, applied: f64) -> f64 {
+        if self.friction.is_dynamic() {
+            self.friction.advance_with_force(v, z0, dt).1
+        } else {
+            let z = self.friction.advance(v, z0, dt);
+            self.friction.force_with_applied(v, z, applied)
+        }
+    }
+
     /// The slope `∂F/∂v` over a sub-step (one-sided difference, which also sees a jump at
     /// `v = 0` from `v0 ∈ [−ε, 0]`) and the implicit weight `ϑ = ½ + ½ κ²/(1+κ²)`,
     /// `κ = Δ b ∂F/∂v` (see the module docs).
     #[inline]
     fn probe(&self, v0: f64, z0: f64, dt: f64, b: f64, applied: f64) -> (f64, f64, f64) {
         let eps = STIFFNESS_PROBE * (1.0 + v0.abs());
-        let f = |v: f64| {
-            let z = self.friction.advance(v, z0, dt);
-            self.friction.force_with_applied(v, z, applied)
-        };
+        let f = |v: f64| self.force_after(v, z0, dt, applied);
         let at_v0 = f(v0);
         let mut slope = (f(v0 + eps) - at_v0) / eps;
         if v0 <= 0.0 && v0 + eps > 0.0 {
@@ -376,8 +388,7 @@ impl<F: FrictionModel> Furuta<F> {
         // alpha here is the arm acceleration with τ = u (friction-free).
         let force = |v1: f64| {
             let v_bar = (1.0 - blend) * v0 + blend * v1;
-            let z = self.friction.advance(v_bar, z0, blend * dt);
-            self.friction.force_with_applied(v_bar, z, applied)
+            self.force_after(v_bar, z0, blend * dt, applied)
         };
         let residual = |v1: f64, f: f64| v1 - v0 - dt * (alpha - b * f);
         let tol = 1e-13 * (1e-3 + v0.abs() + dt * alpha.abs());
@@ -525,19 +536,36 @@ impl Local {
 /// of the sign-dependent laws).
 #[inline]
 fn local<F: FrictionModel>(fr: &F, v: f64, z: f64) -> Local {
-    let force = fr.force(v, z);
     let rate = fr.state_derivative(v, z);
+    let zp = z + STATE_PROBE * (1.0 + z.abs());
+    let dgdz = (fr.state_derivative(v, zp) - rate) / (zp - z);
+    local_rest(fr, v, z, rate, zp, dgdz)
+}
+
+/// [`local`], or `None` without the remaining evaluations when the state's own relaxation
+/// `|∂G/∂z|` already fails the explicit test (`Δ |∂G/∂z| > 0.5`; a diagonal entry is not a
+/// bound on the eigenvalues, so this is a cheap sufficient condition for stiffness only in
+/// practice: it sends such sub-steps to the implicit path, which is always valid).
+#[inline]
+fn local_if_soft<F: FrictionModel>(fr: &F, v: f64, z: f64, dt: f64) -> Option<Local> {
+    let rate = fr.state_derivative(v, z);
+    let zp = z + STATE_PROBE * (1.0 + z.abs());
+    let dgdz = (fr.state_derivative(v, zp) - rate) / (zp - z);
+    (dt * dgdz.abs() <= FAST_STIFFNESS).then(|| local_rest(fr, v, z, rate, zp, dgdz))
+}
+
+#[inline]
+fn local_rest<F: FrictionModel>(fr: &F, v: f64, z: f64, rate: f64, zp: f64, dgdz: f64) -> Local {
+    let force = fr.force(v, z);
     let vp = v + (STIFFNESS_PROBE * (1.0 + v.abs())).copysign(v);
     let per_dv = 1.0 / (vp - v);
-    let zp = z + STATE_PROBE * (1.0 + z.abs());
-    let per_dz = 1.0 / (zp - z);
     Local {
         force,
         rate,
         dfdv: (fr.force(vp, z) - force) * per_dv,
-        dfdz: (fr.force(v, zp) - force) * per_dz,
+        dfdz: (fr.force(v, zp) - force) / (zp - z),
         dgdv: (fr.state_derivative(vp, z) - rate) * per_dv,
-        dgdz: (fr.state_derivative(v, zp) - rate) * per_dz,
+        dgdz,
     }
 }
 
