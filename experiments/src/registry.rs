@@ -27,11 +27,18 @@ pub const SIM_FFB_SATURATION: f64 = 0.2;
 /// Chosen by the sweep in `tests/observer_gain_sweep.rs` (re-run it with
 /// `cargo test -p experiments --test observer_gain_sweep -- --nocapture`): J of
 /// `sim-dahl-observer-pos` over a logarithmic grid of `k`; the value is the grid point with the
-/// lowest J. The observers crate relates `k` to the PI's integral rate, `σ0 k ≈ Ki`.
-pub const SIM_OBSERVER_GAIN: f64 = 15.0;
+/// lowest J. The sweep (grid 0.5 … 1.5e4) gives J = 0.543, 0.511, 0.483, 0.472, **0.470**
+/// (k = 50), 0.475, then 14.5 (k = 500) and divergence above: J is flat over 5 ≤ k ≤ 150
+/// and the loop destabilises once the per-sample injection `σ0 k h` approaches 1. The
+/// observers crate relates `k` to the PI's integral rate: `σ0 k = 100` 1/s here, against
+/// `Ki = 30` of `sim-dahl-pi`. The thesis's `1.5e4` is in unstated Simulink units; read in
+/// N·m it diverges here.
+pub const SIM_OBSERVER_GAIN: f64 = 50.0;
 
-/// The Theorem 3.2 gain of `lab-dahl-observer` (rad/(s·N·m)), by the same sweep on the lab.
-pub const LAB_OBSERVER_GAIN: f64 = 15.0;
+/// The Theorem 3.2 gain of `lab-dahl-observer` (rad/(s·N·m)), by the same sweep on the lab
+/// (`h = 10 ms`): J = 0.876, 0.761, 0.769, 0.740, **0.217** (k = 50), then 694 (k = 150) and
+/// divergence; `σ0 k h ≈ 0.95` at the chosen point, so it sits close to the stability edge.
+pub const LAB_OBSERVER_GAIN: f64 = 50.0;
 
 /// Every `(stem, description, friction, compensator)` of SPEC §5.1.
 fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec)> {
@@ -165,9 +172,9 @@ fn sim_spec(
     }
 }
 
-/// Every registered scenario, in a fixed order: simulation first, then the lab; each stem in
-/// position then velocity mode.
-pub fn all() -> Vec<ScenarioSpec> {
+/// The 28 scenarios of the thesis (SPEC §5.1 and §5.2), simulation first, then the lab;
+/// each stem in position then velocity mode.
+pub fn thesis() -> Vec<ScenarioSpec> {
     let mut out = Vec::new();
     for (stem, description, friction, compensator) in sim_table() {
         for mode in modes() {
@@ -181,8 +188,25 @@ pub fn all() -> Vec<ScenarioSpec> {
     }
     out
 }
+
+/// Every registered scenario, in a fixed order: the thesis's simulation scenarios, the
+/// tracks beyond the thesis, then the lab; each stem in position then velocity mode.
+pub fn all() -> Vec<ScenarioSpec> {
+    let mut out = Vec::new();
+    for (stem, description, friction, compensator) in sim_table() {
+        for mode in modes() {
+            out.push(sim_spec(stem, description, friction, compensator, mode));
+        }
+    }
     // The LuGre track (issue 8, beyond the thesis).
     out.extend(crate::lugre_track::specs());
+    for (stem, description, compensator) in lab_table() {
+        for mode in modes() {
+            out.push(lab::spec(stem, description, compensator, mode));
+        }
+    }
+    out
+}
 
 /// The ids of [`all`], in order.
 pub fn ids() -> Vec<String> {
@@ -206,6 +230,7 @@ mod tests {
 
     #[test]
     fn every_spec_id_is_registered_once() {
+        assert_eq!(thesis().len(), 28);
         let ids = ids();
         assert_eq!(ids.len(), 28 + crate::lugre_track::specs().len());
         let mut sorted = ids.clone();

@@ -101,6 +101,17 @@ pub fn friction(spec: &FrictionSpec) -> Result<AnyFriction> {
     })
 }
 
+/// The plant sub-steps per sample a spec runs with: its own `substeps`, or the plant's
+/// default for the sample period (furuta-dynamics picks the sub-step from a probe of the
+/// friction model's stiffness; `tests/scenarios.rs` checks that doubling it changes `J` by
+/// less than 1e-4 relative in the simulation scenarios).
+///
+/// # Errors
+/// Invalid plant or friction parameters, or `substeps = 0`.
+pub fn substeps(spec: &ScenarioSpec) -> Result<usize> {
+    Ok(plant(spec)?.1)
+}
+
 /// The plant of a spec, with its sub-step count.
 fn plant(spec: &ScenarioSpec) -> Result<(Furuta<AnyFriction>, usize)> {
     let plant = Furuta::new(plant_params(&spec.plant)?, friction(&spec.friction)?);

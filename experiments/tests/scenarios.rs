@@ -1,0 +1,134 @@
+//! Every registered scenario runs; known answers and orderings of SPEC §5–§6; determinism;
+//! convergence of J in the plant sub-steps.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
+
+use experiments::registry;
+use experiments::result::Status;
+use experiments::scenario;
+use experiments::spec::{CompensatorSpec, ScenarioSpec};
+
+fn short(mut spec: ScenarioSpec, horizon: f64) -> ScenarioSpec {
+    spec.horizon = horizon;
+    spec.identification_horizon = horizon;
+    spec
+}
+
+fn j(id: &str) -> f64 {
+    scenario::run(&registry::find(id).unwrap()).unwrap().summary.j.unwrap()
+}
+
+#[test]
+fn every_scenario_runs_over_five_seconds() {
+    for spec in registry::all() {
+        let r = scenario::run(&short(spec.clone(), 5.0)).unwrap();
+        assert_eq!(r.summary.status, Status::Ok, "{}: {:?}", spec.id, r.summary.reason);
+        let j = r.summary.j.unwrap();
+        assert!(j.is_finite() && j > 0.0, "{}: J = {j}", spec.id);
+        assert_eq!(r.summary.samples, (5.0 / spec.sample_period).round() as usize);
+        assert!(!r.trace.is_empty());
+    }
+    for spec in registry::thesis() {
+        let r = scenario::run(&short(spec.clone(), 2.0)).unwrap();
+        assert_eq!(
+            r.summary.identified.is_empty(),
+            !spec.compensator.needs_identification(),
+            "{}",
+            spec.id
+        );
+    }
+}
+
+#[test]
+fn frictionless_position_run_matches_the_lq_cost() {
+    // Without friction the closed loop is (nearly) the linear LQ loop, whose cost from x0 is
+    // x0ᵀ S x0 = S11 θ0² (SPEC §1.2: S11 = 40.5946); J = x0ᵀSx0 / T.
+    let expected = 40.5946 * 0.1 * 0.1 / 20.0;
+    let got = j("sim-nofric-pos");
+    assert!((got / expected - 1.0).abs() < 0.10, "J = {got}, x0ᵀSx0/T = {expected}");
+}
+
+#[test]
+fn oracle_compensation_beats_no_compensation() {
+    for m in ["pos", "vel"] {
+        assert!(j(&format!("sim-static-oracle-{m}")) < j(&format!("sim-static-{m}")), "{m}");
+        assert!(j(&format!("sim-dahl-oracle-{m}")) < j(&format!("sim-dahl-{m}")), "{m}");
+    }
+}
+
+#[test]
+fn identification_recovers_the_simulated_friction() {
+    let r = scenario::run(&registry::find("sim-static-rls-pos").unwrap()).unwrap();
+    let id = &r.summary.identified;
+    assert!((id["coulomb_positive"] - 0.1).abs() < 0.005, "{id:?}");
+    assert!((id["viscous_positive"] - 0.04).abs() < 0.004, "{id:?}");
+    let r = scenario::run(&registry::find("sim-dahl-observer-pos").unwrap()).unwrap();
+    let id = &r.summary.identified;
+    assert!((id["coulomb"] - 0.1).abs() < 0.005, "{id:?}");
+    assert!((id["sigma0"] - 2.0).abs() < 0.1, "{id:?}");
+}
+
+#[test]
+fn virtual_lab_is_calibrated_on_lab_none_pos() {
+    // SPEC §5.2: within 10 % of the thesis's 1.255.
+    let got = j("lab-none-pos");
+    assert!((got / 1.255 - 1.0).abs() < 0.10, "J = {got}");
+}
+
+#[test]
+fn a_falling_pendulum_is_reported_as_diverged() {
+    let mut spec = registry::find("sim-dahl-pos").unwrap();
+    spec.id = "falls".into();
+    spec.design.factor = 0.05; // far too weak to hold it up
+    let r = scenario::run(&short(spec, 5.0)).unwrap();
+    assert_eq!(r.summary.status, Status::Diverged);
+    assert!(r.summary.j.is_none());
+    let t = r.summary.diverged_at.unwrap();
+    assert!(t > 0.0 && t < 5.0);
+    assert!(r.summary.reason.unwrap().contains("fell"));
+    // The others go on.
+    let specs = vec![registry::find("sim-nofric-pos").unwrap()];
+    assert_eq!(experiments::report::run_specs(&specs, true).unwrap()[0].summary.status, Status::Ok);
+}
+
+#[test]
+fn parallel_and_serial_runs_are_identical() {
+    let specs: Vec<ScenarioSpec> = registry::all().into_iter().map(|s| short(s, 2.0)).collect();
+    let a = experiments::report::run_specs(&specs, true).unwrap();
+    let b = experiments::report::run_specs(&specs, false).unwrap();
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.summary.deterministic(), y.summary.deterministic());
+        assert_eq!(x.trace.to_csv().unwrap(), y.trace.to_csv().unwrap(), "{}", x.summary.id);
+    }
+}
+
+#[test]
+fn j_is_converged_in_the_plant_substeps() {
+    // SPEC §5.1: J converged to 1e-4 relative: doubling the default sub-steps changes it by
+    // less. (The lab's J is not converged in this sense: its quantised, noisy sensors make the
+    // trajectory depend discontinuously on the state, so J moves by about 1 % with the
+    // sub-steps; see the crate docs.)
+    for id in ["sim-nofric-pos", "sim-static-pos", "sim-static-vel", "sim-dahl-pos", "sim-dahl-vel"]
+    {
+        let spec = short(registry::find(id).unwrap(), 10.0);
+        let n = scenario::substeps(&spec).unwrap();
+        let mut doubled = spec.clone();
+        doubled.substeps = Some(2 * n);
+        let j0 = scenario::run(&spec).unwrap().summary.j.unwrap();
+        let j1 = scenario::run(&doubled).unwrap().summary.j.unwrap();
+        println!("{id}: {n} sub-steps J = {j0}, {} sub-steps J = {j1}", 2 * n);
+        assert!(((j0 - j1) / j1).abs() < 1e-4, "{id}: {j0} vs {j1}");
+    }
+}
+
+#[test]
+fn oracle_observer_matches_a_run_with_given_parameters() {
+    // sim-dahl-oracle uses K = 0 and the true parameters; the explicit-observer helper gives
+    // the same J.
+    let spec = registry::find("sim-dahl-oracle-pos").unwrap();
+    let direct = scenario::run(&spec).unwrap().summary.j.unwrap();
+    let dahl = friction_models::DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
+    let helper = scenario::run_with_observer(&spec, dahl, 0.0).unwrap().j.unwrap();
+    assert_eq!(direct, helper);
+    assert!(matches!(spec.compensator, CompensatorSpec::DahlObserver { k, .. } if k == 0.0));
+}
