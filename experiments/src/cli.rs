@@ -57,7 +57,7 @@ pub enum Command {
         #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         omega0: f64,
         /// Sample period: ZOH + DARE instead of the CARE.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         sample: Option<f64>,
         /// Print one JSON object {"S", "L", "poles"}.
         #[arg(long)]

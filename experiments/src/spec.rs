@@ -81,6 +81,7 @@ pub struct ScenarioSpec {
 pub enum PlantSpec {
     /// The Lund robot-lab pendulum, SPEC §1.2.
     #[default]
+    #[serde(rename = "lund-2002")]
     Lund2002,
     /// Lumped parameters of SPEC §1.1.
     Lumped {
