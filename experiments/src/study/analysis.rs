@@ -74,6 +74,19 @@ pub struct Analysis {
     pub baseline_gain: f64,
     /// Cells (of the factorial) with no gap because a run diverged.
     pub cells_without_gap: usize,
+    /// One factor at a time: `(factor, level, gap)` for every moved level.
+    pub one_factor_gaps: Vec<(Factor, String, Option<f64>)>,
+}
+
+/// A level's label in the generated text.
+pub fn level_label(factor: Factor, c: &super::Cell) -> String {
+    match factor {
+        Factor::SamplePeriod => format!("h = {} ms", c.sample_period * 1e3),
+        Factor::Noise => format!("noise × {}", c.noise),
+        Factor::PlantFriction => format!("{} plant", c.plant.name()),
+        Factor::ParameterError => format!("{} parameters", c.parameters.label()),
+        Factor::Gain => format!("gain × {:.3}", c.gain),
+    }
 }
 
 /// Main effects, alone-shares and the largest interaction from the factorial gaps by mask
@@ -150,6 +163,11 @@ pub fn analyse(results: &StudyResults) -> Analysis {
         best_gain: results.ideal.gain,
         baseline_gain: results.design.baseline.gain,
         cells_without_gap: results.factorial.len() - gaps.len(),
+        one_factor_gaps: results
+            .one_factor
+            .iter()
+            .filter_map(|(f, r)| f.map(|f| (f, level_label(f, &r.cell), r.gap)))
+            .collect(),
     }
 }
 
@@ -186,17 +204,14 @@ pub fn conclusions(a: &Analysis) -> String {
         let _ = write!(s, ", no compensation J = {j0:.3}");
     }
     if g0 <= NO_GAP_FRACTION * j_ffb.abs() {
-        let _ = write!(
-            s,
-            ". The virtual lab does not reproduce the rig's gap (observer − friction feedback = {g0:+.3}), so the effects below say what moves the difference, not why the rig failed."
-        );
-    } else {
-        let _ = write!(
-            s,
-            ": the observer trails by {g0:.3}, {} of friction feedback's J.",
-            pct(g0 / j_ffb)
-        );
+        no_gap(&mut s, a, g0, j_ffb);
+        return s;
     }
+    let _ = write!(
+        s,
+        ": the observer trails by {g0:.3}, {} of friction feedback's J.",
+        pct(g0 / j_ffb)
+    );
     let mut ranked: Vec<&FactorEffect> =
         a.effects.iter().filter(|e| e.main_effect_share.is_some()).collect();
     ranked.sort_by(|x, y| {
@@ -274,16 +289,7 @@ pub fn conclusions(a: &Analysis) -> String {
             s.push('.');
         }
     }
-    if a.best_gain == a.baseline_gain {
-        let _ =
-            write!(s, " The lab's gain k = {} is already the best of the sweep.", a.baseline_gain);
-    } else {
-        let _ = write!(
-            s,
-            " The best gain of the sweep at the baseline is k = {:.3} (the lab uses k = {}).",
-            a.best_gain, a.baseline_gain
-        );
-    }
+    gain_sentence(&mut s, a);
     if a.cells_without_gap > 0 {
         let _ = write!(s, " {} factorial cells diverged and were left out.", a.cells_without_gap);
     }
@@ -293,4 +299,89 @@ pub fn conclusions(a: &Analysis) -> String {
 fn capitalise(s: &str) -> String {
     let mut c = s.chars();
     c.next().map_or_else(String::new, |f| f.to_uppercase().collect::<String>() + c.as_str())
+}
+
+fn gain_sentence(s: &mut String, a: &Analysis) {
+    if a.best_gain == a.baseline_gain {
+        let _ = write!(s, " The lab's observer gain is already the best of the gain sweep.");
+    } else {
+        let _ = write!(
+            s,
+            " The best observer gain of the sweep at the baseline is {:.3} times the lab's integral rate.",
+            a.best_gain / a.baseline_gain
+        );
+    }
+}
+
+/// The text when the virtual lab shows no gap at its baseline: what opens one, and the
+/// factorial's effects in units of `J`.
+fn no_gap(s: &mut String, a: &Analysis, g0: f64, j_ffb: f64) {
+    let _ = write!(
+        s,
+        ". The virtual lab does not reproduce the rig's gap: at the baseline the observer is ahead of friction feedback by {:.3}.",
+        -g0
+    );
+    let threshold = NO_GAP_FRACTION * j_ffb.abs();
+    let trailing: Vec<String> = a
+        .one_factor_gaps
+        .iter()
+        .filter_map(|(_, level, g)| {
+            g.filter(|g| *g > threshold).map(|g| format!("{level} (gap {g:+.3})"))
+        })
+        .collect();
+    let diverged: Vec<String> = a
+        .one_factor_gaps
+        .iter()
+        .filter(|(_, _, g)| g.is_none())
+        .map(|(_, level, _)| level.clone())
+        .collect();
+    if trailing.is_empty() {
+        let _ = write!(
+            s,
+            " Moving one factor at a time, the observer falls behind friction feedback at no level of the sweep."
+        );
+    } else {
+        let _ = write!(
+            s,
+            " Moving one factor at a time away from the baseline, the observer falls behind friction feedback, as on the rig, at {}.",
+            join_names(&trailing)
+        );
+    }
+    if !diverged.is_empty() {
+        let _ = write!(s, " It diverges at {}.", join_names(&diverged));
+    }
+    let mut ranked: Vec<&FactorEffect> =
+        a.effects.iter().filter(|e| e.main_effect.is_some()).collect();
+    ranked.sort_by(|x, y| {
+        y.main_effect.unwrap_or(0.0).abs().total_cmp(&x.main_effect.unwrap_or(0.0).abs())
+    });
+    if let Some(top) = ranked.first() {
+        let list: Vec<String> = ranked
+            .iter()
+            .map(|e| format!("{} {:+.3}", e.factor.short(), e.main_effect.unwrap_or(0.0)))
+            .collect();
+        let _ = write!(
+            s,
+            " In the 2⁵ factorial, setting a factor from the lab's level to its ideal one changes the gap by (main effects, J units) {}; the largest is {}, which {} the gap at its ideal level.",
+            list.join(", "),
+            top.factor.name(),
+            if top.main_effect.unwrap_or(0.0) > 0.0 { "widens" } else { "narrows" }
+        );
+    }
+    if let Some(i) = a.largest_interaction {
+        let _ = write!(
+            s,
+            " The largest interaction is between {} and {} ({:+.3}).",
+            i.a.short(),
+            i.b.short(),
+            i.effect
+        );
+    }
+    if let Some(gi) = a.all_ideal_gap {
+        let _ = write!(s, " With every factor at its ideal level the gap is {gi:+.3}.");
+    }
+    gain_sentence(s, a);
+    if a.cells_without_gap > 0 {
+        let _ = write!(s, " {} factorial cells diverged and were left out.", a.cells_without_gap);
+    }
 }

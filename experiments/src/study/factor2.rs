@@ -81,7 +81,7 @@ pub fn run(
                     spec.seed = crate::lab::SEED + s;
                     spec.horizon = design.horizon;
                     spec.identification_horizon = design.horizon;
-                    jobs.push(super::Job { spec });
+                    jobs.push(Some(spec));
                 }
             }
         }

@@ -10,14 +10,25 @@
 //! | sensor noise | none, the lab's ([`crate::lab::NOISE_STD`]), twice the lab's | the lab's | none |
 //! | plant friction | Dahl, LuGre (the lab's asymmetric Stribeck LuGre) | LuGre | Dahl |
 //! | observer parameters | identified (the thesis's RLS run), true × (1 + e) with e = −30, −15, 0, +15, +30 % on `fc` and `σ0` | identified | e = 0 |
-//! | observer gain `k` of `K = k v` | log sweep, [`crate::registry::LAB_OBSERVER_GAIN`] × 3^j, j = −4 … 1 | the lab's | the best of the sweep at the baseline |
+//! | observer gain `k` of `K = k v` | log sweep: the integral rate `σ̂0 k` at 3^j × the lab's, j = −4 … 1 | the lab's | the best of the sweep at the baseline |
 //!
 //! "Noise none" removes the Gaussian velocity noise only; the encoders' quantisation and the
 //! bent pendulum stay (they are the rig, not its noise). The Dahl plant is the Dahl model
 //! closest to the lab's LuGre: its `σ0`, and the mean of the two directions' Coulomb and
 //! viscous levels ([`dahl_equivalent`]); "true" observer parameters are these numbers for
 //! both plants (for the LuGre plant the observer's model structure is wrong whatever its
-//! numbers, which is what the plant factor measures). Everything else is the lab: DARE designs
+//! numbers, which is what the plant factor measures).
+//!
+//! The gain is swept as the observer's integral rate `κ = σ̂0 k` (1/s; while the arm sticks
+//! the estimate integrates `v` at this rate, `observers::lq`), and each run uses
+//! `k = κ / σ̂0` with its own model's `σ̂0`. Sweeping `k` itself would tie the gain to the
+//! parameter factor: on the lab the RLS run identifies `σ̂0` ≈ 1.9 N·m/rad against the
+//! plant's 20, so the lab's `k` = [`crate::registry::LAB_OBSERVER_GAIN`] with the true `σ0`
+//! is a ten times faster integrator and the parameter-error factor would measure that
+//! instead of the model error. The lab's rate `κ_lab` is the lab's `k` times the `σ̂0` of the
+//! baseline identification (seed 0); a cell's gain level is a multiple of it.
+//!
+//! Everything else is the lab: DARE designs
 //! at each `h`, the factor 2, the actuator gain, position mode (the thesis's lab table), the
 //! methods' gains from [`crate::registry`].
 //!
@@ -106,7 +117,7 @@ pub struct Cell {
     pub plant: PlantFriction,
     /// Observer parameters.
     pub parameters: ParameterError,
-    /// Observer gain `k` (rad/(s·N·m)).
+    /// Observer gain: the integral rate `σ̂0 k` as a multiple of the lab's (1 = the lab).
     pub gain: f64,
 }
 
@@ -180,7 +191,7 @@ impl Factor {
             Self::Noise => "the sensor noise",
             Self::PlantFriction => "the friction model mismatch (LuGre plant, Dahl observer)",
             Self::ParameterError => "the observer's parameter error",
-            Self::Gain => "the observer gain k",
+            Self::Gain => "the observer gain (integral rate σ̂0 k)",
         }
     }
 
@@ -207,7 +218,7 @@ pub struct StudyDesign {
     pub plants: Vec<PlantFriction>,
     /// Observer-parameter levels.
     pub parameter_errors: Vec<ParameterError>,
-    /// Observer-gain levels.
+    /// Observer-gain levels (multiples of the lab's integral rate).
     pub gains: Vec<f64>,
     /// The lab baseline.
     pub baseline: Cell,
@@ -225,13 +236,12 @@ pub struct StudyDesign {
 impl StudyDesign {
     /// The study of the module docs: every level, 4 seeds, 20 s.
     pub fn full() -> Self {
-        let k = crate::registry::LAB_OBSERVER_GAIN;
         let baseline = Cell {
             sample_period: crate::lab::SAMPLE_PERIOD,
             noise: 1.0,
             plant: PlantFriction::Lugre,
             parameters: ParameterError::Identified,
-            gain: k,
+            gain: 1.0,
         };
         Self {
             sample_periods: vec![1e-3, 2e-3, 5e-3, 1e-2, 2e-2],
@@ -242,14 +252,14 @@ impl StudyDesign {
                     [-0.3, -0.15, 0.0, 0.15, 0.3].map(|error| ParameterError::Relative { error }),
                 )
                 .collect(),
-            gains: (-4..=1).map(|j| k * 3f64.powi(j)).collect(),
+            gains: (-4..=1).map(|j| 3f64.powi(j)).collect(),
             baseline,
             ideal: Cell {
                 sample_period: 1e-3,
                 noise: 0.0,
                 plant: PlantFriction::Dahl,
                 parameters: ParameterError::Relative { error: 0.0 },
-                gain: k,
+                gain: 1.0,
             },
             seeds: 4,
             horizon: 20.0,
@@ -260,7 +270,6 @@ impl StudyDesign {
     /// A reduced study for the test suite: two levels per factor, one seed, a short horizon.
     pub fn reduced(horizon: f64) -> Self {
         let full = Self::full();
-        let k = full.baseline.gain;
         Self {
             sample_periods: vec![5e-3, 1e-2],
             noise_levels: vec![0.0, 1.0],
@@ -269,7 +278,7 @@ impl StudyDesign {
                 ParameterError::Identified,
                 ParameterError::Relative { error: 0.0 },
             ],
-            gains: vec![k / 3.0, k],
+            gains: vec![1.0 / 3.0, 1.0],
             ideal: Cell { sample_period: 5e-3, ..full.ideal },
             seeds: 1,
             horizon,
@@ -388,7 +397,12 @@ pub fn dahl_equivalent() -> Result<(f64, f64, f64)> {
     }
 }
 
-/// The scenario of one run: `method` in `cell` with noise seed index `seed`.
+/// A Dahl model `(σ0, fc, fv)`.
+pub type DahlModel = (f64, f64, f64);
+
+/// The scenario of one run: `method` in `cell` with noise seed index `seed`. For the observer
+/// this is the thesis's identified procedure with the lab's `k` (the identification pass);
+/// the evaluation runs use [`observer_spec`].
 ///
 /// # Errors
 /// An unregistered lab scenario or a non-LuGre lab friction.
@@ -410,25 +424,61 @@ pub fn cell_spec(cell: &Cell, method: Method, seed: u64, horizon: f64) -> Result
         spec.friction = FrictionSpec::Dahl { sigma0, coulomb, viscous };
     }
     if method == Method::Observer {
-        let parameters = match cell.parameters {
-            ParameterError::Identified => DahlSource::Identified,
-            ParameterError::Relative { error } => DahlSource::Given {
-                sigma0: sigma0 * (1.0 + error),
-                coulomb: coulomb * (1.0 + error),
-                viscous,
-            },
+        spec.compensator = CompensatorSpec::DahlObserver {
+            parameters: DahlSource::Identified,
+            k: crate::registry::LAB_OBSERVER_GAIN,
         };
-        spec.compensator = CompensatorSpec::DahlObserver { parameters, k: cell.gain };
     }
     Ok(spec)
 }
 
-/// One run's result.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RunResult {
-    /// `J`, `None` if the run (or its identification run) diverged.
-    #[serde(rename = "J")]
-    pub j: Option<f64>,
+/// The observer's model in `cell`: the identified one, or the true (Dahl-equivalent) one with
+/// `fc` and `σ0` scaled by `1 + e`.
+///
+/// # Errors
+/// A non-LuGre lab friction.
+pub fn observer_model(cell: &Cell, identified: Option<DahlModel>) -> Result<Option<DahlModel>> {
+    let (sigma0, coulomb, viscous) = dahl_equivalent()?;
+    Ok(match cell.parameters {
+        ParameterError::Identified => identified,
+        ParameterError::Relative { error } => {
+            Some((sigma0 * (1.0 + error), coulomb * (1.0 + error), viscous))
+        }
+    })
+}
+
+/// The observer's evaluation run in `cell`: model `model`, `k = gain · κ_lab / σ̂0`.
+///
+/// # Errors
+/// As [`cell_spec`].
+pub fn observer_spec(
+    cell: &Cell,
+    seed: u64,
+    horizon: f64,
+    model: DahlModel,
+    lab_rate: f64,
+) -> Result<ScenarioSpec> {
+    let mut spec = cell_spec(cell, Method::Observer, seed, horizon)?;
+    let (sigma0, coulomb, viscous) = model;
+    spec.compensator = CompensatorSpec::DahlObserver {
+        parameters: DahlSource::Given { sigma0, coulomb, viscous },
+        k: cell.gain * lab_rate / sigma0,
+    };
+    Ok(spec)
+}
+
+/// The Dahl model identified by the thesis's procedure in `spec` (an identified observer
+/// scenario), `None` if the identification run diverged.
+///
+/// # Errors
+/// A scenario error.
+pub fn identify(spec: &ScenarioSpec) -> Result<Option<DahlModel>> {
+    let r = crate::scenario::run(spec)?;
+    let p = &r.summary.identified;
+    Ok(match (p.get("sigma0"), p.get("coulomb"), p.get("viscous")) {
+        (Some(&s), Some(&c), Some(&v)) => Some((s, c, v)),
+        _ => None,
+    })
 }
 
 /// Mean and spread of `J` over the seeds of a cell and method.
@@ -498,6 +548,10 @@ impl CellResult {
 pub struct StudyResults {
     /// The design that was run.
     pub design: StudyDesign,
+    /// `σ̂0` of the baseline identification (seed 0).
+    pub lab_sigma0: f64,
+    /// The lab's integral rate `κ_lab = k_lab σ̂0` (1/s); gain levels are multiples of it.
+    pub lab_integral_rate: f64,
     /// One-factor-at-a-time cells (`factor` `None`: the baseline).
     pub one_factor: Vec<(Option<Factor>, CellResult)>,
     /// The ideal cell used by the factorial (its gain found by the `k` sweep).
@@ -508,74 +562,127 @@ pub struct StudyResults {
     pub factor2: factor2::Factor2Results,
 }
 
-/// A unique run: the spec and where its result goes.
-struct Job {
-    spec: ScenarioSpec,
-}
-
-fn run_jobs(jobs: &[Job], parallel: bool, tick: &(dyn Fn() + Sync)) -> Result<Vec<Option<f64>>> {
-    let one = |j: &Job| {
-        let r = crate::scenario::run(&j.spec).map(|r| r.summary.j);
+fn run_jobs(
+    jobs: &[Option<ScenarioSpec>],
+    parallel: bool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<Option<f64>>> {
+    let one = |j: &Option<ScenarioSpec>| {
+        let Some(spec) = j else { return Ok(None) };
+        let r = crate::scenario::run(spec).map(|r| r.summary.j);
         tick();
         r
     };
     if parallel { jobs.par_iter().map(one).collect() } else { jobs.iter().map(one).collect() }
 }
 
-/// Runs `cells` (every method, every seed), sharing the observer-independent runs.
+fn run_identifications(
+    specs: &[ScenarioSpec],
+    parallel: bool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<Option<DahlModel>>> {
+    let one = |s: &ScenarioSpec| {
+        let r = identify(s);
+        tick();
+        r
+    };
+    if parallel { specs.par_iter().map(one).collect() } else { specs.iter().map(one).collect() }
+}
+
+/// `(h, noise, plant)`: what the observer-independent runs and the identification depend on.
+type PlantKey = (u64, u64, PlantFriction);
+
+fn unique_plant_keys(cells: &[Cell]) -> Vec<(PlantKey, Cell)> {
+    let mut out: Vec<(PlantKey, Cell)> = Vec::new();
+    for c in cells {
+        if !out.iter().any(|(k, _)| *k == c.plant_key()) {
+            out.push((c.plant_key(), *c));
+        }
+    }
+    out
+}
+
+fn identified_keys(cells: &[Cell]) -> Vec<(PlantKey, Cell)> {
+    let with: Vec<Cell> =
+        cells.iter().filter(|c| c.parameters == ParameterError::Identified).copied().collect();
+    unique_plant_keys(&with)
+}
+
+/// Runs `cells` (every method, every seed), sharing the observer-independent runs and the
+/// identification runs. Jobs are in a fixed order and collected in that order.
 fn run_cells(
     design: &StudyDesign,
     cells: &[Cell],
+    lab_rate: f64,
     parallel: bool,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<CellResult>> {
-    // Unique jobs, in a fixed order: observer runs per cell, then plant runs per plant key.
-    let mut jobs = Vec::new();
-    let mut plant_keys: Vec<(u64, u64, PlantFriction)> = Vec::new();
-    let mut plant_cells: Vec<Cell> = Vec::new();
-    for c in cells {
+    let seeds = design.seeds as usize;
+    let idk = identified_keys(cells);
+    let mut id_specs = Vec::new();
+    for (_, c) in &idk {
         for s in 0..design.seeds {
-            jobs.push(Job { spec: cell_spec(c, Method::Observer, s, design.horizon)? });
-        }
-        if !plant_keys.contains(&c.plant_key()) {
-            plant_keys.push(c.plant_key());
-            plant_cells.push(*c);
+            id_specs.push(cell_spec(c, Method::Observer, s, design.horizon)?);
         }
     }
-    for c in &plant_cells {
+    let idents = run_identifications(&id_specs, parallel, tick)?;
+    let plant = unique_plant_keys(cells);
+    let mut jobs = Vec::new();
+    for c in cells {
+        let ki = idk.iter().position(|(k, _)| *k == c.plant_key());
+        for s in 0..seeds {
+            let identified = ki.and_then(|i| idents.get(i * seeds + s).copied().flatten());
+            jobs.push(match observer_model(c, identified)? {
+                Some(model) => Some(observer_spec(c, s as u64, design.horizon, model, lab_rate)?),
+                // The identification run diverged: the observer has no model, the cell's
+                // observer run counts as diverged.
+                None => None,
+            });
+        }
+    }
+    for (_, c) in &plant {
         for m in [Method::None, Method::FrictionFeedback] {
             for s in 0..design.seeds {
-                jobs.push(Job { spec: cell_spec(c, m, s, design.horizon)? });
+                jobs.push(Some(cell_spec(c, m, s, design.horizon)?));
             }
         }
     }
     let j = run_jobs(&jobs, parallel, tick)?;
-    let seeds = design.seeds as usize;
+    let slice = |start: usize| j.get(start..start + seeds).map(<[_]>::to_vec).unwrap_or_default();
     let observer_runs = cells.len() * seeds;
     let mut out = Vec::with_capacity(cells.len());
     for (ci, c) in cells.iter().enumerate() {
         let mut runs = BTreeMap::new();
-        let slice =
-            |start: usize| j.get(start..start + seeds).map(<[_]>::to_vec).unwrap_or_default();
         runs.insert(Method::Observer, slice(ci * seeds));
-        let pi = plant_keys.iter().position(|k| *k == c.plant_key()).unwrap_or(0);
+        let pi = plant.iter().position(|(k, _)| *k == c.plant_key()).unwrap_or(0);
         for (mi, m) in [Method::None, Method::FrictionFeedback].into_iter().enumerate() {
-            let start = observer_runs + (pi * 2 + mi) * seeds;
-            runs.insert(m, slice(start));
+            runs.insert(m, slice(observer_runs + (pi * 2 + mi) * seeds));
         }
         out.push(CellResult::new(*c, &runs));
     }
     Ok(out)
 }
 
-/// Number of runs of the whole study (for the progress bar).
-pub fn run_count(design: &StudyDesign) -> u64 {
-    let cells = design.one_factor_cells().len() as u64 + if design.factorial { 32 } else { 0 };
-    cells * design.seeds * 3 + factor2::run_count(design)
+fn count_cells(design: &StudyDesign, cells: &[Cell]) -> u64 {
+    let ident = identified_keys(cells).len() as u64;
+    let plant = unique_plant_keys(cells).len() as u64;
+    (ident + cells.len() as u64 + 2 * plant) * design.seeds
 }
 
-/// Runs the study: the one-factor sweeps, then (with the best gain found) the factorial,
-/// then the feedback-factor sweep. `tick` is called after every run.
+/// Number of runs of the whole study (for the progress bar).
+pub fn run_count(design: &StudyDesign) -> u64 {
+    let one: Vec<Cell> = design.one_factor_cells().into_iter().map(|(_, c)| c).collect();
+    let fact: Vec<Cell> = if design.factorial {
+        design.factorial_cells(&design.ideal).into_iter().map(|(_, c)| c).collect()
+    } else {
+        Vec::new()
+    };
+    1 + count_cells(design, &one) + count_cells(design, &fact) + factor2::run_count(design)
+}
+
+/// Runs the study: the lab's integral rate from the baseline identification, the one-factor
+/// sweeps, then (with the best gain found) the factorial, then the feedback-factor sweep.
+/// `tick` is called after every run.
 ///
 /// # Errors
 /// An invalid design, or a scenario error (not a divergence: diverged runs are results).
@@ -585,12 +692,16 @@ pub fn run_study(
     tick: &(dyn Fn() + Sync),
 ) -> Result<StudyResults> {
     design.check()?;
+    let baseline_id = identify(&cell_spec(&design.baseline, Method::Observer, 0, design.horizon)?)?;
+    tick();
+    let lab_sigma0 = baseline_id.map_or(dahl_equivalent()?.0, |m| m.0);
+    let lab_rate = crate::registry::LAB_OBSERVER_GAIN * lab_sigma0;
     let tagged = design.one_factor_cells();
     let cells: Vec<Cell> = tagged.iter().map(|(_, c)| *c).collect();
-    let results = run_cells(design, &cells, parallel, tick)?;
+    let results = run_cells(design, &cells, lab_rate, parallel, tick)?;
     let one_factor: Vec<(Option<Factor>, CellResult)> =
         tagged.iter().map(|(f, _)| *f).zip(results).collect();
-    // The ideal gain: the best mean observer J of the k sweep (the baseline's k included).
+    // The ideal gain: the best mean observer J of the gain sweep (the baseline's included).
     let best_gain = one_factor
         .iter()
         .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
@@ -601,10 +712,21 @@ pub fn run_study(
     let factorial = if design.factorial {
         let fc = design.factorial_cells(&ideal);
         let cells: Vec<Cell> = fc.iter().map(|(_, c)| *c).collect();
-        fc.iter().map(|(m, _)| *m).zip(run_cells(design, &cells, parallel, tick)?).collect()
+        fc.iter()
+            .map(|(m, _)| *m)
+            .zip(run_cells(design, &cells, lab_rate, parallel, tick)?)
+            .collect()
     } else {
         Vec::new()
     };
     let factor2 = factor2::run(design, parallel, tick)?;
-    Ok(StudyResults { design: design.clone(), one_factor, ideal, factorial, factor2 })
+    Ok(StudyResults {
+        design: design.clone(),
+        lab_sigma0,
+        lab_integral_rate: lab_rate,
+        one_factor,
+        ideal,
+        factorial,
+        factor2,
+    })
 }

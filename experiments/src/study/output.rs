@@ -34,7 +34,7 @@ fn cell_columns(c: &Cell) -> String {
 pub fn cells_csv(results: &StudyResults) -> String {
     let seeds = results.design.seeds;
     let mut s = String::from(
-        "section,factor,mask,sample_period,noise,plant,parameters,k,method,mean,std,diverged,gap",
+        "section,factor,mask,sample_period,noise,plant,parameters,gain_multiple,method,mean,std,diverged,gap",
     );
     for i in 0..seeds {
         let _ = write!(s, ",J_seed{i}");
@@ -145,7 +145,8 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         series,
     };
     let h = one_factor_points(results, Factor::SamplePeriod, |c| Some(c.sample_period * 1e3));
-    let k = one_factor_points(results, Factor::Gain, |c| Some(c.gain.log10()));
+    let rate = results.lab_integral_rate;
+    let k = one_factor_points(results, Factor::Gain, |c| Some((c.gain * rate).log10()));
     let e = one_factor_points(results, Factor::ParameterError, |c| match c.parameters {
         ParameterError::Identified => None,
         ParameterError::Relative { error } => Some(100.0 * error),
@@ -204,9 +205,13 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         (
             "j-vs-gain",
             Figure {
-                title: "study-observer: J against the observer gain k (lab baseline otherwise)"
+                title: "study-observer: J against the observer gain (lab baseline otherwise)"
                     .into(),
-                panels: vec![panel("J(k)", "log10 k (k in rad/(s·N·m))", method_series(&k, &all))],
+                panels: vec![panel(
+                    "J(σ̂0 k)",
+                    "log10 of the integral rate σ̂0 k (1/s)",
+                    method_series(&k, &all),
+                )],
                 columns: 1,
             },
         ),
@@ -242,7 +247,7 @@ fn fmt_stats(r: &CellResult, m: Method) -> String {
 
 fn describe_cell(c: &Cell) -> String {
     format!(
-        "h = {} ms, noise × {}, {} plant, {} parameters, k = {:.3}",
+        "h = {} ms, noise × {}, {} plant, {} parameters, gain × {:.3}",
         c.sample_period * 1e3,
         c.noise,
         c.plant.name(),
@@ -258,11 +263,14 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     let _ = writeln!(md, "## study-observer: why did the observer fail on the rig?\n");
     let _ = writeln!(
         md,
-        "Designed experiment on the virtual lab (`experiments::study`): one factor at a time around the lab baseline ({}), then the 2⁵ factorial of every factor at its baseline and its ideal level ({}); {} seeds per cell, {} s runs, position mode. Gap = J(Dahl observer) − J(friction feedback), paired by seed.\n",
+        "Designed experiment on the virtual lab (`experiments::study`): one factor at a time around the lab baseline ({}), then the 2⁵ factorial of every factor at its baseline and its ideal level ({}); {} seeds per cell, {} s runs, position mode. Gap = J(Dahl observer) − J(friction feedback), paired by seed. The gain is the observer's integral rate σ̂0 k as a multiple of the lab's, κ_lab = {:.2} 1/s (lab k = {} × identified σ̂0 = {:.3}); each run uses k = κ/σ̂0 with its own model.\n",
         describe_cell(&d.baseline),
         describe_cell(&results.ideal),
         d.seeds,
-        d.horizon
+        d.horizon,
+        results.lab_integral_rate,
+        crate::registry::LAB_OBSERVER_GAIN,
+        results.lab_sigma0
     );
     let _ =
         writeln!(md, "### Conclusions (generated from the numbers)\n\n{}\n", conclusions(analysis));
