@@ -618,7 +618,9 @@ fn row(md: &mut String, results: &[ScenarioResult], stem: &str, table: &TableKin
 }
 
 /// `cargo xtask run-all`: every registered scenario (in parallel unless `serial`), with a
-/// progress bar, into `dir`: CSVs, `summary.json`, figures 3–19, golden figures, `report.md`.
+/// progress bar, into `dir`: CSVs, `summary.json`, figures 3–19, golden figures, `report.md`;
+/// then the `study-observer` study ([`crate::study`]) into `dir/study-observer/`, whose
+/// section is appended to `report.md`.
 ///
 /// # Errors
 /// Scenario, I/O or plotting errors.
@@ -646,6 +648,17 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
         }
     }
     let golden = write_golden(dir)?;
-    write_atomic(&dir.join("report.md"), report_markdown(&results, &figures, &golden).as_bytes())?;
+    // Issue 8: the observer study, in its own folder; its section closes the report.
+    let (_, study) = crate::study::output::run_and_write(
+        &dir.join("study-observer"),
+        &crate::study::StudyDesign::full(),
+        !serial,
+        progress,
+        "study-observer/",
+    )?;
+    let mut md = report_markdown(&results, &figures, &golden);
+    md.push('\n');
+    md.push_str(&study);
+    write_atomic(&dir.join("report.md"), md.as_bytes())?;
     Ok(results)
 }
