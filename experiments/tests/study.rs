@@ -123,6 +123,11 @@ fn synthetic(g0: f64, effects: [f64; 5]) -> Analysis {
             .enumerate()
             .map(|(i, f)| (*f, format!("level {i}"), Some(g0 + effects[i])))
             .collect(),
+        one_factor_ratios: Factor::ALL
+            .iter()
+            .enumerate()
+            .map(|(i, f)| (*f, format!("level {i}"), Some(0.2 * i as f64), Some(0.41)))
+            .collect(),
     }
 }
 
@@ -171,6 +176,8 @@ fn conclusions_name_the_factor_the_numbers_point_to() {
     assert!(text.contains("does not reproduce the rig's gap"), "{text}");
     assert!(text.contains("level 1 (gap +0.200)"), "{text}");
     assert!(!text.contains("level 0 (gap"), "{text}");
+    // Level 4 has J_obs/J_none = 0.8, nearest the rig's 0.84.
+    assert!(text.contains("closest to the rig's pattern") && text.contains("is level 4"), "{text}");
 }
 
 #[test]

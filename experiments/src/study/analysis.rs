@@ -76,6 +76,37 @@ pub struct Analysis {
     pub cells_without_gap: usize,
     /// One factor at a time: `(factor, level, gap)` for every moved level.
     pub one_factor_gaps: Vec<(Factor, String, Option<f64>)>,
+    /// One factor at a time: `(factor, level, J_observer / J_none, J_ffb / J_none)`, the
+    /// pattern to hold against the rig's (thesis: 1.055/1.255 = 0.84 and 0.512/1.255 = 0.41).
+    pub one_factor_ratios: Vec<(Factor, String, Option<f64>, Option<f64>)>,
+}
+
+/// The rig's `J_observer / J_none` and `J_ffb / J_none` (thesis §7.4, SPEC §5.2).
+pub const RIG_RATIOS: (f64, f64) = (1.055 / 1.255, 0.512 / 1.255);
+
+impl Analysis {
+    /// Whether the baseline shows a gap worth attributing (observer behind friction feedback
+    /// by more than [`NO_GAP_FRACTION`] of its `J`).
+    pub fn has_gap(&self) -> bool {
+        let ffb = self.baseline_j.get(&Method::FrictionFeedback).copied().flatten();
+        match (self.baseline_gap, ffb) {
+            (Some(g), Some(f)) => g > NO_GAP_FRACTION * f.abs(),
+            _ => false,
+        }
+    }
+
+    /// The one-factor level whose `(J_observer, J_ffb) / J_none` is closest to the rig's
+    /// (Euclidean distance of the two ratios), with that distance.
+    pub fn closest_to_rig(&self) -> Option<(Factor, String, f64, f64)> {
+        self.one_factor_ratios
+            .iter()
+            .filter_map(|(f, l, o, b)| {
+                let (o, b) = ((*o)?, (*b)?);
+                let d = (o - RIG_RATIOS.0).hypot(b - RIG_RATIOS.1);
+                Some((*f, l.clone(), o, d))
+            })
+            .min_by(|a, b| a.3.total_cmp(&b.3))
+    }
 }
 
 /// A level's label in the generated text.
@@ -167,6 +198,21 @@ pub fn analyse(results: &StudyResults) -> Analysis {
             .one_factor
             .iter()
             .filter_map(|(f, r)| f.map(|f| (f, level_label(f, &r.cell), r.gap)))
+            .collect(),
+        one_factor_ratios: results
+            .one_factor
+            .iter()
+            .filter_map(|(f, r)| {
+                let ratio = |m| Some(r.mean(m)? / r.mean(Method::None)?);
+                f.map(|f| {
+                    (
+                        f,
+                        level_label(f, &r.cell),
+                        ratio(Method::Observer),
+                        ratio(Method::FrictionFeedback),
+                    )
+                })
+            })
             .collect(),
     }
 }
@@ -379,6 +425,13 @@ fn no_gap(s: &mut String, a: &Analysis, g0: f64, j_ffb: f64) {
     }
     if let Some(gi) = a.all_ideal_gap {
         let _ = write!(s, " With every factor at its ideal level the gap is {gi:+.3}.");
+    }
+    if let Some((_, level, obs, _)) = a.closest_to_rig() {
+        let _ = write!(
+            s,
+            " The level closest to the rig's pattern (observer at {:.2} and friction feedback at {:.2} of no compensation's J) is {level}, with the observer at {obs:.2}.",
+            RIG_RATIOS.0, RIG_RATIOS.1
+        );
     }
     gain_sentence(s, a);
     if a.cells_without_gap > 0 {

@@ -274,28 +274,33 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     );
     let _ =
         writeln!(md, "### Conclusions (generated from the numbers)\n\n{}\n", conclusions(analysis));
+    // Shares of the gap only mean something when there is a gap at the baseline.
+    let has_gap = analysis.has_gap();
     let _ = writeln!(
         md,
-        "### Share of the gap per factor\n\n| factor | closes alone | main effect (share of gap) | pairs |\n| --- | --- | --- | --- |"
+        "### Effect of each factor on the gap (2⁵ factorial)\n\n| factor | main effect (J) | share of the gap: main effect | share: alone | pairs |\n| --- | --- | --- | --- | --- |"
     );
     for e in &analysis.effects {
-        let p = |x: Option<f64>| x.map_or("-".to_owned(), |v| format!("{:.0} %", 100.0 * v));
+        let p = |x: Option<f64>| {
+            x.filter(|_| has_gap).map_or("-".to_owned(), |v| format!("{:.0} %", 100.0 * v))
+        };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} |",
             e.factor.name(),
-            p(e.alone_share),
+            e.main_effect.map_or("-".to_owned(), |v| format!("{v:+.3}")),
             p(e.main_effect_share),
+            p(e.alone_share),
             e.pairs
         );
     }
     if let Some(i) = analysis.largest_interaction {
         let _ = writeln!(
             md,
-            "\nLargest two-factor interaction: {} × {}, {:.0} % of the gap.",
+            "\nLargest two-factor interaction: {} × {}, {:+.3} (J).",
             i.a.name(),
             i.b.name(),
-            100.0 * i.share
+            i.effect
         );
     }
     let _ = writeln!(
