@@ -1,10 +1,10 @@
-//! One 1 ms sample of the plant (SPEC §5.1 sample period) with Dahl and with LuGre friction.
-//! The names carry the sub-step count.
+//! One 1 ms sample of the plant (SPEC §5.1 sample period) with Dahl and with LuGre friction,
+//! and a whole 20 s `sim-dahl` closed loop. The names carry the sub-step or sample count.
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use friction_models::{DahlParams, LuGreParams, MicroDamping, NoFriction};
-use furuta_dynamics::{Furuta, FurutaParams, FurutaState};
+use furuta_dynamics::{Furuta, FurutaParams, FurutaState, SampledPlant};
 use std::hint::black_box;
 
 const L_POS: [f64; 4] = [-2.6042, -0.44718, -0.26726, -0.18520];
@@ -32,6 +32,24 @@ fn bench_sample<F: friction_models::FrictionModel>(
     });
 }
 
+/// The SPEC §5.1 `sim-dahl` run: 20 s of 1 ms samples under the LQ gain from θ = 0.1, at the
+/// plant's default sub-step count ([`SampledPlant::step_sample`]), controller included.
+fn scenario<F: friction_models::FrictionModel>(c: &mut Criterion, name: &str, plant: &Furuta<F>) {
+    c.bench_function(&format!("{name}/20000"), |b| {
+        b.iter(|| {
+            let mut x = FurutaState::at_rest(0.1);
+            for _ in 0..20_000 {
+                let m = x.mechanical();
+                let u = -(L_POS[0] * m[0] + L_POS[1] * m[1] + L_POS[2] * m[2] + L_POS[3] * m[3]);
+                if plant.step_sample(&mut x, black_box(u), 1e-3).is_err() {
+                    break;
+                }
+            }
+            black_box(x.phi)
+        });
+    });
+}
+
 fn samples(c: &mut Criterion) {
     let params = FurutaParams::lund_2002();
     let Ok(dahl) = (DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 }).check() else {
@@ -52,6 +70,7 @@ fn samples(c: &mut Criterion) {
     let none = Furuta::new(params, NoFriction);
     let dahl = Furuta::new(params, dahl);
     let lugre = Furuta::new(params, lugre);
+    scenario(c, "sim_dahl_20s", &dahl);
     for n in [1, 4] {
         bench_sample(c, "sample_1ms_nofriction", &none, n);
         bench_sample(c, "sample_1ms_dahl", &dahl, n);

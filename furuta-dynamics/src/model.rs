@@ -59,8 +59,9 @@ impl<F: FrictionModel> Furuta<F> {
         Ok(self)
     }
 
-    /// Sets the largest sub-step of [`crate::SampledPlant::step_sample`]: a sample of
-    /// period `h` is split into `ceil(h / max_substep)` sub-steps.
+    /// Sets the largest sub-step of [`crate::SampledPlant::step_sample`], replacing the
+    /// per-plant default of [`Furuta::new`]: a sample of period `h` is split into
+    /// `ceil(h / max_substep)` sub-steps.
     ///
     /// # Errors
     /// [`crate::DynamicsError::InvalidParameter`] unless `max_substep` is positive and finite.
@@ -81,7 +82,8 @@ impl<F: FrictionModel> Furuta<F> {
     pub fn pendulum_damping(&self) -> f64 {
         self.pendulum_damping
     }
-    /// The largest sub-step used by [`crate::SampledPlant::step_sample`].
+    /// The largest sub-step used by [`crate::SampledPlant::step_sample`]: the per-plant default
+    /// of [`Furuta::new`] unless set by [`Furuta::with_max_substep`].
     pub fn max_substep(&self) -> f64 {
         self.max_substep
     }

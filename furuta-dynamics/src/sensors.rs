@@ -56,7 +56,7 @@ impl SensorParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// [`DynamicsError::InvalidParameter`] for zero encoder counts, a negative or non-finite
+    /// [`crate::DynamicsError::InvalidParameter`] for zero encoder counts, a negative or non-finite
     /// noise level, or a non-finite offset.
     pub fn check(self) -> Result<Sensors> {
         const NAMES: [&str; 4] =
@@ -143,7 +143,7 @@ impl ActuatorParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// [`DynamicsError::InvalidParameter`] for a non-finite gain or a non-positive saturation.
+    /// [`crate::DynamicsError::InvalidParameter`] for a non-finite gain or a non-positive saturation.
     pub fn check(self) -> Result<Actuator> {
         finite("gain", self.gain)?;
         if let Some(s) = self.saturation {

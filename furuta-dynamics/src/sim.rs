@@ -3,8 +3,9 @@
 //! # The scheme
 //!
 //! Each sample of period `h` is split into `n` sub-steps of length `Δ = h/n`; the input `u` is
-//! held over the whole sample and no sub-step crosses a sample boundary. A sub-step is an
-//! implicit–explicit splitting:
+//! held over the whole sample and no sub-step crosses a sample boundary. A sub-step over which
+//! the friction is smooth and non-stiff is explicit RK4 on the full ODE (next section); any
+//! other sub-step is an implicit–explicit splitting:
 //!
 //! 1. **Held friction torque, implicit.** The arm's acceleration is affine in the arm torque,
 //!    `φ̈ = α + b τ` with `b = (M⁻¹)₂₂ = Jp / det M(θ) > 0` (evaluated at the sub-step start).
@@ -24,7 +25,7 @@
 //! and the scheme is the (second-order) midpoint rule; for stiff friction (`σ0 Δ² b ≫ 1`
 //! while sticking, or a Coulomb jump) `ϑ → 1` and it becomes implicit Euler, which is
 //! L-stable: the bristle spring's fast oscillation is damped out instead of ringing, for any
-//! `σ0` (tested with `σ0 = 1e6` at `h = 10 ms`). Frictionless, the scheme is RK4 (order 4);
+//! `σ0` (tested with `σ0 = 1e6` at `h = 10 ms`). Frictionless, the splitting is RK4 (order 4);
 //! with friction it is of order 2 (verified by a convergence test).
 //!
 //! # Explicit sub-steps for non-stiff friction
@@ -47,7 +48,13 @@
 //! - the result is finite.
 //!
 //! Otherwise the sub-step is (re)done implicitly from its start. The end probe is carried to
-//! the next sub-step. In all sub-steps the four RK4 stages share one `sin_cos`: the stage
+//! the next sub-step. To keep the test cheap on stiff plants: the state's own relaxation
+//! `Δ |∂ż/∂z| ≤ 0.5` is checked first (2 of the probe's 6 evaluations); a sub-step found stiff
+//! at its start keeps the rest of its sample implicit without probing again; and a plant whose
+//! friction fails the test at every state [`Furuta::new`] surveys (with the smallest `b`)
+//! never probes at that sub-step. The implicit path evaluates "force after the bristle
+//! update" by [`FrictionModel::advance_with_force`] for dynamic models (LuGre shares its
+//! Stribeck curve there; by its contract only static stick/slip laws use the applied torque). In all sub-steps the four RK4 stages share one `sin_cos`: the stage
 //! angles differ from the start by `Δθ̇/2` or `Δθ̇`, handled by the angle-addition formulas
 //! with short Taylor polynomials (exact to rounding).
 //!
