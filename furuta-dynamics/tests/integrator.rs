@@ -297,3 +297,32 @@ fn default_substeps_follow_the_friction() {
     // An explicit choice wins.
     assert_eq!(dahl_sim().with_max_substep(1e-4).unwrap().substeps_for(h), 10);
 }
+
+#[test]
+fn fourth_order_with_smooth_friction_between_reversals() {
+    // The arm driven one way throughout (u > fc, terminal speed ≈ 1 rad/s): every sub-step is
+    // explicit RK4 on the full five-state ODE, so the Dahl plant converges at fourth order.
+    let p = dahl_sim();
+    let run = |n: usize| {
+        let mut x = FurutaState {
+            theta: core::f64::consts::PI + 0.3,
+            phi_dot: 0.5,
+            ..FurutaState::default()
+        };
+        for _ in 0..50 {
+            p.step(&mut x, 0.14, 1e-2, n).unwrap();
+            assert!(x.phi_dot > 0.1, "{x:?}");
+        }
+        x
+    };
+    let error = |n: usize| {
+        let (x, r) = (run(n), run(64));
+        state_error(&x, &r) + (x.friction_state - r.friction_state).abs()
+    };
+    let errors: Vec<f64> = [2, 4, 8].iter().map(|&n| error(n)).collect();
+    eprintln!("Dahl without reversals: errors {errors:?}");
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(order > 3.5 && order < 4.5, "observed order {order} from {errors:?}");
+    }
+}
