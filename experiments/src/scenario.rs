@@ -13,7 +13,7 @@ use std::time::Instant;
 use estimation::{DahlIdentifier, FrictionEstimator, StaticIdentifier};
 use friction_models::{
     AnyFriction, AsymmetricLuGreParams, CoulombViscousParams, DahlParams, FilteredParams,
-    LuGreParams, MicroDamping, NoFriction, StribeckParams,
+    FrictionModel, LuGreParams, MicroDamping, NoFriction, StribeckParams,
 };
 use furuta_dynamics::{
     ActuatorParams, Furuta, FurutaParams, FurutaState, LumpedParams, SensorParams,
@@ -264,7 +264,43 @@ fn run_loop(
     observer: Option<DahlObserver>,
     identifier: Identifier,
 ) -> Result<RunOutcome> {
-    let (plant, substeps) = plant(spec)?;
+    let (any, substeps) = plant(spec)?;
+    let params = *any.params();
+    // The common plant frictions get their own monomorphic loop (the enum's dispatch costs
+    // about a third of a Dahl sample otherwise); the rest run through `AnyFriction`.
+    macro_rules! on {
+        ($model:expr) => {
+            run_loop_on(
+                spec,
+                &Furuta::new(params, $model),
+                substeps,
+                horizon,
+                compensator,
+                observer,
+                identifier,
+            )
+        };
+    }
+    match any.friction() {
+        AnyFriction::None(m) => on!(*m),
+        AnyFriction::Dahl(m) => on!(*m),
+        AnyFriction::FilteredCoulombViscous(m) => on!(m.clone()),
+        AnyFriction::AsymmetricLuGre(m) => on!(m.clone()),
+        AnyFriction::LuGre(m) => on!(*m),
+        _ => run_loop_on(spec, &any, substeps, horizon, compensator, observer, identifier),
+    }
+}
+
+/// [`run_loop`] on a plant with a concrete friction model.
+fn run_loop_on<F: FrictionModel>(
+    spec: &ScenarioSpec,
+    plant: &Furuta<F>,
+    substeps: usize,
+    horizon: f64,
+    compensator: AnyCompensator,
+    observer: Option<DahlObserver>,
+    identifier: Identifier,
+) -> Result<RunOutcome> {
     let params = *plant.params();
     let h = spec.sample_period;
     let sensors = SensorParams {
@@ -291,7 +327,7 @@ fn run_loop(
         ($mode:expr, $n:literal) => {
             match observer {
                 Some(obs) => ClosedLoop {
-                    plant: &plant,
+                    plant,
                     mode: $mode,
                     compensator,
                     observer: obs,
@@ -303,7 +339,7 @@ fn run_loop(
                 }
                 .run::<$n>(&settings),
                 None => ClosedLoop {
-                    plant: &plant,
+                    plant,
                     mode: $mode,
                     compensator,
                     observer: NoObserver,
