@@ -25,8 +25,8 @@
 //! [`Furuta::step`] (module [`sim`]) splits each sample into sub-steps. A sub-step over which
 //! the friction is smooth and non-stiff — a cheap test: the eigenvalue bound of the friction
 //! loop's Jacobian times the sub-step is at most 0.5 at its start and end, and the arm
-//! velocity keeps its sign — is classical RK4 on the full five-state ODE (fourth order, one
-//! friction evaluation per stage). Every other sub-step (stiff bristles, reversals, sticking,
+//! velocity keeps its sign — is classical RK4 on the full five-state ODE (fourth order,
+//! verified by a convergence test; one friction evaluation per stage). Every other sub-step (stiff bristles, reversals, sticking,
 //! Coulomb jumps, Karnopp's stick band) solves for the friction torque held over the sub-step
 //! implicitly, integrates the mechanics by RK4 and advances the bristle with the friction
 //! model's exact update: second order with smooth friction and stable for any bristle
@@ -80,7 +80,8 @@
 //! 0.22–0.38 → 0.22–0.23 µs (1 sub-step), 1.09–1.36 → 0.74–0.79 µs (4); Dahl 0.65–0.69 →
 //! 0.24–0.26 µs (1, now the default), 2.4–3.1 → 0.91–1.10 µs (4); LuGre σ0 = 1e5 1.15–1.40 →
 //! 0.71 µs (1), 3.5–4.4 → 2.4–2.5 µs (4, the default). The whole 20 s `sim-dahl` loop
-//! (`sim_dahl_20s/20000`, 20 000 samples, controller included) takes 4.2 ms.
+//! (`sim_dahl_20s/20000`, 20 000 samples, controller included) takes 4.2–5.0 ms wall time,
+//! 3.1–3.5 ms on-CPU (the Dahl row above times 20 000).
 //! The 0.25 µs target is met for Dahl (the `sim-dahl` loop) and no friction at their default
 //! sub-steps; stiff LuGre remains about 2 µs per 1 ms sample (four implicit sub-steps of
 //! about ten `exp` each).
