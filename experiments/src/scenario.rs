@@ -284,8 +284,8 @@ fn run_loop(
     match any.friction() {
         AnyFriction::None(m) => on!(*m),
         AnyFriction::Dahl(m) => on!(*m),
-        AnyFriction::FilteredCoulombViscous(m) => on!(m.clone()),
-        AnyFriction::AsymmetricLuGre(m) => on!(m.clone()),
+        AnyFriction::FilteredCoulombViscous(m) => on!(*m),
+        AnyFriction::AsymmetricLuGre(m) => on!(*m),
         AnyFriction::LuGre(m) => on!(*m),
         _ => run_loop_on(spec, &any, substeps, horizon, compensator, observer, identifier),
     }
