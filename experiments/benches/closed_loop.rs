@@ -12,7 +12,7 @@ fn bench(c: &mut Criterion) {
     for id in ["sim-dahl-pos", "sim-dahl-vel"] {
         let spec = experiments::registry::find(id).unwrap();
         g.bench_function(format!("{id}/20000"), |b| {
-            b.iter(|| black_box(experiments::scenario::run(black_box(&spec)).unwrap().summary.j))
+            b.iter(|| black_box(experiments::scenario::run(black_box(&spec)).unwrap().summary.j));
         });
     }
     g.finish();
