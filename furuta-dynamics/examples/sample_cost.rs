@@ -5,7 +5,7 @@
 //! `/proc/thread-self/schedstat` around 20 s closed-loop runs (20 000 samples of 1 ms, the
 //! SPEC §5.1 scenario length), so the figure stays meaningful under load. Linux only.
 //!
-//! `cargo run --release -p furuta-dynamics --example step_cost`
+//! `cargo run --release -p furuta-dynamics --example sample_cost`
 
 use std::hint::black_box;
 

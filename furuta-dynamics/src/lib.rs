@@ -65,7 +65,7 @@
 //! 8.7e-6 / 7.9e-9 with Dahl σ0 = 2 (1 / 10 sub-steps), 3.3e-7 with a smooth Coulomb
 //! `tanh(v/0.05)` law and 8.8e-7 with a soft LuGre (σ0 = 50), both 10 sub-steps.
 //!
-//! Speed, one 1 ms sample in the LQ loop (`examples/step_cost.rs`, 20 s runs, controller
+//! Speed, one 1 ms sample in the LQ loop (`examples/sample_cost.rs`, 20 s runs, controller
 //! included; on-CPU time from `/proc/thread-self/schedstat` and `valgrind --tool=callgrind`
 //! instructions, which do not depend on the machine's load; before → after this scheme):
 //!
