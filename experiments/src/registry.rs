@@ -22,23 +22,22 @@ pub const SIM_STATIC: FrictionSpec =
 pub const SIM_FFB_SATURATION: f64 = 0.2;
 
 /// The Theorem 3.2 gain `k` of `sim-dahl-observer` (rad/(s·N·m)), `K = k v` with `v` the
-/// state-feedback output.
+/// state-feedback output (the theorem's `u`, see the observers crate's `lq` module).
 ///
 /// Chosen by the sweep in `tests/observer_gain_sweep.rs` (re-run it with
-/// `cargo test -p experiments --test observer_gain_sweep -- --nocapture`): J of
-/// `sim-dahl-observer-pos` over a logarithmic grid of `k`; the value is the grid point with the
-/// lowest J. The sweep (grid 0.5 … 1.5e4) gives J = 0.543, 0.511, 0.483, 0.472, **0.470**
-/// (k = 50), 0.475, then 14.5 (k = 500) and divergence above: J is flat over 5 ≤ k ≤ 150
-/// and the loop destabilises once the per-sample injection `σ0 k h` approaches 1. The
-/// observers crate relates `k` to the PI's integral rate: `σ0 k = 100` 1/s here, against
-/// `Ki = 30` of `sim-dahl-pi`. The thesis's `1.5e4` is in unstated Simulink units; read in
-/// N·m it diverges here.
+/// `cargo test -p experiments --test observer_gain_sweep -- --nocapture`): one `k` for both
+/// modes, the grid point (0.5 … 1.5e4, logarithmic) of lowest `J_pos + J_vel`. Sweep:
+/// `J_pos` = 0.543, 0.511, 0.483, 0.472, **0.470** (k = 50), 0.475, 14.5 (k = 500), then
+/// divergence; `J_vel` ≈ 1.149–1.157 up to k = 150. J is flat over 5 ≤ k ≤ 150 and the loop
+/// destabilises once the per-sample injection `σ0 k h` approaches 1. `σ0 k = 100` 1/s here,
+/// against `Ki = 30` of `sim-dahl-pi`. The thesis's `1.5e4` is in unstated Simulink units;
+/// read in N·m it diverges here.
 pub const SIM_OBSERVER_GAIN: f64 = 50.0;
 
 /// The Theorem 3.2 gain of `lab-dahl-observer` (rad/(s·N·m)), by the same sweep on the lab
-/// (`h = 10 ms`): J = 0.876, 0.761, 0.769, 0.740, **0.217** (k = 50), then 694 (k = 150) and
-/// divergence; `σ0 k h ≈ 0.95` at the chosen point, so it sits close to the stability edge.
-pub const LAB_OBSERVER_GAIN: f64 = 50.0;
+/// (`h = 10 ms`): `J_pos + J_vel` = 2.048, **1.933** (k = 1.5), 1.949, 1.941, then 135.6
+/// (k = 50: `J_pos` = 0.217 but velocity mode nearly unstable) and divergence.
+pub const LAB_OBSERVER_GAIN: f64 = 1.5;
 
 /// Every `(stem, description, friction, compensator)` of SPEC §5.1.
 fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec)> {
