@@ -1,4 +1,48 @@
-//! Work in progress.
+//! The experiments of the 2004 Lund thesis "Friction Compensation by the use of Friction
+//! Observer" on the simulated Furuta pendulum: every scenario of SPEC §5 (simulation and a
+//! virtual lab), the penalty `J` of SPEC §6, the outputs of SPEC §7, the `furuta` CLI and the
+//! library behind `cargo xtask run-all`.
+//!
+//! - [`spec::ScenarioSpec`] describes a run completely (plant, friction, mode, design,
+//!   compensator, sensors, actuator, horizon, seed); [`registry`] builds the thesis's ids
+//!   from it, [`config`] reads user scenarios from TOML.
+//! - [`scenario::run`] composes the components of the other crates (furuta-dynamics plant,
+//!   control designs and compensators, estimation's §4.1 estimator and RLS identifiers,
+//!   observers' Dahl observer) and runs the thesis's two-run procedure for identified
+//!   scenarios.
+//! - [`sim::ClosedLoop`] is the generic sampled-data loop (timing in its docs);
+//!   [`metric`] the `J` accumulator and the divergence rule.
+//! - [`lab`] documents and builds the virtual lab, calibrated on `lab-none-pos` only.
+//! - [`report`] runs scenario sets (in parallel, deterministically) and writes CSV,
+//!   `summary.json`, figures ([`plot`], bundled font) and `report.md`.
+//!
+//! ```
+//! use experiments::{registry, scenario};
+//!
+//! let mut spec = registry::find("sim-dahl-pos")?;
+//! spec.horizon = 2.0; // a short run
+//! let result = scenario::run(&spec)?;
+//! let j = result.summary.j.expect("the pendulum stays up");
+//! assert!(j > 0.0 && j.is_finite());
+//! assert_eq!(result.summary.samples, 2000); // h = 1 ms
+//! # Ok::<(), experiments::ExperimentError>(())
+//! ```
+//!
+//! # Measured cost
+//!
+//! One 20 s run (20 000 samples), `cargo run --release -p experiments --example run_cost`
+//! (on-CPU time, independent of machine load) and criterion
+//! (`cargo bench -p experiments -- --warm-up-time 1 --measurement-time 2`, wall time on the
+//! shared 2-core machine):
+//!
+//! | run | on-CPU | criterion | target |
+//! | --- | --- | --- | --- |
+//! | `closed_loop/sim-dahl-pos/20000` | 4.9 ms (246 ns/sample) | 6.9 ms | ≤ 5 ms |
+//! | `closed_loop/sim-dahl-vel/20000` | 53 ms (2.7 µs/sample) | 54 ms | ≤ 20 ms |
+//!
+//! The velocity run is dominated by the cold 3-state CARE solve of every sample (control's
+//! `VelocityTracking` redesigns from scratch, ≈ 2.4 µs); it misses its target until control
+//! offers a warm-started solve. The 28 thesis scenarios take 1.2 s on-CPU serially.
 #![deny(missing_docs)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
