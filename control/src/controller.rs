@@ -12,7 +12,8 @@ use nalgebra::{Matrix3, RowSVector, SVector, Vector3, Vector4};
 
 use crate::discretize::zoh_static;
 use crate::error::ControlError;
-use crate::lq::{dlqr_static, lqr_static};
+use crate::lq::{LqDesignN, Solver, dlqr_static, dlqr_warm_static, lqr_static, lqr_warm_static};
+use crate::riccati::RiccatiOptions;
 use crate::weights::Weights;
 
 /// A sampled controller: a measurement in, the state-feedback output `v` out.
@@ -127,9 +128,41 @@ pub enum Design {
     },
 }
 
+/// How the per-sample designs of a [`VelocityTracking`] controller were obtained since it
+/// was built or last reset.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DesignStats {
+    /// Cold designs without a previous solution to start from (the first sample, or every
+    /// sample with the warm start off).
+    pub cold: u64,
+    /// Accepted warm starts.
+    pub warm: u64,
+    /// Warm starts rejected (no settling within [`crate::lq::WARM_MAX_STEPS`] or a failed
+    /// check) and replaced by a cold design.
+    pub fallbacks: u64,
+    /// Newton–Kleinman / Hewer steps summed over the accepted warm starts.
+    pub warm_steps: u64,
+}
+
+impl DesignStats {
+    /// Fraction of the warm attempts that fell back to the cold design (0 without
+    /// attempts).
+    pub fn fallback_rate(&self) -> f64 {
+        let attempts = self.warm + self.fallbacks;
+        if attempts == 0 { 0.0 } else { self.fallbacks as f64 / attempts as f64 }
+    }
+}
+
 /// Velocity tracking (SPEC §5): measurement `(θ, θ̇, φ̇)`, state error
 /// `x = (θ, θ̇, φ̇ − φ̇_ref(t))`, gain from the velocity-mode design at `φ̇0 = φ̇_ref(t_k)`,
 /// recomputed every sample (a sample whose `φ̇0` equals the previous one reuses its gain).
+///
+/// By default each design is warm-started from the previous sample's `S`
+/// ([`crate::lq::lqr_warm_static`] / [`crate::lq::dlqr_warm_static`]: one or two Newton–
+/// Kleinman / Hewer steps, the cold path's residual and stability check, the cold design
+/// whenever the check fails), which cuts the design cost several-fold along the thesis's
+/// reference; [`VelocityTracking::with_warm_start`] turns it off, and
+/// [`VelocityTracking::design_stats`] counts how often it fell back.
 ///
 /// `R: Fn(f64) -> f64` is the reference `φ̇_ref(t)`; `P: Fn(f64) -> (Matrix3, Vector3)` the
 /// velocity-mode linearisation `(A, B)` about `φ̇0` (SPEC §1.4), so this crate does not
@@ -141,6 +174,9 @@ pub struct VelocityTracking<R, P> {
     design: Design,
     factor: f64,
     cached: Option<(f64, RowSVector<f64, 3>)>,
+    warm_start: bool,
+    previous_s: Option<Matrix3<f64>>,
+    stats: DesignStats,
 }
 
 impl<R, P> core::fmt::Debug for VelocityTracking<R, P> {
@@ -150,6 +186,8 @@ impl<R, P> core::fmt::Debug for VelocityTracking<R, P> {
             .field("design", &self.design)
             .field("factor", &self.factor)
             .field("cached", &self.cached)
+            .field("warm_start", &self.warm_start)
+            .field("stats", &self.stats)
             .finish_non_exhaustive()
     }
 }
@@ -181,6 +219,9 @@ where
             design,
             factor: 1.0,
             cached: None,
+            warm_start: true,
+            previous_s: None,
+            stats: DesignStats::default(),
         })
     }
 
@@ -189,7 +230,26 @@ where
     pub fn with_weights(mut self, weights: Weights<3>) -> Self {
         self.weights = weights;
         self.cached = None;
+        self.previous_s = None;
         self
+    }
+
+    /// Turns the warm-started per-sample design on (the default) or off (every sample a
+    /// cold [`lqr_static`] / [`dlqr_static`] design, as [`VelocityTracking::gain_at`]).
+    #[must_use]
+    pub fn with_warm_start(mut self, warm_start: bool) -> Self {
+        self.warm_start = warm_start;
+        self
+    }
+
+    /// Whether the per-sample design is warm-started.
+    pub fn warm_start(&self) -> bool {
+        self.warm_start
+    }
+
+    /// How the designs since construction or the last [`Controller::reset`] were obtained.
+    pub fn design_stats(&self) -> DesignStats {
+        self.stats
     }
 
     /// Sets the gain multiplier.
@@ -226,6 +286,41 @@ where
     pub fn last_gain(&self) -> Option<(f64, RowSVector<f64, 3>)> {
         self.cached
     }
+
+    /// The design of one sample at `φ̇0 = w0`: warm from the previous sample's `S` when
+    /// there is one and the warm start is on, cold otherwise; updates the statistics.
+    fn sample_design(&mut self, w0: f64) -> Result<LqDesignN<3>, ControlError> {
+        let (a, b) = (self.linearisation)(w0);
+        let (a, b) = match self.design {
+            Design::Continuous => (a, b),
+            Design::Discrete { h } => zoh_static(&a, &b, h)?,
+        };
+        let (q, r) = (&self.weights.q, self.weights.r);
+        let design = if let (true, Some(previous)) = (self.warm_start, self.previous_s) {
+            let options = RiccatiOptions::default();
+            let design = match self.design {
+                Design::Continuous => lqr_warm_static::<3, 6>(&a, &b, q, r, &previous, &options)?,
+                Design::Discrete { .. } => {
+                    dlqr_warm_static::<3, 6>(&a, &b, q, r, &previous, &options)?
+                }
+            };
+            if design.solver == Solver::WarmStart {
+                self.stats.warm += 1;
+                self.stats.warm_steps += design.iterations as u64;
+            } else {
+                self.stats.fallbacks += 1;
+            }
+            design
+        } else {
+            self.stats.cold += 1;
+            match self.design {
+                Design::Continuous => lqr_static(&a, &b, q, r)?,
+                Design::Discrete { .. } => dlqr_static(&a, &b, q, r)?,
+            }
+        };
+        self.previous_s = Some(design.s);
+        Ok(design)
+    }
 }
 
 impl<R, P> Controller for VelocityTracking<R, P>
@@ -248,7 +343,7 @@ where
         let gain = match self.cached {
             Some((w0, gain)) if w0 == w_ref => gain,
             _ => {
-                let gain = self.gain_at(w_ref)?;
+                let gain = self.sample_design(w_ref)?.gain;
                 self.cached = Some((w_ref, gain));
                 gain
             }
@@ -258,8 +353,11 @@ where
         if v.is_finite() { Ok(v) } else { Err(ControlError::NonFiniteControl { t }) }
     }
 
+    /// Forgets the cached gain, the warm start's previous `S` and the statistics.
     fn reset(&mut self) {
         self.cached = None;
+        self.previous_s = None;
+        self.stats = DesignStats::default();
     }
 }
 

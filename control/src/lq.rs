@@ -7,6 +7,11 @@
 //!   stack matrices (for the continuous equation after a Cayley transform of the
 //!   Hamiltonian), check the result exactly as the reference solvers do and fall back to the
 //!   reference solver when the check fails, so their answer is always a checked one.
+//! - [`lqr_warm_static`] / [`dlqr_warm_static`]: the per-sample fast path of a slowly
+//!   moving design. From the previous sample's `S`, at most [`WARM_MAX_STEPS`]
+//!   Newton–Kleinman / Hewer steps, each a Lyapunov/Stein solve in the `N(N+1)/2`
+//!   symmetric unknowns (for `N = 3` a 6×6 LU on the stack); the same self-check as the
+//!   cold path, and the cold path whenever the iteration or the check fails.
 
 use faer::{Mat, MatRef};
 use nalgebra::{Complex, DMatrix, RowSVector, SMatrix, SVector};
@@ -36,6 +41,9 @@ pub enum Solver {
     Doubling,
     /// The faer reference solver (after the fast path's check failed).
     Reference,
+    /// Newton–Kleinman (continuous) / Hewer (discrete) steps from a previous solution
+    /// ([`lqr_warm_static`], [`dlqr_warm_static`]); `iterations` counts the steps.
+    WarmStart,
 }
 
 /// A single-input LQ design for static sizes.
@@ -210,6 +218,211 @@ pub fn dlqr_static_with<const N: usize>(
     options: &RiccatiOptions,
 ) -> Result<LqDesignN<N>, ControlError> {
     static_design(Equation::Discrete, a, b, q, r, options)
+}
+
+/// Most Newton–Kleinman / Hewer steps of a warm start before it gives up and falls back
+/// to the cold solve.
+pub const WARM_MAX_STEPS: usize = 4;
+
+/// A warm start stops once the predicted relative error (Frobenius norm) of its `S` is at
+/// most this. The steps converge quadratically, `e_{k+1} ≈ C e_k²`; with `δ_k` the
+/// relative change made by step `k` (≈ the error of iterate `k − 1`), `C ≈ δ_k/δ_{k−1}²`
+/// and the error of iterate `k` is predicted as `δ_k³/δ_{k−1}²`. A first step that changes
+/// `S` by at most this is accepted outright.
+pub const WARM_TOLERANCE: f64 = 1e-12;
+
+/// Warm-started continuous LQ design: `(A, b, Q, r)` as in [`lqr_static`], started from
+/// `previous`, the solution of a nearby problem (the previous sample of a design that is
+/// recomputed every sample).
+///
+/// `M` must be `N(N+1)/2`, the number of symmetric unknowns of the Lyapunov steps (a
+/// compile-time check): `lqr_warm_static::<3, 6>`, `lqr_warm_static::<4, 10>`.
+///
+/// Newton–Kleinman: with `L_k = r⁻¹bᵀS_k`, `S_{k+1}` solves
+/// `(A − bL_k)ᵀS + S(A − bL_k) = −(Q + L_kᵀ r L_k)`. The result passes the cold path's
+/// check (relative residual ≤ `options.residual_tolerance`, `S ≻ 0` and `Q − Res ≻ 0`,
+/// which certify a Hurwitz closed loop) and has `solver == Solver::WarmStart`; if the
+/// steps do not settle within [`WARM_MAX_STEPS`] or the check fails, the answer is that of
+/// [`lqr_static_with`] (its `solver` says which).
+///
+/// # Errors
+/// See [`riccati::care`] (only the cold path reports errors).
+///
+/// # Example
+/// ```
+/// use control::lq::{Solver, lqr_static, lqr_warm_static};
+/// use control::riccati::RiccatiOptions;
+/// use nalgebra::{Matrix2, Vector2};
+/// let a = |k: f64| Matrix2::new(0.0, 1.0, -k, 0.0);
+/// let b = Vector2::new(0.0, 1.0);
+/// let q = Matrix2::identity();
+/// let cold = lqr_static(&a(1.0), &b, &q, 1.0)?;
+/// let warm = lqr_warm_static::<2, 3>(&a(1.001), &b, &q, 1.0, &cold.s, &RiccatiOptions::default())?;
+/// assert_eq!(warm.solver, Solver::WarmStart);
+/// let exact = lqr_static(&a(1.001), &b, &q, 1.0)?;
+/// assert!((warm.gain - exact.gain).norm() <= 1e-12 * exact.gain.norm());
+/// # Ok::<(), control::ControlError>(())
+/// ```
+pub fn lqr_warm_static<const N: usize, const M: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    previous: &SMatrix<f64, N, N>,
+    options: &RiccatiOptions,
+) -> Result<LqDesignN<N>, ControlError> {
+    warm_design::<N, M>(Equation::Continuous, a, b, q, r, previous, options)
+}
+
+/// Warm-started discrete LQ design: `(A, b, Q, r)` as in [`dlqr_static`], started from
+/// `previous`; `M = N(N+1)/2` as in [`lqr_warm_static`].
+///
+/// Hewer: with `L_k = (r + bᵀS_k b)⁻¹bᵀS_kA`, `S_{k+1}` solves the Stein equation
+/// `S = (A − bL_k)ᵀS(A − bL_k) + Q + L_kᵀ r L_k`. Checked and with the same fallback as
+/// [`lqr_warm_static`] (`S ≻ 0`, `Q − Res ≻ 0` certify a Schur closed loop).
+///
+/// # Errors
+/// See [`riccati::dare`] (only the cold path reports errors).
+pub fn dlqr_warm_static<const N: usize, const M: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    previous: &SMatrix<f64, N, N>,
+    options: &RiccatiOptions,
+) -> Result<LqDesignN<N>, ControlError> {
+    warm_design::<N, M>(Equation::Discrete, a, b, q, r, previous, options)
+}
+
+fn warm_design<const N: usize, const M: usize>(
+    equation: Equation,
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    previous: &SMatrix<f64, N, N>,
+    options: &RiccatiOptions,
+) -> Result<LqDesignN<N>, ControlError> {
+    const { assert!(M == N * (N + 1) / 2, "M must be N(N+1)/2") };
+    if N > 0
+        && quick_valid(a, b, q, r)
+        && previous.iter().all(|x| x.is_finite())
+        && let Some((s, steps)) = newton_steps::<N, M>(equation, a, b, q, r, previous)
+        && let Some(mut design) = finish_static(equation, a, b, q, r, &s, steps, options)
+    {
+        design.solver = Solver::WarmStart;
+        return Ok(design);
+    }
+    static_design(equation, a, b, q, r, options)
+}
+
+/// Newton–Kleinman / Hewer steps from `s0` until the predicted error is at most
+/// [`WARM_TOLERANCE`]; `None` if that takes more than [`WARM_MAX_STEPS`] or a solve is
+/// singular or not finite.
+fn newton_steps<const N: usize, const M: usize>(
+    equation: Equation,
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    s0: &SMatrix<f64, N, N>,
+) -> Option<(SMatrix<f64, N, N>, usize)> {
+    let mut s = symmetric_part(s0);
+    let mut previous_change = f64::NAN;
+    for step in 1..=WARM_MAX_STEPS {
+        let gain = match equation {
+            Equation::Continuous => (s * b).transpose() / r,
+            Equation::Discrete => {
+                let m = r + (b.transpose() * s * b)[(0, 0)];
+                if !(m > 0.0 && m.is_finite()) {
+                    return None;
+                }
+                b.transpose() * s * a / m
+            }
+        };
+        let acl = a - b * gain;
+        // Correction form: the step's Lyapunov/Stein equation for Δ = S_{k+1} − S_k has
+        // the Riccati residual of S_k on the right, so the solve's relative error (the
+        // conditioning of the Lyapunov operator times ε) applies to the small Δ, not to S.
+        let feedback = gain.transpose() * gain * r + q;
+        let residual = match equation {
+            Equation::Continuous => acl.transpose() * s + s * acl + feedback,
+            Equation::Discrete => acl.transpose() * s * acl + feedback - s,
+        };
+        let delta = symmetric_lyapunov::<N, M>(equation, &acl, &symmetric_part(&residual))?;
+        s += delta;
+        let change = delta.norm();
+        let scale = s.norm();
+        if !(change.is_finite() && scale.is_finite() && scale > 0.0) {
+            return None;
+        }
+        let change = change / scale;
+        // Only trust the quadratic model once the steps are already small.
+        let predicted = if previous_change < 1e-2 && change < previous_change {
+            change * (change / previous_change).powi(2)
+        } else {
+            change
+        };
+        if predicted <= WARM_TOLERANCE {
+            return Some((s, step));
+        }
+        previous_change = change;
+    }
+    None
+}
+
+fn indicator(condition: bool) -> f64 {
+    if condition { 1.0 } else { 0.0 }
+}
+
+/// Solves `A_clᵀX + XA_cl = −W` (continuous) or `X − A_clᵀXA_cl = W` (discrete) for
+/// symmetric `X` in its `M = N(N+1)/2` upper-triangle unknowns by one LU: half the
+/// unknowns of the Kronecker form, and no allocation.
+fn symmetric_lyapunov<const N: usize, const M: usize>(
+    equation: Equation,
+    acl: &SMatrix<f64, N, N>,
+    w: &SMatrix<f64, N, N>,
+) -> Option<SMatrix<f64, N, N>> {
+    let mut pairs = [(0, 0); M];
+    let mut p = 0;
+    for i in 0..N {
+        for j in i..N {
+            pairs[p] = (i, j);
+            p += 1;
+        }
+    }
+    // Column (k, l) holds the operator applied to the symmetric basis matrix E_kl
+    // (ones at (k, l) and (l, k)), read off at the upper-triangle entries (i, j).
+    let operator = SMatrix::<f64, M, M>::from_fn(|row, col| {
+        let (i, j) = pairs[row];
+        let (k, l) = pairs[col];
+        let off = indicator(k != l);
+        match equation {
+            Equation::Continuous => {
+                acl[(k, i)] * indicator(l == j)
+                    + off * acl[(l, i)] * indicator(k == j)
+                    + acl[(l, j)] * indicator(i == k)
+                    + off * acl[(k, j)] * indicator(i == l)
+            }
+            Equation::Discrete => {
+                indicator(i == k && j == l)
+                    - acl[(k, i)] * acl[(l, j)]
+                    - off * acl[(l, i)] * acl[(k, j)]
+            }
+        }
+    });
+    let sign = match equation {
+        Equation::Continuous => -1.0,
+        Equation::Discrete => 1.0,
+    };
+    let rhs = SMatrix::<f64, M, 1>::from_fn(|row, _| sign * w[pairs[row]]);
+    let x = StaticLu::new(operator)?.solve(&rhs);
+    let mut out = SMatrix::<f64, N, N>::zeros();
+    for (row, &(i, j)) in pairs.iter().enumerate() {
+        out[(i, j)] = x[row];
+        out[(j, i)] = x[row];
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 fn static_design<const N: usize>(
