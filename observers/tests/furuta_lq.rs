@@ -1,15 +1,16 @@
 //! Theorem 3.2 on the linearised Furuta pendulum (SPEC §1.4, `lund-2002`, position mode)
 //! under its LQ design (SPEC §3.1) with the simulation's Dahl friction (SPEC §5.1).
 //!
-//! The CARE is solved here by Kleinman's iteration started from the gain SPEC §1.2 prints,
-//! which checks that the printed `S` is the design's Lyapunov matrix; then the compensated
-//! linear loop must have a non-increasing `W = xᵀSx + (ρ/2) e²` and a converging state.
+//! The CARE is solved by `control::lq::lqr_static`, whose `S` must be the one SPEC §1.2
+//! prints (the design's Lyapunov matrix); then the compensated linear loop must have a
+//! non-increasing `W = xᵀSx + (ρ/2) e²` and a converging state.
 #![allow(clippy::unwrap_used)] // tests may unwrap
 
 mod common;
 
+use control::lq::lqr_static;
 use friction_models::{DahlParams, FrictionModel};
-use nalgebra::{DMatrix, Matrix4, SMatrix, Vector4};
+use nalgebra::{Matrix4, SMatrix, Vector4};
 use observers::{DahlObserverParams, FrictionObserver, Gain, ObserverInput, lq};
 
 const JP: f64 = 0.003840221667;
@@ -41,31 +42,11 @@ fn plant() -> (Matrix4<f64>, Vector4<f64>) {
     (a, Vector4::new(0.0, -GAMMA / d, 0.0, JP / d))
 }
 
-/// Kleinman's iteration: solve `(A − BL)ᵀS + S(A − BL) = −(Q + LᵀRL)`, `L ← R⁻¹BᵀS`.
-fn care(a: &Matrix4<f64>, b: &Vector4<f64>, q: &Matrix4<f64>, l0: Vector4<f64>) -> Matrix4<f64> {
-    let mut l = l0;
-    let mut s = Matrix4::zeros();
-    for _ in 0..30 {
-        let ac = a - b * l.transpose();
-        let act = DMatrix::from_column_slice(4, 4, ac.transpose().as_slice());
-        let eye = DMatrix::<f64>::identity(4, 4);
-        // Column-major vec: vec(AcᵀS) = (I ⊗ Acᵀ) vec S, vec(S Ac) = (Acᵀ ⊗ I) vec S.
-        let op = eye.kronecker(&act) + act.kronecker(&eye);
-        let m = q + l * R * l.transpose();
-        let rhs = -DMatrix::from_column_slice(16, 1, m.as_slice());
-        let sol = op.lu().solve(&rhs).unwrap();
-        s = Matrix4::from_column_slice(sol.as_slice());
-        s = (s + s.transpose()) * 0.5;
-        l = (b.transpose() * s / R).transpose();
-    }
-    s
-}
-
 #[test]
 fn theorem_3_2_on_the_linear_furuta_loop() {
     let (a, b) = plant();
     let q = Matrix4::from_diagonal(&Vector4::new(100.0, 1.0, 5.0, 0.1));
-    let s = care(&a, &b, &q, Vector4::new(-2.6042, -0.44718, -0.26726, -0.18520));
+    let s = lqr_static(&a, &b, &q, R).unwrap().s;
     let residual = a.transpose() * s + s * a - s * b * b.transpose() * s / R + q;
     assert!(residual.norm() < 1e-8 * s.norm(), "CARE residual {}", residual.norm());
     let printed = SMatrix::<f64, 4, 4>::new(

@@ -7,8 +7,9 @@
 mod common;
 
 use common::{InertiaDahl, double_integrator_lq};
+use control::lq::lqr_static;
 use friction_models::{DahlParams, LuGreParams};
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Vector2};
 use observers::{
     DahlObserverParams, FrictionObserver, Gain, LuGreObserverParams, ObserverInput, lq,
 };
@@ -32,6 +33,11 @@ proptest! {
     ) {
         let friction = DahlParams { sigma0: 10f64.powf(ls0), coulomb: fc, viscous: fv };
         let (s, b, l) = double_integrator_lq(1.0 / inertia, q1, q2, r);
+        // The closed form is the CARE solution control's solver finds.
+        let design = lqr_static(
+            &Matrix2::new(0.0, 1.0, 0.0, 0.0), &b, &Matrix2::new(q1, 0.0, 0.0, q2), r,
+        ).unwrap();
+        prop_assert!((design.s - s).norm() <= 1e-9 * s.norm());
         let k = lq::control_gain_from_integral_rate(rate, friction.sigma0).unwrap();
         let rho = lq::rho_for_control_gain(r, friction.sigma0, k).unwrap();
         let plant = InertiaDahl { inertia, model: friction.check().unwrap() };
