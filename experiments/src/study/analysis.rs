@@ -362,11 +362,19 @@ fn gain_sentence(s: &mut String, a: &Analysis) {
 /// The text when the virtual lab shows no gap at its baseline: what opens one, and the
 /// factorial's effects in units of `J`.
 fn no_gap(s: &mut String, a: &Analysis, g0: f64, j_ffb: f64) {
-    let _ = write!(
-        s,
-        ". The virtual lab does not reproduce the rig's gap: at the baseline the observer is ahead of friction feedback by {:.3}.",
-        -g0
-    );
+    if g0 < 0.0 {
+        let _ = write!(
+            s,
+            ". The virtual lab does not reproduce the rig's gap: at the baseline the observer is ahead of friction feedback by {:.3}.",
+            -g0
+        );
+    } else {
+        let _ = write!(
+            s,
+            ". The virtual lab does not reproduce the rig's gap: at the baseline the observer trails friction feedback by only {g0:.3}, less than {} of its J.",
+            pct(NO_GAP_FRACTION)
+        );
+    }
     let threshold = NO_GAP_FRACTION * j_ffb.abs();
     let trailing: Vec<String> = a
         .one_factor_gaps

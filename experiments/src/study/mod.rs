@@ -49,6 +49,20 @@
 //!
 //! Runs are independent, executed with rayon and collected in job order, so the result is
 //! the same, byte for byte, serial or parallel (tested).
+//!
+//! # Outputs and cost
+//!
+//! [`output::run_and_write`] (called by `cargo xtask run-all`, or
+//! `cargo run --release -p experiments --example study`) writes `target/run-all/study-observer/`:
+//! `study-cells.csv`, `factor2.csv`, `study.json`, `study.md` (also appended to `report.md`)
+//! and the figures `j-vs-sample-period`, `j-vs-gain`, `j-vs-parameter-error`, `factor2`
+//! (PNG and SVG). Measured: 513 runs (the 20 s closed loops plus identification runs) in
+//! 28 s wall time (15 s CPU) in release on the shared, loaded 2-core machine — within the 3
+//! minute budget with room for more seeds. The reduced design of `tests/study.rs` (2 s
+//! runs, one seed) takes about 1 s.
+//!
+//! The numbers, and so the generated conclusions, follow the virtual lab's calibration and the
+//! registry's gains: change those and re-run; nothing in the text is fixed by hand.
 
 pub mod analysis;
 pub mod factor2;
