@@ -15,6 +15,11 @@
 //! - [`lab`] documents and builds the virtual lab, calibrated on `lab-none-pos` only.
 //! - [`report`] runs scenario sets (in parallel, deterministically) and writes CSV,
 //!   `summary.json`, figures ([`plot`], bundled font) and `report.md`.
+//! - Beyond the thesis (issue 8): [`lugre_track`], the `sim-lugre-*` scenarios (LuGre plant,
+//!   staged LuGre identification, LuGre observer with the Theorem 3.1/3.2 gains, disturbance
+//!   and adaptive observers); [`study`], the `study-observer` designed experiment on the
+//!   virtual lab (why the observer trailed friction feedback on the rig; the factor 2) with
+//!   conclusions generated from its numbers.
 //!
 //! ```
 //! use experiments::{registry, scenario};
