@@ -38,7 +38,9 @@ pub const NOISE_STD: [f64; 4] = [0.0, 0.01, 0.0, 0.01];
 pub const PENDULUM_OFFSET: f64 = 0.004;
 /// Seed of the sensor noise.
 pub const SEED: u64 = 2004;
-/// The one calibrated number (see the module docs).
+/// The one calibrated number (see the module docs): the bisection of
+/// `examples/calibrate_lab.rs` found J(lab-none-pos) = 1.2586 at 0.5375 (J = 1.131 at 0.5,
+/// 1.339 at 0.55, 5.51 at 1).
 pub const FRICTION_SCALE: f64 = 0.5375;
 /// Time over which the PI's `Ki` is ramped from 0 (s).
 pub const PI_RAMP_TIME: f64 = 5.0;

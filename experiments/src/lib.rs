@@ -35,19 +35,18 @@
 //!
 //! # Measured cost
 //!
-//! One 20 s run (20 000 samples), `cargo run --release -p experiments --example run_cost`
-//! (on-CPU time, independent of machine load) and criterion
-//! (`cargo bench -p experiments -- --warm-up-time 1 --measurement-time 2`, wall time on the
-//! shared 2-core machine):
+//! One 20 s run (20 000 samples): on-CPU time from `examples/run_cost.rs` (independent of
+//! the machine's load) and criterion wall time
+//! (`cargo bench -p experiments -- --warm-up-time 1 --measurement-time 2`, shared 2-core
+//! machine at load ≈ 7):
 //!
 //! | run | on-CPU | criterion | target |
 //! | --- | --- | --- | --- |
-//! | `closed_loop/sim-dahl-pos/20000` | 4.9 ms (246 ns/sample) | 6.9 ms | ≤ 5 ms |
-//! | `closed_loop/sim-dahl-vel/20000` | 53 ms (2.7 µs/sample) | 54 ms | ≤ 20 ms |
+//! | `closed_loop/sim-dahl-pos/20000` | 5.1 ms (253 ns/sample) | 10.0 ms | ≤ 5 ms |
+//! | `closed_loop/sim-dahl-vel/20000` | 22.9 ms (1.15 µs/sample) | 46 ms | ≤ 20 ms |
 //!
-//! The velocity run is dominated by the cold 3-state CARE solve of every sample (control's
-//! `VelocityTracking` redesigns from scratch, ≈ 2.4 µs); it misses its target until control
-//! offers a warm-started solve. The 28 thesis scenarios take 1.2 s on-CPU serially.
+//! The plant step is about 165 ns of a Dahl sample; the velocity run adds control's
+//! warm-started per-sample redesign. The 28 thesis scenarios take 0.77 s on-CPU serially.
 #![deny(missing_docs)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
