@@ -196,20 +196,22 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         (
             "j-vs-sample-period",
             Figure {
-                title: "study-observer: J against the sample period (lab baseline otherwise)"
-                    .into(),
-                panels: vec![panel("J(h)", "sample period h (ms)", method_series(&h, &all))],
+                title: "study-observer: J against the sample period".into(),
+                panels: vec![panel(
+                    "lab baseline, h swept",
+                    "sample period h (ms)",
+                    method_series(&h, &all),
+                )],
                 columns: 1,
             },
         ),
         (
             "j-vs-gain",
             Figure {
-                title: "study-observer: J against the observer gain (lab baseline otherwise)"
-                    .into(),
+                title: "study-observer: J against the observer gain".into(),
                 panels: vec![panel(
-                    "J(σ̂0 k)",
-                    "log10 of the integral rate σ̂0 k (1/s)",
+                    "lab baseline, gain swept",
+                    "log10 of the integral rate σ0 k of the observer's model (1/s)",
                     method_series(&k, &all),
                 )],
                 columns: 1,
@@ -218,8 +220,12 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         (
             "j-vs-parameter-error",
             Figure {
-                title: "study-observer: J against the observer's error on fc and σ0".into(),
-                panels: vec![panel("J(e)", "parameter error e (%)", e_series)],
+                title: "study-observer: J against the parameter error".into(),
+                panels: vec![panel(
+                    "lab baseline; true fc, σ0 × (1 + e)",
+                    "parameter error e (%)",
+                    e_series,
+                )],
                 columns: 1,
             },
         ),
