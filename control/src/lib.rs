@@ -9,12 +9,17 @@
 //! - [`lq`]: the nalgebra layer — [`lq::lqr`] / [`lq::dlqr`] for dynamic sizes and the
 //!   allocation-light static single-input fast path [`lq::lqr_static`] /
 //!   [`lq::dlqr_static`] (doubling on stack matrices, checked with the same residual and a
-//!   Lyapunov stability certificate, falling back to the reference solver if a check fails).
+//!   Lyapunov stability certificate, falling back to the reference solver if a check fails),
+//!   and the warm-started per-sample path [`lq::lqr_warm_static`] /
+//!   [`lq::dlqr_warm_static`] (Newton–Kleinman / Hewer steps from the previous sample's `S`
+//!   with an `N(N+1)/2`-unknown Lyapunov/Stein LU, the same check, the cold design as
+//!   fallback).
 //! - [`discretize`]: zero-order hold via the augmented matrix exponential (Padé [6/6] with
 //!   scaling and squaring; a block-wise allocation-free variant for static sizes).
 //! - [`weights`]: the thesis's LQ weights (SPEC §3.1).
 //! - [`controller`]: the [`controller::Controller`] trait with fixed state feedback,
-//!   per-sample velocity tracking and position/velocity mode switching.
+//!   per-sample velocity tracking (warm-started designs by default, with fallback
+//!   statistics) and position/velocity mode switching.
 //! - [`compensator`]: the [`compensator::Compensator`] trait with the compensators of
 //!   SPEC §3.2 and the blocks they are made of.
 //!
@@ -59,9 +64,24 @@
 //! | `dare_reference/4` | `riccati::dare` (faer) | 110 µs |
 //! | `care_reference/10` | `riccati::care` (faer) | 0.78 ms |
 //! | `dare_reference/10` | `riccati::dare` (faer) | 0.50 ms |
+//! | `velocity_design/3/cold_continuous` | `lqr_static`, velocity model at `φ̇_ref(3.7 s)` | 4.9 µs |
+//! | `velocity_design/3/warm_continuous` | `lqr_warm_static::<3, 6>` from the 1 ms earlier `S` | 1.7 µs |
+//! | `velocity_design/3/cold_discrete` | `dlqr_static`, same at h = 10 ms (ZOH precomputed) | 4.2 µs |
+//! | `velocity_design/3/warm_discrete` | `dlqr_warm_static::<3, 6>` from the 10 ms earlier `S` | 1.7 µs |
+//! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 94 ms |
+//! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default) | 36 ms |
 //!
 //! The reference solvers spend most of their time in the O(n⁶) Kronecker
 //! Lyapunov/Stein refinement, which buys residuals near machine precision.
+//!
+//! The velocity figures were taken under a load average of about 7 on the 2 cores, which inflates the
+//! absolute figures; the ratio is the more robust number: the warm start is 2.5–3× cheaper
+//! per design. Along the SPEC §5 sine every warm start is accepted after exactly two
+//! Newton–Kleinman / Hewer steps (no fallback in 20 s, continuous or discrete), and its gain
+//! differs from the cold design's by at most 2.0e-12 (continuous) / 2.3e-12 (discrete)
+//! relative (`cargo run --release -p control --example velocity_warm_start`). The 20 s run
+//! remains above a 20 ms budget on this loaded machine: the design is still most of the
+//! per-sample cost.
 #![deny(missing_docs)]
 
 pub mod compensator;

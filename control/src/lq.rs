@@ -229,7 +229,7 @@ pub const WARM_MAX_STEPS: usize = 4;
 /// relative change made by step `k` (≈ the error of iterate `k − 1`), `C ≈ δ_k/δ_{k−1}²`
 /// and the error of iterate `k` is predicted as `δ_k³/δ_{k−1}²`. A first step that changes
 /// `S` by at most this is accepted outright.
-pub const WARM_TOLERANCE: f64 = 1e-12;
+pub const WARM_TOLERANCE: f64 = 1e-15;
 
 /// Warm-started continuous LQ design: `(A, b, Q, r)` as in [`lqr_static`], started from
 /// `previous`, the solution of a nearby problem (the previous sample of a design that is
