@@ -171,3 +171,51 @@ fn invalid_gains_are_errors_not_runs() {
         CompensatorSpec::DisturbanceObserver(DisturbanceObserverSpec { bandwidth: f64::NAN });
     assert!(experiments::scenario::run(&spec).is_err());
 }
+
+mod properties {
+    use experiments::lugre_track::LqPassiveOutput;
+    use friction_models::{LuGreParams, MicroDamping};
+    use observers::{FrictionObserver, Gain, LuGreObserverParams, ObserverInput};
+    use proptest::prelude::*;
+
+    fn observer(gain: Gain) -> observers::LuGreObserver {
+        LuGreObserverParams {
+            friction: LuGreParams {
+                sigma0: 30.0,
+                sigma1: 0.05,
+                sigma2: 0.04,
+                coulomb: 0.1,
+                stiction: 0.15,
+                stribeck_velocity: 0.1,
+                micro_damping: MicroDamping::Constant,
+            },
+            gain,
+        }
+        .check()
+        .unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The adapter feeds Theorem 3.1 the LQ passive output y = −2Rv: the wrapped
+        /// observer then moves exactly like Theorem 3.2 with k = 2Rσ0/ρ.
+        #[test]
+        fn passive_output_adapter_matches_theorem_3_2(
+            inputs in prop::collection::vec((-2.0..2.0f64, -1.0..1.0f64), 1..40),
+            rho in 100.0..1e6f64,
+            r in 1.0..100.0f64,
+        ) {
+            let mut a = LqPassiveOutput { inner: observer(Gain::PassiveOutput { rho }), r };
+            let mut b = observer(Gain::Control { k: 2.0 * r * 30.0 / rho });
+            for (velocity, control) in inputs {
+                let input = ObserverInput { velocity, control, ..ObserverInput::default() };
+                let (fa, fb) = (a.estimate(&input), b.estimate(&input));
+                prop_assert!((fa - fb).abs() <= 1e-9 * (1.0 + fb.abs()), "{} vs {}", fa, fb);
+                a.update(&input, 1e-3).unwrap();
+                b.update(&input, 1e-3).unwrap();
+            }
+            prop_assert!((a.state() - b.state()).abs() <= 1e-9 * (1.0 + b.state().abs()));
+        }
+    }
+}

@@ -215,3 +215,49 @@ fn factor2_verdict_follows_the_numbers() {
     assert_eq!(factor2::verdicts(&monotone)["1"].2, FactorVerdict::Helps);
     assert!(factor2::conclusions(&monotone).contains("helps even with a correct actuator"));
 }
+
+mod properties {
+    use super::*;
+    use experiments::study::CellStats;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Any additive design: main effects, alone-shares recovered, no interaction; a
+        /// constant shift of every gap leaves the main effects unchanged.
+        #[test]
+        fn additive_designs_are_decomposed_exactly(
+            g0 in 0.05..2.0f64,
+            e in prop::array::uniform5(-1.0..1.0f64),
+            shift in -1.0..1.0f64,
+        ) {
+            let (fx, inter) = factorial_effects(&additive(g0, e));
+            let shifted: BTreeMap<u32, f64> = additive(g0, e).into_iter().map(|(m, g)| (m, g + shift)).collect();
+            let (fs, _) = factorial_effects(&shifted);
+            for i in 0..5 {
+                prop_assert!((fx[i].main_effect.unwrap() - e[i]).abs() < 1e-9);
+                prop_assert!((fx[i].alone_share.unwrap() + e[i] / g0).abs() < 1e-9);
+                prop_assert!((fs[i].main_effect.unwrap() - e[i]).abs() < 1e-9);
+            }
+            prop_assert!(inter.unwrap().effect.abs() < 1e-9);
+        }
+
+        /// Mean within the range of the finite runs, spread non-negative, divergences counted.
+        #[test]
+        fn cell_stats_invariants(j in prop::collection::vec(prop::option::of(0.0..10.0f64), 1..10)) {
+            let s = CellStats::from_runs(j.clone());
+            let ok: Vec<f64> = j.iter().filter_map(|x| *x).collect();
+            prop_assert_eq!(s.diverged, j.len() - ok.len());
+            match s.mean {
+                None => prop_assert!(ok.is_empty()),
+                Some(m) => {
+                    let lo = ok.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = ok.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    prop_assert!(m >= lo - 1e-12 && m <= hi + 1e-12);
+                    prop_assert!(s.std.unwrap() >= 0.0);
+                }
+            }
+        }
+    }
+}
