@@ -66,10 +66,10 @@
 //! | `dare_reference/10` | `riccati::dare` (faer) | 0.50 ms |
 //! | `velocity_design/3/cold_continuous` | `lqr_static`, velocity model at `φ̇_ref(3.7 s)` | 4.9 µs |
 //! | `velocity_design/3/warm_continuous` | `lqr_warm_static::<3, 6>` from the 1 ms earlier `S` | 1.7 µs |
-//! | `velocity_design/3/cold_discrete` | `dlqr_static`, same at h = 10 ms (ZOH precomputed) | 4.2 µs |
-//! | `velocity_design/3/warm_discrete` | `dlqr_warm_static::<3, 6>` from the 10 ms earlier `S` | 1.7 µs |
-//! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 94 ms |
-//! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default) | 36 ms |
+//! | `velocity_design/3/cold_discrete` | `dlqr_static`, same at h = 10 ms (ZOH precomputed) | 4.3 µs |
+//! | `velocity_design/3/warm_discrete` | `dlqr_warm_static::<3, 6>` from the 10 ms earlier `S` | 1.75 µs |
+//! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 91 ms |
+//! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default) | 34 ms |
 //!
 //! The reference solvers spend most of their time in the O(n⁶) Kronecker
 //! Lyapunov/Stein refinement, which buys residuals near machine precision.
