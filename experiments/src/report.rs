@@ -118,8 +118,8 @@ enum FigureKind {
     PlantFriction,
     /// The §4.1 friction estimate of `<stem>-pos` and `<stem>-vel`.
     EstimatedFriction,
-    /// Observer output and estimated friction: identification run (left, compensation
-    /// inactive) and evaluation run (right, active) of `<stem>-pos`.
+    /// Observer output and estimated friction of `<stem>-pos`: a run with compensation
+    /// inactive and the observer alongside (left), the evaluation run (right).
     ObserverVersusEstimate,
 }
 
@@ -265,19 +265,21 @@ fn thesis_figure(f: &ThesisFigure, results: &[ScenarioResult]) -> Option<Figure>
             ),
         ],
         FigureKind::ObserverVersusEstimate => {
-            let passive = pos.identification_trace.as_ref()?;
+            // A third run: compensation off, the observer (identified parameters) alongside.
+            let spec = crate::registry::find(&pos.summary.id).ok()?;
+            let passive = crate::scenario::run_passive_observer(&spec).ok()?.trace;
             vec![
                 friction_panel(
-                    passive,
-                    "identification run (compensation inactive)",
+                    &passive,
+                    "compensation inactive",
                     &[
+                        ("observer_estimate", "observer", LineStyle::Solid),
                         ("friction_estimate", "estimated friction", LineStyle::Dashed),
-                        ("friction", "true friction", LineStyle::Solid),
                     ],
                 ),
                 friction_panel(
                     &pos.trace,
-                    "evaluation run (compensation active)",
+                    "compensation active",
                     &[
                         ("observer_estimate", "observer", LineStyle::Solid),
                         ("friction_estimate", "estimated friction", LineStyle::Dashed),

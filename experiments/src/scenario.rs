@@ -512,6 +512,32 @@ pub fn run_with_observer(spec: &ScenarioSpec, friction: DahlParams, k: f64) -> R
     run_loop(spec, spec.horizon, AnyCompensator::observer(), Some(observer), Identifier::None)
 }
 
+/// The thesis's figure 19 (left): for a Dahl-observer scenario with identified parameters,
+/// the identification, then a run with compensation *inactive* and the observer (frozen
+/// identified parameters) running alongside, so its output can be set against the §4.1
+/// estimate.
+///
+/// # Errors
+/// As [`run`]; [`ExperimentError::InvalidParameter`] if `spec` has no identified Dahl
+/// observer.
+pub fn run_passive_observer(spec: &ScenarioSpec) -> Result<RunOutcome> {
+    let CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k } = spec.compensator
+    else {
+        return Err(ExperimentError::InvalidParameter {
+            name: "compensator",
+            value: f64::NAN,
+            reason: "needs a Dahl observer with identified parameters",
+        });
+    };
+    check_spec(spec)?;
+    let (identified, _) = identify(spec)?;
+    let (_, observer) = evaluation_parts(
+        &CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k },
+        Some(identified),
+    )?;
+    run_loop(spec, spec.horizon, AnyCompensator::none(), observer, Identifier::None)
+}
+
 /// Checks every parameter of `spec` by building its components, without running it.
 ///
 /// # Errors
