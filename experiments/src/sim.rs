@@ -13,7 +13,8 @@
 //! 4. the friction estimator of SPEC §4.1 turns `y_k` and the previous command `u_{k−1}` into
 //!    `F̂_k` (the friction over `[t_{k−1}, t_k)`, from the backward difference of `θ̇`);
 //! 5. the observer gives its estimate from its state at `t_k`;
-//! 6. the compensator forms the command `u_k` from `v_k` and the estimate it is wired to;
+//! 6. the compensator forms the command `u_k` from `v_k` and the estimate it is wired to
+//!    (the §4.1 estimate counts as 0 on the first sample, before it has a history);
 //! 7. `J` accumulates `x_kᵀ Q x_k + R u_k²` with the TRUE state of the mode and `u_k`;
 //! 8. the plant is integrated over `[t_k, t_{k+1})` with the actuator's torque for `u_k`
 //!    held (zero-order hold), with a fixed number of sub-steps per sample;
@@ -173,8 +174,8 @@ pub struct RunOutcome {
     pub divergence: Option<Divergence>,
     /// Samples simulated.
     pub samples: usize,
-    /// The recorded trace (columns [`TRACE_COLUMNS`]; `NaN` where an estimate is not yet
-    /// available).
+    /// The recorded trace (columns [`TRACE_COLUMNS`]: the TRUE plant state, the commands and
+    /// the estimates; `NaN` where an estimate is not yet available).
     pub trace: TimeSeries,
     /// The identifier after the run (for identification runs).
     pub identifier: Identifier,
