@@ -45,6 +45,33 @@
 //! the scenario's sensors) run on the scenario's plant before the evaluation run; the result
 //! is cached per plant friction (it is a deterministic function of it) and its parameters go
 //! into the summary.
+//!
+//! # Results and cost
+//!
+//! `J` (20 s; `cargo run --release -p experiments --example scenarios -- sim-lugre-…`):
+//!
+//! | method | pos | vel |
+//! | --- | --- | --- |
+//! | none | 1.961 | 2.814 |
+//! | PI | 0.931 | 1.200 |
+//! | friction feedback | 0.904 | 1.198 |
+//! | Dahl observer (RLS) | 0.456 | 1.202 |
+//! | LuGre observer, true parameters, `K = 0` | 0.164 | 1.200 |
+//! | LuGre observer, Theorem 3.1 | 0.161 | 1.200 |
+//! | LuGre observer, Theorem 3.2 | 0.161 | 1.200 |
+//! | disturbance observer | 0.770 | 1.201 |
+//! | adaptive LuGre observer | 0.161 | 1.200 |
+//!
+//! The staged identification recovers every parameter within 0.2 % (`σ0` 29.97, `σ1` 0.0501).
+//! In velocity mode the arm never stops, so `J` carries `R u²` of the torque that sustains the
+//! sliding (≈ 60 · 0.13² ≈ 1 of the 1.2): every compensator that cancels the friction lands on
+//! the same floor, as on the Dahl track.
+//!
+//! Criterion (`cargo bench -p experiments --bench lugre_track -- --warm-up-time 1
+//! --measurement-time 2`, wall time on the shared, loaded 2-core machine):
+//! `lugre_track/sim-lugre-none-pos/20000` 57 ms, `lugre_track/sim-lugre-observer32-pos/20000`
+//! 73 ms (the stiff LuGre plant dominates; the identification is cached),
+//! `study_cell/lab-dahl-observer/2000` 51 ms.
 
 use std::collections::BTreeMap;
 use std::sync::Mutex;
