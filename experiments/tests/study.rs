@@ -123,6 +123,7 @@ fn synthetic(g0: f64, effects: [f64; 5]) -> Analysis {
             .enumerate()
             .map(|(i, f)| (*f, format!("level {i}"), Some(g0 + effects[i])))
             .collect(),
+        gain_sweep: vec![(0.5, Some(0.6)), (1.0, Some(0.55)), (3.0, Some(9.0))],
         one_factor_ratios: Factor::ALL
             .iter()
             .enumerate()
@@ -178,6 +179,8 @@ fn conclusions_name_the_factor_the_numbers_point_to() {
     assert!(!text.contains("level 0 (gap"), "{text}");
     // Level 4 has J_obs/J_none = 0.8, nearest the rig's 0.84.
     assert!(text.contains("closest to the rig's pattern") && text.contains("is level 4"), "{text}");
+    // The gain sweep jumps from 0.55 to 9.0 one level above the best gain.
+    assert!(text.contains("J jumps to 9.000"), "{text}");
 }
 
 #[test]

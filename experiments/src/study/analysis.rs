@@ -79,6 +79,8 @@ pub struct Analysis {
     /// One factor at a time: `(factor, level, J_observer / J_none, J_ffb / J_none)`, the
     /// pattern to hold against the rig's (thesis: 1.055/1.255 = 0.84 and 0.512/1.255 = 0.41).
     pub one_factor_ratios: Vec<(Factor, String, Option<f64>, Option<f64>)>,
+    /// The gain sweep at the baseline: `(gain multiple, mean J_observer)`, ascending.
+    pub gain_sweep: Vec<(f64, Option<f64>)>,
 }
 
 /// The rig's `J_observer / J_none` and `J_ffb / J_none` (thesis §7.4, SPEC §5.2).
@@ -199,6 +201,16 @@ pub fn analyse(results: &StudyResults) -> Analysis {
             .iter()
             .filter_map(|(f, r)| f.map(|f| (f, level_label(f, &r.cell), r.gap)))
             .collect(),
+        gain_sweep: {
+            let mut g: Vec<(f64, Option<f64>)> = results
+                .one_factor
+                .iter()
+                .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
+                .map(|(_, r)| (r.cell.gain, r.mean(Method::Observer)))
+                .collect();
+            g.sort_by(|a, b| a.0.total_cmp(&b.0));
+            g
+        },
         one_factor_ratios: results
             .one_factor
             .iter()
@@ -356,6 +368,26 @@ fn gain_sentence(s: &mut String, a: &Analysis) {
             " The best observer gain of the sweep at the baseline is {:.3} times the lab's integral rate.",
             a.best_gain / a.baseline_gain
         );
+    }
+    // How close the best gain sits to the loop's stability edge: the next level up.
+    let best = a.gain_sweep.iter().find(|(g, _)| *g == a.best_gain).and_then(|(_, j)| *j);
+    let next = a.gain_sweep.iter().find(|(g, _)| *g > a.best_gain);
+    if let (Some(jb), Some((g, jn))) = (best, next) {
+        match jn {
+            None => {
+                let _ = write!(
+                    s,
+                    " One level up ({g:.3} ×) the loop diverges: the best gain sits next to the stability edge."
+                );
+            }
+            Some(jn) if *jn > 10.0 * jb => {
+                let _ = write!(
+                    s,
+                    " One level up ({g:.3} ×) J jumps to {jn:.3}: the best gain sits next to the stability edge."
+                );
+            }
+            Some(_) => {}
+        }
     }
 }
 

@@ -10,7 +10,7 @@
 //! | sensor noise | none, the lab's ([`crate::lab::NOISE_STD`]), twice the lab's | the lab's | none |
 //! | plant friction | Dahl, LuGre (the lab's asymmetric Stribeck LuGre) | LuGre | Dahl |
 //! | observer parameters | identified (the thesis's RLS run), true × (1 + e) with e = −30, −15, 0, +15, +30 % on `fc` and `σ0` | identified | e = 0 |
-//! | observer gain `k` of `K = k v` | log sweep: the integral rate `σ̂0 k` at 3^j × the lab's, j = −4 … 1 | the lab's | the best of the sweep at the baseline |
+//! | observer gain `k` of `K = k v` | log sweep: the integral rate `σ̂0 k` at 3^j × the lab's, j = −4 … 4 | the lab's | the best of the sweep at the baseline |
 //!
 //! "Noise none" removes the Gaussian velocity noise only; the encoders' quantisation and the
 //! bent pendulum stay (they are the rig, not its noise). The Dahl plant is the Dahl model
@@ -34,9 +34,9 @@
 //!
 //! # Design
 //!
-//! The full grid (5 × 3 × 2 × 6 × 6 = 1080 cells, × seeds) would be wasteful; the study runs
+//! The full grid (5 × 3 × 2 × 6 × 9 = 1620 cells, × seeds) would be wasteful; the study runs
 //!
-//! 1. one factor at a time around the baseline, every level of every factor (18 distinct
+//! 1. one factor at a time around the baseline, every level of every factor (21 distinct
 //!    cells): the curves `J(h)`, `J(k)`, `J(e)` per method;
 //! 2. the 2⁵ full factorial of every factor at its baseline and its ideal level (32 cells):
 //!    main effects of each factor on the gap `J_observer − J_ffb` ([`analysis`]).
@@ -266,7 +266,7 @@ impl StudyDesign {
                     [-0.3, -0.15, 0.0, 0.15, 0.3].map(|error| ParameterError::Relative { error }),
                 )
                 .collect(),
-            gains: (-4..=1).map(|j| 3f64.powi(j)).collect(),
+            gains: (-4..=4).map(|j| 3f64.powi(j)).collect(),
             baseline,
             ideal: Cell {
                 sample_period: 1e-3,
