@@ -157,9 +157,9 @@ impl DesignStats {
 /// `x = (θ, θ̇, φ̇ − φ̇_ref(t))`, gain from the velocity-mode design at `φ̇0 = φ̇_ref(t_k)`,
 /// recomputed every sample (a sample whose `φ̇0` equals the previous one reuses its gain).
 ///
-/// By default each design is warm-started from the previous sample's `S`
-/// ([`crate::lq::lqr_warm_static`] / [`crate::lq::dlqr_warm_static`]: one or two Newton–
-/// Kleinman / Hewer steps, the cold path's residual and stability check, the cold design
+/// By default each design is warm-started from the quadratic extrapolation in `φ̇0` of the
+/// last three samples' `S` ([`crate::lq::lqr_warm_static`] / [`crate::lq::dlqr_warm_static`]:
+/// one Newton–Kleinman / Hewer step along the SPEC §5 sine, two from a plain previous `S`, the cold path's residual and stability check, the cold design
 /// whenever the check fails), which cuts the design cost several-fold along the thesis's
 /// reference; [`VelocityTracking::with_warm_start`] turns it off, and
 /// [`VelocityTracking::design_stats`] counts how often it fell back.
@@ -175,7 +175,8 @@ pub struct VelocityTracking<R, P> {
     factor: f64,
     cached: Option<(f64, RowSVector<f64, 3>)>,
     warm_start: bool,
-    previous_s: Option<Matrix3<f64>>,
+    /// The last designs `(φ̇0, S)`, newest first, for the warm start's extrapolation.
+    history: [Option<(f64, Matrix3<f64>)>; 3],
     stats: DesignStats,
 }
 
@@ -220,7 +221,7 @@ where
             factor: 1.0,
             cached: None,
             warm_start: true,
-            previous_s: None,
+            history: [None; 3],
             stats: DesignStats::default(),
         })
     }
@@ -230,7 +231,7 @@ where
     pub fn with_weights(mut self, weights: Weights<3>) -> Self {
         self.weights = weights;
         self.cached = None;
-        self.previous_s = None;
+        self.history = [None; 3];
         self
     }
 
@@ -296,7 +297,7 @@ where
             Design::Discrete { h } => zoh_static(&a, &b, h)?,
         };
         let (q, r) = (&self.weights.q, self.weights.r);
-        let design = if let (true, Some(previous)) = (self.warm_start, self.previous_s) {
+        let design = if let (true, Some(previous)) = (self.warm_start, self.warm_guess(w0)) {
             let options = RiccatiOptions::default();
             let design = match self.design {
                 Design::Continuous => lqr_warm_static::<3, 6>(&a, &b, q, r, &previous, &options)?,
@@ -309,6 +310,8 @@ where
                 self.stats.warm_steps += design.iterations as u64;
             } else {
                 self.stats.fallbacks += 1;
+                // The old designs say nothing about the new neighbourhood.
+                self.history = [None; 3];
             }
             design
         } else {
@@ -318,8 +321,45 @@ where
                 Design::Discrete { .. } => dlqr_static(&a, &b, q, r)?,
             }
         };
-        self.previous_s = Some(design.s);
+        self.history = [Some((w0, design.s)), self.history[0], self.history[1]];
         Ok(design)
+    }
+
+    /// The warm start's `S` at `φ̇0 = w0`: `S(φ̇0)` is smooth, so the quadratic (or, with
+    /// two designs, linear) Lagrange extrapolation through the last designs, which leaves
+    /// one Newton–Kleinman / Hewer step along a smooth reference instead of two. Falls back
+    /// to fewer points, down to the previous `S`, when the extrapolation weights are large
+    /// (nodes bunched at a turn of the reference, or a jump far beyond them).
+    fn warm_guess(&self, w0: f64) -> Option<Matrix3<f64>> {
+        let (_, newest) = self.history[0]?;
+        for points in [3, 2] {
+            let mut nodes = [(0.0, Matrix3::zeros()); 3];
+            for (node, past) in nodes.iter_mut().zip(&self.history[..points]) {
+                let Some(past) = past else { break };
+                *node = *past;
+            }
+            if self.history[..points].iter().any(Option::is_none) {
+                continue;
+            }
+            let nodes = &nodes[..points];
+            let mut guess = Matrix3::zeros();
+            let mut weight_sum = 0.0;
+            for (i, (wi, s)) in nodes.iter().enumerate() {
+                let weight: f64 = nodes
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .map(|(_, (wj, _))| (w0 - wj) / (wi - wj))
+                    .product();
+                weight_sum += weight.abs();
+                guess += s * weight;
+            }
+            // Uniform steps give the weights (3, −3, 1) and (2, −1).
+            if weight_sum <= 8.0 && guess.iter().all(|x| x.is_finite()) {
+                return Some(guess);
+            }
+        }
+        Some(newest)
     }
 }
 
@@ -356,7 +396,7 @@ where
     /// Forgets the cached gain, the warm start's previous `S` and the statistics.
     fn reset(&mut self) {
         self.cached = None;
-        self.previous_s = None;
+        self.history = [None; 3];
         self.stats = DesignStats::default();
     }
 }

@@ -64,24 +64,29 @@
 //! | `dare_reference/4` | `riccati::dare` (faer) | 110 µs |
 //! | `care_reference/10` | `riccati::care` (faer) | 0.78 ms |
 //! | `dare_reference/10` | `riccati::dare` (faer) | 0.50 ms |
-//! | `velocity_design/3/cold_continuous` | `lqr_static`, velocity model at `φ̇_ref(3.7 s)` | 4.9 µs |
-//! | `velocity_design/3/warm_continuous` | `lqr_warm_static::<3, 6>` from the 1 ms earlier `S` | 1.7 µs |
-//! | `velocity_design/3/cold_discrete` | `dlqr_static`, same at h = 10 ms (ZOH precomputed) | 4.3 µs |
-//! | `velocity_design/3/warm_discrete` | `dlqr_warm_static::<3, 6>` from the 10 ms earlier `S` | 1.75 µs |
-//! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 91 ms |
-//! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default) | 34 ms |
+//! | `velocity_design/3/cold_continuous` | `lqr_static`, velocity model at `φ̇_ref(3.7 s)` | 3.1 µs |
+//! | `velocity_design/3/warm_continuous` | `lqr_warm_static::<3, 6>` from the 1 ms earlier `S` (2 steps) | 1.1 µs |
+//! | `velocity_design/3/cold_discrete` | `dlqr_static`, same at h = 10 ms (ZOH precomputed) | 2.2 µs |
+//! | `velocity_design/3/warm_discrete` | `dlqr_warm_static::<3, 6>` from the 10 ms earlier `S` (2 steps) | 1.1 µs |
+//! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 49 ms |
+//! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default, 1 step) | 16.1 ms |
 //!
 //! The reference solvers spend most of their time in the O(n⁶) Kronecker
 //! Lyapunov/Stein refinement, which buys residuals near machine precision.
 //!
-//! The velocity figures were taken under a load average of about 7 on the 2 cores, which inflates the
-//! absolute figures; the ratio is the more robust number: the warm start is 2.5–3× cheaper
-//! per design. Along the SPEC §5 sine every warm start is accepted after exactly two
-//! Newton–Kleinman / Hewer steps (no fallback in 20 s, continuous or discrete), and its gain
-//! differs from the cold design's by at most 2.0e-12 (continuous) / 2.3e-12 (discrete)
-//! relative (`cargo run --release -p control --example velocity_warm_start`). The 20 s run
-//! remains above a 20 ms budget on this loaded machine: the design is still most of the
-//! per-sample cost.
+//! The velocity figures were taken under a load average of 3–4 on the 2 cores (`cargo
+//! bench -p control --bench velocity -- --warm-up-time 1 --measurement-time 3`). The
+//! controller warm-starts from the quadratic extrapolation in `φ̇0` of the last three
+//! designs' `S`, and a step's predicted error is the next correction solved with its
+//! own factorisation, so along the SPEC §5 sine every continuous sample takes one
+//! Newton–Kleinman step (19 999 steps in 19 999 warm starts) and the discrete one 2001
+//! Hewer steps in 1999, with no fallback; the 20 s warm run went from 19.4 ms to 16.1
+//! ms (same machine, same load). From a plain previous `S` (the `warm_*` rows) two
+//! steps remain, now 1.1 µs against 0.9–1.0 µs before, because each step also predicts
+//! its error. The gain differs from the cold design's by at most 2.0e-12 (continuous) /
+//! 2.3e-12 (discrete) relative, as before (tested ≤ 1e-9 at every sample; `cargo run
+//! --release -p control --example velocity_warm_start`, which also prints the steps per
+//! design).
 #![deny(missing_docs)]
 
 pub mod compensator;

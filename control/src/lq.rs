@@ -225,10 +225,11 @@ pub fn dlqr_static_with<const N: usize>(
 pub const WARM_MAX_STEPS: usize = 4;
 
 /// A warm start stops once the predicted relative error (Frobenius norm) of its `S` is at
-/// most this. The steps converge quadratically, `e_{k+1} ≈ C e_k²`; with `δ_k` the
-/// relative change made by step `k` (≈ the error of iterate `k − 1`), `C ≈ δ_k/δ_{k−1}²`
-/// and the error of iterate `k` is predicted as `δ_k³/δ_{k−1}²`. A first step that changes
-/// `S` by at most this is accepted outright.
+/// most this. The predicted error of iterate `k` is the relative size of the next step's
+/// correction, solved from the exact residual `−ΔLᵀ m ΔL` of iterate `k` (`ΔL` the change
+/// of the gain, `m = r` or `r + bᵀSb`) with step `k`'s factorised Lyapunov/Stein operator;
+/// the steps converge quadratically, so the next iterate's error is negligible beside it.
+/// It is computed once a step changes `S` by at most 1e-6 relative.
 pub const WARM_TOLERANCE: f64 = 1e-15;
 
 /// Warm-started continuous LQ design: `(A, b, Q, r)` as in [`lqr_static`], started from
@@ -328,18 +329,8 @@ fn newton_steps<const N: usize, const M: usize>(
     s0: &SMatrix<f64, N, N>,
 ) -> Option<(SMatrix<f64, N, N>, usize)> {
     let mut s = symmetric_part(s0);
-    let mut previous_change = f64::NAN;
+    let mut gain = optimal_gain(equation, a, b, r, &s)?;
     for step in 1..=WARM_MAX_STEPS {
-        let gain = match equation {
-            Equation::Continuous => (s * b).transpose() / r,
-            Equation::Discrete => {
-                let m = r + (b.transpose() * s * b)[(0, 0)];
-                if !(m > 0.0 && m.is_finite()) {
-                    return None;
-                }
-                b.transpose() * s * a / m
-            }
-        };
         let acl = a - b * gain;
         // Correction form: the step's Lyapunov/Stein equation for Δ = S_{k+1} − S_k has
         // the Riccati residual of S_k on the right, so the solve's relative error (the
@@ -349,40 +340,70 @@ fn newton_steps<const N: usize, const M: usize>(
             Equation::Continuous => acl.transpose() * s + s * acl + feedback,
             Equation::Discrete => acl.transpose() * s * acl + feedback - s,
         };
-        let delta = symmetric_lyapunov::<N, M>(equation, &acl, &symmetric_part(&residual))?;
+        let (lu, pairs) = lyapunov_lu::<N, M>(equation, &acl)?;
+        let delta = lyapunov_solve(equation, &lu, &pairs, &symmetric_part(&residual))?;
         s += delta;
-        let change = delta.norm();
         let scale = s.norm();
-        if !(change.is_finite() && scale.is_finite() && scale > 0.0) {
+        if !(delta.norm().is_finite() && scale.is_finite() && scale > 0.0) {
             return None;
         }
-        let change = change / scale;
-        // Only trust the quadratic model once the steps are already small.
-        let predicted = if previous_change < 1e-2 && change < previous_change {
-            change * (change / previous_change).powi(2)
-        } else {
-            change
-        };
-        if predicted <= WARM_TOLERANCE {
-            return Some((s, step));
+        let change = delta.norm() / scale;
+        let next_gain = optimal_gain(equation, a, b, r, &s)?;
+        // Predicted error of S_{k+1}: the next step's correction. S_{k+1} solves the
+        // step's equation for the gain L_k exactly, so its Riccati residual is
+        // −(L_{k+1} − L_k)ᵀ m (L_{k+1} − L_k) with m = r (CARE) or r + bᵀS_{k+1}b (DARE),
+        // a product of small terms without cancellation; the next correction solves the
+        // Lyapunov/Stein equation of A − bL_{k+1}, which differs from this step's by
+        // O(‖Δ‖), so this step's factorisation predicts it to first order. Skipped (one
+        // more step instead) while the steps are too large for the quadratic model to be
+        // trusted or to reach the tolerance.
+        if change <= 1e-6 {
+            let gain_change = next_gain - gain;
+            let m = match equation {
+                Equation::Continuous => r,
+                Equation::Discrete => r + (b.transpose() * s * b)[(0, 0)],
+            };
+            let next_residual = -(gain_change.transpose() * gain_change) * m;
+            let next = lyapunov_solve(equation, &lu, &pairs, &next_residual)?;
+            if next.norm() / scale <= WARM_TOLERANCE {
+                return Some((s, step));
+            }
         }
-        previous_change = change;
+        gain = next_gain;
     }
     None
+}
+
+/// The optimal gain of `S`: `r⁻¹bᵀS` (CARE) or `(r + bᵀSb)⁻¹bᵀSA` (DARE); `None` when
+/// the discrete denominator is not positive and finite.
+fn optimal_gain<const N: usize>(
+    equation: Equation,
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    r: f64,
+    s: &SMatrix<f64, N, N>,
+) -> Option<RowSVector<f64, N>> {
+    match equation {
+        Equation::Continuous => Some((s * b).transpose() / r),
+        Equation::Discrete => {
+            let m = r + (b.transpose() * s * b)[(0, 0)];
+            (m > 0.0 && m.is_finite()).then(|| b.transpose() * s * a / m)
+        }
+    }
 }
 
 fn indicator(condition: bool) -> f64 {
     if condition { 1.0 } else { 0.0 }
 }
 
-/// Solves `A_clᵀX + XA_cl = −W` (continuous) or `X − A_clᵀXA_cl = W` (discrete) for
-/// symmetric `X` in its `M = N(N+1)/2` upper-triangle unknowns by one LU: half the
-/// unknowns of the Kronecker form, and no allocation.
-fn symmetric_lyapunov<const N: usize, const M: usize>(
+/// The LU of the operator of `A_clᵀX + XA_cl = −W` (continuous) or `X − A_clᵀXA_cl = W`
+/// (discrete) on symmetric `X` in its `M = N(N+1)/2` upper-triangle unknowns (half the
+/// unknowns of the Kronecker form, no allocation), with the unknowns' `(i, j)` positions;
+/// [`lyapunov_solve`] solves with it, so a step's factorisation serves twice.
+fn lyapunov_lu<const N: usize, const M: usize>(
     equation: Equation,
     acl: &SMatrix<f64, N, N>,
-    w: &SMatrix<f64, N, N>,
-) -> Option<SMatrix<f64, N, N>> {
+) -> Option<(StaticLu<M>, [(usize, usize); M])> {
     let mut pairs = [(0, 0); M];
     let mut p = 0;
     for i in 0..N {
@@ -411,12 +432,22 @@ fn symmetric_lyapunov<const N: usize, const M: usize>(
             }
         }
     });
+    Some((StaticLu::new(operator)?, pairs))
+}
+
+/// Solves the equation of [`lyapunov_lu`] for symmetric `W`; `None` if not finite.
+fn lyapunov_solve<const N: usize, const M: usize>(
+    equation: Equation,
+    lu: &StaticLu<M>,
+    pairs: &[(usize, usize); M],
+    w: &SMatrix<f64, N, N>,
+) -> Option<SMatrix<f64, N, N>> {
     let sign = match equation {
         Equation::Continuous => -1.0,
         Equation::Discrete => 1.0,
     };
     let rhs = SMatrix::<f64, M, 1>::from_fn(|row, _| sign * w[pairs[row]]);
-    let x = StaticLu::new(operator)?.solve(&rhs);
+    let x = lu.solve(&rhs);
     let mut out = SMatrix::<f64, N, N>::zeros();
     for (row, &(i, j)) in pairs.iter().enumerate() {
         out[(i, j)] = x[row];

@@ -271,3 +271,21 @@ proptest! {
         }
     }
 }
+
+/// Along the thesis's sine the extrapolated warm start needs one Newton–Kleinman / Hewer
+/// step per sample, bar the first few samples and the turns of the reference.
+#[test]
+fn velocity_tracking_takes_one_step_per_sample_along_the_sine() {
+    for (design, h) in [(Design::Continuous, 1e-3f64), (Design::Discrete { h: 1e-2 }, 1e-2)] {
+        let mut c = VelocityTracking::new(sine, velocity_model, design).unwrap();
+        let samples = (20.0 / h).round() as u32;
+        for k in 0..samples {
+            c.control(f64::from(k) * h, &Vector3::zeros()).unwrap();
+        }
+        let stats = c.design_stats();
+        assert_eq!((stats.cold, stats.fallbacks), (1, 0), "{design:?} {stats:?}");
+        let mean = stats.warm_steps as f64 / stats.warm as f64;
+        eprintln!("{design:?}: {stats:?}, mean {mean}");
+        assert!(mean <= 1.05, "{design:?}: {mean} steps per sample, {stats:?}");
+    }
+}
