@@ -42,8 +42,8 @@
 //!
 //! | run | on-CPU | criterion | target |
 //! | --- | --- | --- | --- |
-//! | `closed_loop/sim-dahl-pos/20000` | 5.1 ms (253 ns/sample) | 10.0 ms | ≤ 5 ms |
-//! | `closed_loop/sim-dahl-vel/20000` | 22.9 ms (1.15 µs/sample) | 46 ms | ≤ 20 ms |
+//! | `closed_loop/sim-dahl-pos/20000` | 4.95 ms (247 ns/sample) | 10.0 ms | ≤ 5 ms |
+//! | `closed_loop/sim-dahl-vel/20000` | 21.7 ms (1.08 µs/sample; one warm Newton step per sample) | 46 ms | ≤ 20 ms |
 //!
 //! The plant step is about 165 ns of a Dahl sample; the velocity run adds control's
 //! warm-started per-sample redesign. The 28 thesis scenarios take 0.77 s on-CPU serially.
