@@ -372,7 +372,10 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(32))]
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(2004),
+            ..ProptestConfig::with_cases(32)
+        })]
 
         #[test]
         fn recovery_round_trips(

@@ -226,7 +226,10 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(2004),
+            ..ProptestConfig::with_cases(64)
+        })]
 
         /// From any state near upright or hanging and any held torques, the estimate equals
         /// the true friction at the sample midpoint to the discretisation error.

@@ -530,7 +530,10 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(24))]
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(2004),
+            ..ProptestConfig::with_cases(24)
+        })]
 
         #[test]
         fn stribeck_fit_recovers_exact_curves(
@@ -561,7 +564,10 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(16))]
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(2004),
+            ..ProptestConfig::with_cases(16)
+        })]
 
         #[test]
         fn dynamic_fit_recovers_exact_records(

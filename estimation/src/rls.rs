@@ -286,7 +286,10 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(2004),
+            ..ProptestConfig::with_cases(64)
+        })]
 
         #[test]
         fn recovers_exact_parameters(

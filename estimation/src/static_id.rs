@@ -166,7 +166,10 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(2004),
+            ..ProptestConfig::with_cases(64)
+        })]
 
         #[test]
         fn recovers_asymmetric_map(
