@@ -51,42 +51,41 @@
 //!
 //! # Performance
 //!
-//! Criterion, `cargo bench -p control -- --warm-up-time 1 --measurement-time 2`, on the
-//! shared 2-core development machine (medians):
+//! Criterion medians on the 2-core development machine while idle (load < 0.6; wall time
+//! equals on-CPU time there), `cargo bench -p control --bench riccati --bench velocity --
+//! --warm-up-time 1 --measurement-time 3`:
 //!
 //! | benchmark | what | time |
 //! | --- | --- | --- |
-//! | `care/4` | `lqr_static`, lund-2002 position model | 8.2 µs |
-//! | `dare/4` | `dlqr_static`, same model at h = 10 ms | 6.9 µs |
-//! | `care/10` | `lqr_static`, 10-state chain | 47 µs |
-//! | `dare/10` | `dlqr_static`, 10-state chain | 77 µs |
-//! | `care_reference/4` | `riccati::care` (faer) | 100 µs |
-//! | `dare_reference/4` | `riccati::dare` (faer) | 110 µs |
-//! | `care_reference/10` | `riccati::care` (faer) | 0.78 ms |
-//! | `dare_reference/10` | `riccati::dare` (faer) | 0.50 ms |
-//! | `velocity_design/3/cold_continuous` | `lqr_static`, velocity model at `φ̇_ref(3.7 s)` | 3.1 µs |
-//! | `velocity_design/3/warm_continuous` | `lqr_warm_static::<3, 6>` from the 1 ms earlier `S` (2 steps) | 1.1 µs |
-//! | `velocity_design/3/cold_discrete` | `dlqr_static`, same at h = 10 ms (ZOH precomputed) | 2.2 µs |
-//! | `velocity_design/3/warm_discrete` | `dlqr_warm_static::<3, 6>` from the 10 ms earlier `S` (2 steps) | 1.1 µs |
-//! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 49 ms |
-//! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default, 1 step) | 16.1 ms |
+//! | `care/4` | `lqr_static`, lund-2002 position model | 3.62 µs |
+//! | `dare/4` | `dlqr_static`, same model at h = 10 ms | 3.24 µs |
+//! | `care/10` | `lqr_static`, 10-state chain | 26.4 µs |
+//! | `dare/10` | `dlqr_static`, 10-state chain | 32.1 µs |
+//! | `care_reference/4` | `riccati::care` (faer) | 33.7 µs |
+//! | `dare_reference/4` | `riccati::dare` (faer) | 38.6 µs |
+//! | `care_reference/10` | `riccati::care` (faer) | 258 µs |
+//! | `dare_reference/10` | `riccati::dare` (faer) | 172 µs |
+//! | `velocity_design/3/cold_continuous` | `lqr_static`, velocity model at `φ̇_ref(3.7 s)` | 1.47 µs |
+//! | `velocity_design/3/warm_continuous` | `lqr_warm_static::<3, 6>` from the 1 ms earlier `S` (2 steps) | 0.705 µs |
+//! | `velocity_design/3/cold_discrete` | `dlqr_static`, same at h = 10 ms (ZOH precomputed) | 1.33 µs |
+//! | `velocity_design/3/warm_discrete` | `dlqr_warm_static::<3, 6>` from the 10 ms earlier `S` (2 steps) | 0.687 µs |
+//! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 30.0 ms |
+//! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default, 1 step) | 10.04 ms |
 //!
 //! The reference solvers spend most of their time in the O(n⁶) Kronecker
 //! Lyapunov/Stein refinement, which buys residuals near machine precision.
 //!
-//! The velocity figures were taken under a load average of 3–4 on the 2 cores (`cargo
-//! bench -p control --bench velocity -- --warm-up-time 1 --measurement-time 3`). The
-//! controller warm-starts from the quadratic extrapolation in `φ̇0` of the last three
-//! designs' `S`, and a step's predicted error is the next correction solved with its
-//! own factorisation, so along the SPEC §5 sine every continuous sample takes one
-//! Newton–Kleinman step (19 999 steps in 19 999 warm starts) and the discrete one 2001
-//! Hewer steps in 1999, with no fallback; the 20 s warm run went from 19.4 ms to 16.1
-//! ms (same machine, same load). From a plain previous `S` (the `warm_*` rows) two
-//! steps remain, now 1.1 µs against 0.9–1.0 µs before, because each step also predicts
-//! its error. The gain differs from the cold design's by at most 2.0e-12 (continuous) /
-//! 2.3e-12 (discrete) relative, as before (tested ≤ 1e-9 at every sample; `cargo run
-//! --release -p control --example velocity_warm_start`, which also prints the steps per
-//! design).
+//! The 4-state designs meet the 10 µs target. Under load the same code measured 1.6–3x
+//! slower. The controller warm-starts from the quadratic extrapolation in `φ̇0` of the last
+//! three designs' `S`, and a step's predicted error is the next correction solved with its own
+//! factorisation, so along the SPEC §5 sine every continuous sample takes one Newton–Kleinman
+//! step (19 999 steps in 19 999 warm starts) and the discrete one 2001 Hewer steps in 1999,
+//! with no fallback; this took the 20 s warm run from 19.4 ms to 16.1 ms (both under load
+//! 3–4). From a plain previous `S` (the `warm_*` rows) two steps remain, 1.1 µs against
+//! 0.9–1.0 µs before under the same load, because each step also predicts its error. The gain
+//! differs from the cold design's by at most 2.0e-12 (continuous) / 2.3e-12 (discrete)
+//! relative, as before (tested ≤ 1e-9 at every sample; `cargo run --release -p control
+//! --example velocity_warm_start`, which also prints the steps per design).
 #![deny(missing_docs)]
 
 pub mod compensator;

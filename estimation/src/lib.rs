@@ -50,8 +50,8 @@
 //! (`sim-static` plant) within 0.6 % in both modes; Dahl (`σ0 = 2, fc = 0.1, fv = 0.04`)
 //! within 0.7 %. Staged LuGre identification (`tests/lugre_identification.rs`): `fc, fs, vs,
 //! σ2` within 3e-5 relative, `σ0` within 0.2 % (presliding slope) / 0.1 % (dynamic fit), `σ1`
-//! within 0.2 %. Criterion `rls_update/4`: ≈ 33 ns of CPU time per update (70 ns wall time
-//! on the shared, loaded 2-core build machine); see README.
+//! within 0.2 %. Criterion `rls_update/4`: 22.1 ns per update (median on the idle 2-core
+//! build machine, where wall time equals on-CPU time; target ≤ 50 ns); see README.
 #![deny(missing_docs)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 

@@ -1,6 +1,8 @@
 //! On-CPU time of one 20 s run of `sim-dahl-pos` and `sim-dahl-vel` (and of the serial
-//! 28-scenario set), read from `/proc/thread-self/schedstat`, so the figure does not depend on
-//! the machine's load (criterion's wall-clock numbers do).
+//! 28-scenario set), read from `/proc/thread-self/schedstat`. It excludes the time spent
+//! waiting for a core, which criterion's wall-clock numbers include, but it still depends on
+//! load: at a load of about 7 on the 2-core machine it was 1.5–1.8x the idle figure (shared
+//! cores and caches). On an idle machine it equals criterion's wall time.
 //!
 //! `cargo run --release -p experiments --example run_cost`
 

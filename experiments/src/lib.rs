@@ -35,18 +35,19 @@
 //!
 //! # Measured cost
 //!
-//! One 20 s run (20 000 samples): on-CPU time from `examples/run_cost.rs` (independent of
-//! the machine's load) and criterion wall time
-//! (`cargo bench -p experiments -- --warm-up-time 1 --measurement-time 2`, shared 2-core
-//! machine at load ≈ 7):
+//! One 20 s run (20 000 samples) on the 2-core machine while idle (load < 0.6): criterion
+//! medians (`cargo bench -p experiments --bench closed_loop -- --warm-up-time 1
+//! --measurement-time 3`) and on-CPU time from `examples/run_cost.rs`, which agree there:
 //!
-//! | run | on-CPU | criterion | target |
+//! | run | criterion | on-CPU | target |
 //! | --- | --- | --- | --- |
-//! | `closed_loop/sim-dahl-pos/20000` | 4.95 ms (247 ns/sample) | 10.0 ms | ≤ 5 ms |
-//! | `closed_loop/sim-dahl-vel/20000` | 21.7 ms (1.08 µs/sample; one warm Newton step per sample) | 46 ms | ≤ 20 ms |
+//! | `closed_loop/sim-dahl-pos/20000` | 2.74 ms | 2.76 ms (138 ns/sample) | ≤ 5 ms: met |
+//! | `closed_loop/sim-dahl-vel/20000` | 13.5 ms | 13.39 ms (670 ns/sample; one warm Newton step per sample) | ≤ 20 ms: met |
 //!
-//! The plant step is about 165 ns of a Dahl sample; the velocity run adds control's
-//! warm-started per-sample redesign. The 28 thesis scenarios take 0.77 s on-CPU serially.
+//! The plant step (furuta-dynamics' `sample_1ms_dahl/1`, 85 ns) is most of a Dahl sample; the
+//! velocity run adds control's warm-started per-sample redesign. The 28 thesis scenarios take
+//! 0.50 s serially. Under a load of about 7 the same code measured 1.5–1.8x slower on-CPU and
+//! 3.4–3.7x slower in criterion wall time.
 #![deny(missing_docs)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 

@@ -1,9 +1,11 @@
-//! On-CPU cost of one LuGre and one Dahl step, independent of machine load.
+//! On-CPU cost of one LuGre and one Dahl step.
 //!
 //! Criterion measures wall-clock time, which on a shared machine includes time the thread
 //! waits for a core. This program reads the thread's on-CPU time from Linux's
-//! `/proc/thread-self/schedstat` around a long loop of steps, so the figure stays meaningful
-//! when other jobs compete for the cores. Linux only.
+//! `/proc/thread-self/schedstat` around a long loop of steps, which excludes that wait. It
+//! does not remove the effect of load altogether: at a load of about 10 on the 2-vCPU machine
+//! the on-CPU time was still 2.4–2.8x the idle figure (shared cores and caches). On an idle
+//! machine it equals criterion's wall time. Linux only.
 //!
 //! `cargo run --release -p friction-models --example step_cost`
 

@@ -66,13 +66,13 @@
 //!
 //! # Performance
 //!
-//! `benches/lugre_step.rs` (criterion), one step = exact bristle update + force, on the shared
-//! 2-vCPU build machine (AMD EPYC, 2.0 GHz) at load average ≈ 10:
-//! `lugre_step/1` ≈ 98 ns, `lugre_step_any/1` ≈ 96 ns, `dahl_step/1` ≈ 39 ns wall time.
-//! Wall time there includes waiting for a core, so `examples/step_cost.rs` also measures the
-//! thread's on-CPU time: ≈ 39 ns per LuGre step, ≈ 18 ns per Dahl step. The 30 ns target for
-//! LuGre is not met on this machine; the step costs two `exp` (Stribeck curve and bristle
-//! relaxation) and two divisions.
+//! `benches/lugre_step.rs` (criterion medians), one step = exact bristle update + force, on
+//! the 2-vCPU build machine (AMD EPYC, 2.0 GHz) while idle (load < 0.6; wall time equals
+//! on-CPU time there): `lugre_step/1` 16.18 ns, `lugre_step_any/1` 16.5 ns,
+//! `lugre_step_separately/1` 20.88 ns, `dahl_step/1` 6.34 ns. The 30 ns target for LuGre is
+//! met; the step costs two `exp` (Stribeck curve and bristle relaxation) and two divisions.
+//! Under a load of about 10 the same code measured about 6x slower in wall time and 2.4–2.8x
+//! slower in on-CPU time (`examples/step_cost.rs`).
 #![deny(missing_docs)]
 
 pub mod any;

@@ -41,23 +41,28 @@
 //!
 //! # Performance
 //!
-//! Criterion, `benches/update.rs`, `cargo bench -p observers --bench update -- --warm-up-time 1
-//! --measurement-time 2`, measured on the shared 2-core build machine under a load of about 8
-//! (the benchmark process got 42–49 % of a core, so the idle figures are about half):
+//! Criterion medians, `benches/update.rs`, `cargo bench -p observers --bench update --
+//! --warm-up-time 1 --measurement-time 3`, on the 2-core build machine while idle (load < 0.6;
+//! wall time equals on-CPU time there):
 //!
-//! | benchmark | wall time per call |
+//! | benchmark | time per call |
 //! | --- | --- |
-//! | `dahl_observer_update/1` | 46 ns |
-//! | `dahl_observer_sample/1` (estimate + update) | 52 ns |
-//! | `lugre_observer_update/1` (Canudas 1995, `v ≈ vs`) | 106 ns |
-//! | `lugre_observer_sample/1` | 148 ns |
-//! | `lugre_observer_sample_underflow/1` (`v = 300 vs`) | 251 ns |
-//! | `adaptive_lugre_observer_sample/1` | 151 ns |
-//! | `disturbance_observer_sample/2` | 96 ns |
+//! | `dahl_observer_update/1` | 10.8 ns |
+//! | `dahl_observer_sample/1` (estimate + update) | 13.9 ns |
+//! | `lugre_observer_update/1` (Canudas 1995, `v ≈ vs`) | 18.85 ns |
+//! | `lugre_observer_sample/1` | 28.0 ns |
+//! | `lugre_observer_sample_underflow/1` (`v = 300 vs`) | 24.0 ns |
+//! | `adaptive_lugre_observer_sample/1` | 30.9 ns |
+//! | `disturbance_observer_sample/2` | 15.3 ns |
+//!
+//! The LuGre observer update meets its 40 ns target. Under a load of about 8 the same code
+//! measured 4–10x slower in wall time (the benchmark got 42–49 % of a core).
 //!
 //! The LuGre update costs two transcendental calls (the Stribeck `exp` and the exact update's
 //! `exp_m1`) against one for Dahl. Far above the Stribeck velocity `exp(−(v/vs)²)` underflows
-//! and libm takes its slow path; `friction_models`'s Stribeck curve could skip the `exp` there.
+//! (libm's slow path); on the idle machine that sample is nonetheless not slower than the
+//! normal one (24.0 against 28.0 ns; under load it had measured 251 against 148 ns).
+//! `friction_models`'s Stribeck curve could skip the `exp` there.
 #![deny(missing_docs)]
 
 pub mod adaptive;
