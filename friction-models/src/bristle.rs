@@ -70,12 +70,22 @@ pub fn relax(state: f64, target: f64, x: f64) -> f64 {
 ///
 /// A Taylor polynomial below `1e-3` (truncation `x⁶/720 < 2e-21` relative), `exp` above, where
 /// the cancellation costs at most three digits of the result's relative accuracy — that is
-/// still an absolute error of `1e-16`; `exp` is cheaper than `f64::exp_m1` on glibc.
+/// still an absolute error of `1e-16`; `exp` is cheaper than `f64::exp_m1` on glibc. Beyond
+/// [`SATURATED_EXPONENT`] the result is `1.0` without calling `exp`: the same value `1 − e^{−x}`
+/// rounds to, and the common case of a stiff bristle that reaches its steady state within
+/// one step.
 #[inline]
 pub fn one_minus_exp_neg(x: f64) -> f64 {
     if x < 1e-3 {
         x * (1.0 - x / 2.0 * (1.0 - x / 3.0 * (1.0 - x / 4.0 * (1.0 - x / 5.0))))
+    } else if x > SATURATED_EXPONENT {
+        1.0
     } else {
         1.0 - (-x).exp()
     }
 }
+
+/// `x` beyond which `e^{−x} < 2⁻⁵⁴` (`54 ln 2 = 37.43`): there `1 − e^{−x}` rounds to `1.0`
+/// and `c + d e^{−x}` rounds to `c` whenever `|d| ≤ |c|`, so the `exp` call can be skipped
+/// without changing a bit of the result.
+pub const SATURATED_EXPONENT: f64 = 37.5;

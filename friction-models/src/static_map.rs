@@ -114,12 +114,29 @@ pub struct Stribeck {
     p: StribeckParams,
     /// `1/vs`: the curve is evaluated every step, a multiplication is cheaper than a division.
     inverse_stribeck_velocity: f64,
+    /// `|v/vs|^δ` beyond which `(fs − fc) e^{−|v/vs|^δ}` is below half an ulp of `fc`, so
+    /// that `g(v)` rounds to `fc` and [`Stribeck::curve`] skips the `exp` call (see
+    /// [`crate::bristle::SATURATED_EXPONENT`]).
+    saturated_exponent: f64,
 }
 
 impl Stribeck {
     /// For parameter sets known to be valid at compile time (crate presets).
-    pub(crate) const fn from_valid(p: StribeckParams) -> Self {
-        Self { p, inverse_stribeck_velocity: 1.0 / p.stribeck_velocity }
+    pub(crate) fn from_valid(p: StribeckParams) -> Self {
+        // e^{−e} (fs − fc) < 2⁻⁵⁴ fc ≤ ulp(fc)/2 once e > 54 ln 2 + ln((fs − fc)/fc); never
+        // below SATURATED_EXPONENT, and infinite (never skip) for a non-finite ratio.
+        let ratio = (p.stiction - p.coulomb) / p.coulomb;
+        let extra = if ratio > 1.0 { ratio.ln() } else { 0.0 };
+        let saturated_exponent = crate::bristle::SATURATED_EXPONENT + extra;
+        Self {
+            p,
+            inverse_stribeck_velocity: 1.0 / p.stribeck_velocity,
+            saturated_exponent: if saturated_exponent.is_finite() {
+                saturated_exponent
+            } else {
+                f64::INFINITY
+            },
+        }
     }
 
     /// The validated parameters.
@@ -133,6 +150,10 @@ impl Stribeck {
         let r = (velocity * self.inverse_stribeck_velocity).abs();
         // The default exponent 2 avoids `powf` in the inner loop.
         let e = if self.p.exponent == 2.0 { r * r } else { r.powf(self.p.exponent) };
+        if e > self.saturated_exponent {
+            // Far above the Stribeck velocity: exactly what the formula rounds to.
+            return self.p.coulomb;
+        }
         self.p.coulomb + (self.p.stiction - self.p.coulomb) * (-e).exp()
     }
 }

@@ -501,6 +501,36 @@ proptest! {
         prop_assert!((f - a.force(v, z)).abs() <= 1e-13 * (1.0 + 10.0 * v.abs()));
     }
 
+    /// Skipping `exp` where it no longer changes the result is exact: the curve equals the
+    /// plain formula bit for bit on both sides of the threshold, for any level ratio and
+    /// exponent.
+    #[test]
+    fn stribeck_curve_skip_is_bit_exact(
+        fc in 1e-3_f64..10.0, lratio in -6.0_f64..6.0, lvs in -4.0_f64..1.0,
+        exponent in 0.5_f64..3.0, e in 30.0_f64..60.0, square in proptest::bool::ANY,
+    ) {
+        let fs = fc * (1.0 + 10_f64.powf(lratio));
+        let vs = 10_f64.powf(lvs);
+        let exponent = if square { 2.0 } else { exponent };
+        let map = StribeckParams { coulomb: fc, stiction: fs, stribeck_velocity: vs, exponent, viscous: 0.0 }
+            .check()
+            .unwrap();
+        // The velocity at which |v/vs|^δ = e, on either side.
+        for v in [vs * e.powf(1.0 / exponent), -vs * e.powf(1.0 / exponent)] {
+            let r = (v * (1.0 / vs)).abs();
+            let ee = if exponent == 2.0 { r * r } else { r.powf(exponent) };
+            let plain = fc + (fs - fc) * (-ee).exp();
+            prop_assert_eq!(map.curve(v).to_bits(), plain.to_bits(), "v = {}", v);
+        }
+    }
+
+    /// `1 − e^{−x}` without `exp` beyond the threshold is the same double as with it.
+    #[test]
+    fn one_minus_exp_neg_skip_is_bit_exact(x in 30.0_f64..800.0) {
+        let plain = 1.0 - (-x).exp();
+        prop_assert_eq!(friction_models::bristle::one_minus_exp_neg(x).to_bits(), plain.to_bits());
+    }
+
     #[test]
     fn one_minus_exp_neg_is_accurate(lx in -15.0_f64..2.5) {
         let x = 10_f64.powf(lx);
