@@ -153,6 +153,49 @@ fn cost_converged_at_default_substeps() {
     );
 }
 
+/// `J` of SPEC §6 over `horizon` under the SPEC §1.2 gain, with a ±0.05 N·m torque
+/// disturbance switching every 0.5 s (the arm sticks and slips), `step` advancing one sample.
+fn disturbed_cost(h: f64, horizon: f64, mut step: impl FnMut(&mut FurutaState, f64)) -> f64 {
+    let q = [100.0, 1.0, 5.0, 0.1];
+    let mut x = FurutaState::at_rest(0.1);
+    let mut j = 0.0;
+    for k in 0..(horizon / h).round() as usize {
+        let m = x.mechanical();
+        let u = -(0..4).map(|i| L_POS[i] * m[i]).sum::<f64>();
+        j += h * ((0..4).map(|i| q[i] * m[i] * m[i]).sum::<f64>() + 70.0 * u * u);
+        let d = if (k as f64 * h / 0.5) as usize % 2 == 0 { 0.05 } else { -0.05 };
+        step(&mut x, u + d);
+    }
+    j / horizon
+}
+
+#[test]
+fn stiff_lugre_agrees_with_adaptive() {
+    // The benchmark's case: LuGre σ0 = 1e5, 1 ms samples, stick-slip, against DOPRI5 at
+    // rtol 1e-10. The sticking transients (the bristle spring against the arm, ≈ 3900 rad/s,
+    // damping ratio ≈ 0.6) are not resolved below ≈ 64 sub-steps per sample: the L-stable
+    // scheme damps them instead, and J carries an error of a few 1e-4 from 1 to 16 sub-steps
+    // (tabulated in the crate docs).
+    let p = stiff_lugre(1e5);
+    let h = 1e-3;
+    assert_eq!(p.substeps_for(h), 4);
+    let opts =
+        DoPriOptions { rtol: 1e-10, atol: 1e-13, max_steps: 10_000_000, ..DoPriOptions::default() };
+    let horizon = 3.0;
+    let reference =
+        disturbed_cost(h, horizon, |x, u| drop(p.step_adaptive(x, u, h, &opts).unwrap()));
+    let rel = |n: usize| {
+        let j = disturbed_cost(h, horizon, |x, u| p.step(x, u, h, n).unwrap());
+        (j - reference).abs() / reference
+    };
+    let errors: Vec<f64> = [1, 4, 64].iter().map(|&n| rel(n)).collect();
+    eprintln!(
+        "LuGre σ0=1e5 stick-slip, {horizon} s: J vs DOPRI5 for 1, 4, 64 sub-steps: {errors:?}"
+    );
+    assert!(errors[0] < 5e-4 && errors[1] < 5e-4, "{errors:?}");
+    assert!(errors[2] < 1e-4, "{errors:?}");
+}
+
 #[test]
 fn stable_for_very_stiff_bristles() {
     for &(h, n) in &[(1e-2, 1), (1e-2, 10), (1e-3, 1)] {
@@ -288,9 +331,9 @@ fn default_substeps_follow_the_friction() {
     assert_eq!(Furuta::new(params, cv).substeps_for(h), 4);
     let karnopp = friction_models::KarnoppParams { map: cv, stick_velocity: 1e-3 }.check().unwrap();
     assert_eq!(Furuta::new(params, karnopp).substeps_for(h), 4);
-    assert_eq!(stiff_lugre(1e5).substeps_for(h), 4);
     let steep = Furuta::new(params, SmoothCoulomb { fc: 0.1, fv: 0.04, eps: 1e-3 });
     assert_eq!(steep.substeps_for(h), 4);
+    assert_eq!(stiff_lugre(1e5).substeps_for(h), 4);
     // A stiffer Dahl bristle (spring √(b σ0) ≈ 740 rad/s) is not taken at 1 ms either.
     let stiff_dahl = DahlParams { sigma0: 1e3, coulomb: 0.1, viscous: 0.04 }.check().unwrap();
     assert_eq!(Furuta::new(params, stiff_dahl).substeps_for(h), 4);
