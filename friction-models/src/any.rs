@@ -87,6 +87,10 @@ impl FrictionModel for AnyFriction {
     fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
         dispatch!(self, m => m.advance_with_force(velocity, state, dt))
     }
+    #[inline]
+    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        dispatch!(self, m => m.advance_with_mean_force(velocity, state, dt))
+    }
     fn is_dynamic(&self) -> bool {
         dispatch!(self, m => m.is_dynamic())
     }

@@ -164,6 +164,21 @@ impl FrictionModel for AsymmetricLuGre {
         (next, force)
     }
 
+    /// Closed form, as [`crate::LuGre`]'s, with the direction's curve and `σ2`.
+    #[inline]
+    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let side = self.side(velocity);
+        let g = side.curve(velocity);
+        let rate = self.p.sigma0 * velocity.abs() / g;
+        let target = g * sgn(velocity) / self.p.sigma0;
+        let (next, mean) = crate::bristle::relax_with_mean(state, target, rate * dt);
+        let mean_rate = if dt > 0.0 { (next - state) / dt } else { velocity - rate * state };
+        let force = self.p.sigma0 * mean
+            + self.micro_damping(velocity) * mean_rate
+            + side.params().viscous * velocity;
+        (next, force)
+    }
+
     fn is_dynamic(&self) -> bool {
         true
     }

@@ -54,15 +54,36 @@ pub fn advance_exact(velocity: f64, state: f64, dt: f64, sigma0: f64, g: f64) ->
 /// otherwise overshoot `target` by an ulp). A NaN input gives NaN.
 #[inline]
 pub fn relax(state: f64, target: f64, x: f64) -> f64 {
-    let next = state + (target - state) * one_minus_exp_neg(x);
     // Comparisons, not `min`/`max`, so that NaN stays visible.
-    let (lo, hi) = if state <= target { (state, target) } else { (target, state) };
-    if next < lo {
+    clamp_between(state + (target - state) * one_minus_exp_neg(x), state, target)
+}
+
+/// [`relax`] and the mean of the relaxation over the interval: `(z(x), (1/x)∫₀ˣ z)` with
+/// `z(s) = target + (state − target) e^{−s}`, i.e. `mean = target + (state − target)(1 −
+/// e^{−x})/x` (`state` at `x = 0`). One `exp` serves both. The mean lies between `state`
+/// and `target`.
+#[inline]
+pub fn relax_with_mean(state: f64, target: f64, x: f64) -> (f64, f64) {
+    let decayed = one_minus_exp_neg(x);
+    let next = clamp_between(state + (target - state) * decayed, state, target);
+    let mean = if x > 0.0 {
+        clamp_between(target + (state - target) * (decayed / x), state, target)
+    } else {
+        state
+    };
+    (next, mean)
+}
+
+/// `value` kept between `a` and `b` (either order); NaN stays NaN.
+#[inline]
+fn clamp_between(value: f64, a: f64, b: f64) -> f64 {
+    let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+    if value < lo {
         lo
-    } else if next > hi {
+    } else if value > hi {
         hi
     } else {
-        next
+        value
     }
 }
 

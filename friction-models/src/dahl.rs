@@ -60,6 +60,15 @@ impl FrictionModel for Dahl {
         crate::bristle::sgn(velocity) * self.p.coulomb / self.p.sigma0
     }
 
+    /// Closed form: `F̄ = σ0 z̄ + fv v` with `z̄` the mean of the exact relaxation.
+    #[inline]
+    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let target = crate::bristle::sgn(velocity) * self.p.coulomb / self.p.sigma0;
+        let x = self.p.sigma0 * velocity.abs() / self.p.coulomb * dt;
+        let (next, mean) = crate::bristle::relax_with_mean(state, target, x);
+        (next, self.p.sigma0 * mean + self.p.viscous * velocity)
+    }
+
     fn is_dynamic(&self) -> bool {
         true
     }

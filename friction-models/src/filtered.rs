@@ -63,6 +63,13 @@ impl<M: StaticFriction> FrictionModel for Filtered<M> {
     fn steady_state(&self, velocity: f64) -> f64 {
         self.map.static_force(velocity)
     }
+    /// Closed form: the force is the state, so `F̄` is the mean of its exact relaxation.
+    #[inline]
+    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let target = self.map.static_force(velocity);
+        crate::bristle::relax_with_mean(state, target, dt / self.time_constant)
+    }
+
     fn is_dynamic(&self) -> bool {
         true
     }

@@ -67,7 +67,7 @@
 //! # Performance
 //!
 //! `benches/lugre_step.rs` (criterion medians), one step = exact bristle update + force, on
-//! the 2-vCPU build machine (AMD EPYC, 2.0 GHz) while idle (load < 0.6; wall time equals
+//! the 2-vCPU build machine (Intel Xeon) while idle (load < 0.6; wall time equals
 //! on-CPU time there): `lugre_step/1` 16.18 ns, `lugre_step_any/1` 16.5 ns,
 //! `lugre_step_separately/1` 20.88 ns, `dahl_step/1` 6.34 ns. The 30 ns target for LuGre is
 //! met; the step costs two `exp` (Stribeck curve and bristle relaxation) and two divisions.

@@ -225,6 +225,21 @@ impl FrictionModel for LuGre {
         (next, force)
     }
 
+    /// Closed form: `F̄ = σ0 z̄ + σ1(v) (z(dt) − z(0))/dt + σ2 v` with `z̄` the mean of the
+    /// exact relaxation.
+    #[inline]
+    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let g = self.stribeck_curve(velocity);
+        let rate = self.p.sigma0 * velocity.abs() / g;
+        let target = g * crate::bristle::sgn(velocity) / self.p.sigma0;
+        let (next, mean) = crate::bristle::relax_with_mean(state, target, rate * dt);
+        let mean_rate = if dt > 0.0 { (next - state) / dt } else { velocity - rate * state };
+        let force = self.p.sigma0 * mean
+            + self.micro_damping(velocity) * mean_rate
+            + self.p.sigma2 * velocity;
+        (next, force)
+    }
+
     fn is_dynamic(&self) -> bool {
         true
     }

@@ -44,6 +44,29 @@ pub trait FrictionModel {
         (next, self.force(velocity, next))
     }
 
+    /// One step and the force averaged over it: `(advance(v, z, dt), (1/dt)∫₀^dt F(v, z(t)) dt)`
+    /// along the exact solution `z(t)` with `velocity` held (`F(v, z)` at `dt = 0`).
+    ///
+    /// This is the force a simulator should hold over a step: for a stiff bristle the state
+    /// relaxes within the step, so the force at the step's end loses the damping term
+    /// `σ1 ż`, whose mean `σ1 (z(dt) − z(0))/dt` stays (it carries the bristle's response to
+    /// the velocity changing from step to step). The bristle models and the filtered map
+    /// give it in closed form; the default uses Simpson's rule on the state at `dt/2` (exact
+    /// for static models).
+    #[inline]
+    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        if !self.is_dynamic() || dt <= 0.0 {
+            return (self.advance(velocity, state, dt), self.force(velocity, state));
+        }
+        let half = self.advance(velocity, state, 0.5 * dt);
+        let next = self.advance(velocity, half, 0.5 * dt);
+        let mean = (self.force(velocity, state)
+            + 4.0 * self.force(velocity, half)
+            + self.force(velocity, next))
+            / 6.0;
+        (next, mean)
+    }
+
     /// Whether the model has an internal state.
     fn is_dynamic(&self) -> bool;
 }
@@ -66,6 +89,9 @@ impl<T: FrictionModel + ?Sized> FrictionModel for &T {
     }
     fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
         (**self).advance_with_force(velocity, state, dt)
+    }
+    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        (**self).advance_with_mean_force(velocity, state, dt)
     }
     fn is_dynamic(&self) -> bool {
         (**self).is_dynamic()
@@ -90,6 +116,9 @@ impl<T: FrictionModel + ?Sized> FrictionModel for Box<T> {
     }
     fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
         (**self).advance_with_force(velocity, state, dt)
+    }
+    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        (**self).advance_with_mean_force(velocity, state, dt)
     }
     fn is_dynamic(&self) -> bool {
         (**self).is_dynamic()

@@ -595,3 +595,88 @@ fn karnopp_mass_sticks_below_and_slides_above_breakaway() {
         }
     }
 }
+
+/// `(1/dt)∫₀^dt F(v, z(t)) dt` by composite Simpson on the model's own exact update.
+fn mean_force_by_quadrature<M: FrictionModel>(m: &M, v: f64, z0: f64, dt: f64) -> f64 {
+    let n = 4000;
+    let step = dt / f64::from(n);
+    let f = |k: u32| m.force(v, m.advance(v, z0, f64::from(k) * step));
+    let mut sum = f(0) + f(n);
+    for k in 1..n {
+        sum += if k % 2 == 1 { 4.0 } else { 2.0 } * f(k);
+    }
+    sum * step / 3.0 / dt
+}
+
+proptest! {
+    #![proptest_config(seeded())]
+
+    /// The mean force over a step is the average of the force along the exact held-velocity
+    /// solution, and its state is `advance`'s, bit for bit: LuGre, asymmetric LuGre, Dahl and
+    /// the filtered map (closed forms) and the trait's Simpson default (a wrapper that hides
+    /// the override).
+    #[test]
+    fn mean_force_is_the_average_along_the_exact_solution(
+        p in lugre_params(), lv in -4.0_f64..1.0, neg in any::<bool>(), start in -1.0_f64..1.0,
+        relaxations in 0.01_f64..30.0,
+    ) {
+        let v = if neg { -10_f64.powf(lv) } else { 10_f64.powf(lv) };
+        let m = p.check().unwrap();
+        let z0 = start * p.stiction / p.sigma0;
+        // A step of `relaxations` bristle time constants (the quadrature resolves it).
+        let dt = relaxations * m.stribeck_curve(v) / (p.sigma0 * v.abs());
+        let scale = p.stiction + (p.sigma1 + p.sigma2) * v.abs();
+        let check = |name: &str, (z, f): (f64, f64), z_adv: f64, reference: f64| {
+            prop_assert_eq!(z.to_bits(), z_adv.to_bits(), "{}", name);
+            prop_assert!((f - reference).abs() <= 1e-9 * scale, "{}: {} vs {}", name, f, reference);
+            Ok(())
+        };
+        check("LuGre", m.advance_with_mean_force(v, z0, dt), m.advance(v, z0, dt), mean_force_by_quadrature(&m, v, z0, dt))?;
+        // Each model over `relaxations` of its own time constants.
+        let a = asym_params().check().unwrap();
+        let da = relaxations * a.stribeck_curve(v) / (a.params().sigma0 * v.abs());
+        let check_scaled = |name: &str, (z, f): (f64, f64), z_adv: f64, reference: f64, scale: f64| {
+            prop_assert_eq!(z.to_bits(), z_adv.to_bits(), "{}", name);
+            prop_assert!((f - reference).abs() <= 1e-9 * scale, "{}: {} vs {}", name, f, reference);
+            Ok(())
+        };
+        check_scaled("asymmetric", a.advance_with_mean_force(v, 0.0, da), a.advance(v, 0.0, da), mean_force_by_quadrature(&a, v, 0.0, da), 1.0 + 10.0 * v.abs())?;
+        let d = DahlParams { sigma0: p.sigma0, coulomb: p.coulomb, viscous: p.sigma2 }.check().unwrap();
+        let dd = relaxations * p.coulomb / (p.sigma0 * v.abs());
+        check("Dahl", d.advance_with_mean_force(v, z0, dd), d.advance(v, z0, dd), mean_force_by_quadrature(&d, v, z0, dd))?;
+        let fl = FilteredParams { map: coulomb_viscous(0.1, 0.04), time_constant: 0.01 }.check().unwrap();
+        let f0 = start * 0.2;
+        let df = relaxations * 0.01;
+        check_scaled("filtered", fl.advance_with_mean_force(v, f0, df), fl.advance(v, f0, df), mean_force_by_quadrature(&fl, v, f0, df), 1.0 + v.abs())?;
+        // The default (Simpson on the half-step state) is exact for static maps and close for
+        // a smooth relaxation resolved by the step.
+        let hidden = Hidden(m);
+        let (z, f) = hidden.advance_with_mean_force(v, z0, dt.min(0.5 * m.stribeck_curve(v) / (p.sigma0 * v.abs())));
+        let dts = dt.min(0.5 * m.stribeck_curve(v) / (p.sigma0 * v.abs()));
+        prop_assert!((z - m.advance(v, z0, dts)).abs() <= 1e-12 * p.stiction / p.sigma0 + 4.0 * f64::EPSILON * z.abs());
+        prop_assert!((f - mean_force_by_quadrature(&m, v, z0, dts)).abs() <= 1e-4 * scale);
+        let cv = coulomb_viscous(0.1, 0.04);
+        prop_assert_eq!(cv.advance_with_mean_force(v, 0.3, dt), (0.3, cv.force(v, 0.3)));
+    }
+}
+
+/// A model that only implements the required methods (the trait's defaults apply).
+struct Hidden(LuGre);
+
+impl FrictionModel for Hidden {
+    fn force(&self, velocity: f64, state: f64) -> f64 {
+        self.0.force(velocity, state)
+    }
+    fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
+        self.0.state_derivative(velocity, state)
+    }
+    fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
+        self.0.advance(velocity, state, dt)
+    }
+    fn steady_state(&self, velocity: f64) -> f64 {
+        self.0.steady_state(velocity)
+    }
+    fn is_dynamic(&self) -> bool {
+        true
+    }
+}
