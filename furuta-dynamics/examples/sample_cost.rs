@@ -71,6 +71,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if wanted("lugre") {
         report("LuGre sigma0 = 1e5", lugre.substeps_for(1e-3), per_sample(&lugre, runs));
+        // One sub-step per 1 ms sample: J within 1e-4 of DOPRI5 for this friction (see
+        // `convergence_study` and tests/integrator.rs).
+        let one = lugre.clone().with_max_substep(1e-3)?;
+        report("LuGre sigma0 = 1e5", one.substeps_for(1e-3), per_sample(&one, runs));
     }
     Ok(())
 }

@@ -46,45 +46,44 @@
 //! | --- | --- | --- |
 //! | Dahl σ0 = 2, h = 1 ms, 20 s (SPEC §5.1 `sim-dahl`) | **1** / 4 | 2.5e-8 / 2.7e-9 |
 //! | no friction, h = 1 ms, 5 s | **1** | 9.5e-11 |
-//! | filtered static map, τ = 0.01 s, h = 1 ms, 20 s (`sim-static`) | **4** / 16 / 64 | 2.9e-6 / 1.1e-4 / 1.6e-5 |
-//! | filtered static map, h = 1 ms, 5 s | **4** / 64 | 1.3e-4 / 8.4e-6 |
-//! | LuGre σ0 = 1e5, h = 1 ms, 20 s | 1 / **4** | 3.5e-5 / 2.0e-5 |
-//! | LuGre σ0 = 1e5, h = 1 ms, 5 s transient | **4** / 16 | 2.4e-4 / 2.2e-5 |
-//! | LuGre σ0 = 1e6, h = 10 ms, 20 s / 5 s | **40** | 3.6e-6 / 8.6e-5 |
+//! | filtered static map, τ = 0.01 s, h = 1 ms, 20 s (`sim-static`) | **4** / 16 / 64 | 9.3e-5 / 1.6e-4 / 2.4e-5 |
+//! | filtered static map, h = 1 ms, 5 s | **4** / 64 | 1.3e-4 / 9.6e-6 |
+//! | LuGre σ0 = 1e5, h = 1 ms, 20 s | 1 / **4** / 16 | 1.5e-5 / 2.9e-5 / 3.5e-6 |
+//! | LuGre σ0 = 1e5, h = 1 ms, 5 s transient | **4** / 16 / 64 | 1.0e-4 / 1.2e-5 / 8.7e-8 |
+//! | LuGre σ0 = 1e5, h = 1 ms, 20 s stick-slip, vs DOPRI5 | 1 / 2 / **4** / 16 / 64 | 3.0e-5 / 1.1e-5 / 1.3e-5 / 2.3e-6 / 2.4e-9 |
+//! | LuGre σ0 = 1e6, h = 1 ms, 20 s stick-slip, vs DOPRI5 | 1 / **4** | 1.8e-5 / 5.7e-6 |
+//! | LuGre σ0 = 1e6, h = 10 ms, 20 s / 5 s | **40** | 1.7e-5 / 4.5e-5 |
 //!
-//! References: 400 sub-steps (20 s runs), 64, 256 or 400 (5 s runs, tests). Arm reversals
-//! with a discontinuous map inside the state update (`sim-static`) and sticking transients of
-//! stiff bristles are resolved at first order, hence the slower convergence there: **for
-//! `sim-static` use 64 sub-steps per 1 ms sample** (`with_max_substep(1e-3 / 64.0)`; the
-//! filtered map is cheap). That closed loop is also sensitive — DOPRI5 at rtol 1e-8 / 1e-10 /
-//! 1e-12 spreads its 5 s `J` by 1.4e-4, and its 5 s `J` still moves by 6.6e-5 between 1024
-//! and 4096 sub-steps — so its figures are not monotone in the sub-step.
+//! References: 400 sub-steps (20 s runs), 64, 256 or 400 (5 s runs, tests), or DOPRI5 at
+//! rtol 1e-10 (stick-slip: a ±0.05 N·m disturbance switching every 0.5 s). **Very stiff
+//! bristles need only one sub-step per 1 ms sample** (`with_max_substep(1e-3)`: LuGre
+//! σ0 ≥ 1e5 within 1e-4 of DOPRI5 at a quarter of the cost); the default stays at 0.25 ms
+//! because moderately stiff bristles need it (σ0 = 30 N·m/rad of the experiments' LuGre
+//! track: 8e-4 at one sub-step, below 1e-5 at four). Arm reversals with a discontinuous map
+//! inside the state update (`sim-static`) are resolved at first order, hence the slower
+//! convergence there: **for `sim-static` use 64 sub-steps per 1 ms sample**
+//! (`with_max_substep(1e-3 / 64.0)`; the filtered map is cheap). That closed loop is also
+//! sensitive — DOPRI5 at rtol 1e-8 / 1e-10 / 1e-12 spreads its 5 s `J` by 1.4e-4 — so its
+//! figures are not monotone in the sub-step.
 //!
 //! Against the adaptive Dormand–Prince 5(4) integrator ([`dopri`], rtol 1e-11) over 2 s of
 //! 1 ms samples, the largest state deviation is 1.9e-10 without friction (1 sub-step),
 //! 8.7e-6 / 7.9e-9 with Dahl σ0 = 2 (1 / 10 sub-steps), 3.3e-7 with a smooth Coulomb
 //! `tanh(v/0.05)` law and 8.8e-7 with a soft LuGre (σ0 = 50), both 10 sub-steps.
 //!
-//! Speed, one 1 ms sample in the LQ loop (`examples/sample_cost.rs`, 20 s runs, controller
-//! included; on-CPU time from `/proc/thread-self/schedstat` and `valgrind --tool=callgrind`
-//! instructions, which do not depend on the machine's load; before → after this scheme):
+//! Speed, one 1 ms sample in the LQ loop with stick and slip, controller included
+//! (`benches/step.rs`, criterion medians on the idle 2-core machine, where wall time equals
+//! the on-CPU time that `examples/sample_cost.rs` reads from `/proc/thread-self/schedstat`):
 //!
-//! | plant (default sub-steps) | on-CPU time | instructions |
+//! | plant | 1 sub-step | 4 sub-steps |
 //! | --- | --- | --- |
-//! | no friction (4 → 1) | 558 → 135–150 ns | 3 681 → 937 |
-//! | Dahl σ0 = 2 (4 → 1) | 1 210 → 155–175 ns | 6 776 → 1 094 |
-//! | LuGre σ0 = 1e5 (4) | 1 806 → 1 680–1 910 ns | 9 607 → 8 059 |
+//! | no friction | **75 ns** | 290 ns |
+//! | Dahl σ0 = 2 | **90 ns** | 319 ns |
+//! | LuGre σ0 = 1e5 | 206 ns | **792 ns** |
 //!
-//! Criterion (`benches/step.rs`, wall time on a shared 2-core machine at load average 5–6, so
-//! upper bounds; range over two runs, before → after): one 1 ms sample, no friction
-//! 0.22–0.38 → 0.22–0.23 µs (1 sub-step), 1.09–1.36 → 0.74–0.79 µs (4); Dahl 0.65–0.69 →
-//! 0.24–0.26 µs (1, now the default), 2.4–3.1 → 0.91–1.10 µs (4); LuGre σ0 = 1e5 1.15–1.40 →
-//! 0.71 µs (1), 3.5–4.4 → 2.4–2.5 µs (4, the default). The whole 20 s `sim-dahl` loop
-//! (`sim_dahl_20s/20000`, 20 000 samples, controller included) takes 4.2–5.0 ms wall time,
-//! 3.1–3.5 ms on-CPU (the Dahl row above times 20 000).
-//! The 0.25 µs target is met for Dahl (the `sim-dahl` loop) and no friction at their default
-//! sub-steps; stiff LuGre remains about 2 µs per 1 ms sample (four implicit sub-steps of
-//! about ten `exp` each).
+//! The whole 20 s `sim-dahl` loop (`sim_dahl_20s/20000`) takes 1.66 ms. The 0.25 µs target is
+//! met by Dahl at its default and by LuGre σ0 = 1e5 at one sub-step (accurate to 3e-5 … 7e-5
+//! on `J`, see above). Earlier figures (machine at load 5–10) were 2–3× higher.
 
 //! # Energy
 //!

@@ -10,13 +10,23 @@
 //! 1. **Held friction torque, implicit.** The arm's acceleration is affine in the arm torque,
 //!    `φ̈ = α + b τ` with `b = (M⁻¹)₂₂ = Jp / det M(θ) > 0` (evaluated at the sub-step start).
 //!    The friction torque `F̄` held over the sub-step solves the scalar equation
-//!    `v₁ = v₀ + Δ (α + b (u − F̄))`, `F̄ = F(v̄, z(ϑΔ))`, with `v̄ = (1−ϑ) v₀ + ϑ v₁` and the
-//!    bristle `z(ϑΔ) = advance(v̄, z₀, ϑΔ)` (the model's exact update with `v̄` held).
-//!    It is solved by a safeguarded secant method. For a discontinuous static map the equation
-//!    may have no root; the solution is then set-valued (`v̄` sits at the discontinuity and
-//!    `F̄` is whatever keeps it there), which gives true sticking of Coulomb friction. When
-//!    only the state update jumps with `sgn(v̄)` (a filtered map, whose force is a continuous
-//!    state) the same balance is used for one sub-step but the arm is not held: it reverses.
+//!    `v₁ = v₀ + Δ (α + b (u − F̄))` with `v̄ = (1−ϑ) v₀ + ϑ v₁` and, for a dynamic model,
+//!    `F̄ = (1/Δ)∫₀^Δ F(v̄, z(t)) dt`, the mean force along the state's exact solution `z(t)`
+//!    with `v̄` held ([`FrictionModel::advance_with_mean_force`]; a static law gives
+//!    `F̄ = F(v̄)`). It is solved by a safeguarded secant method. For a discontinuous static
+//!    map the equation may have no root; the solution is then set-valued (`v̄` sits at the
+//!    discontinuity and `F̄` is whatever keeps it there), which gives true sticking of
+//!    Coulomb friction. When only the state update jumps with `sgn(v̄)` (a filtered map,
+//!    whose force is a continuous state) the same balance is used for one sub-step but the
+//!    arm is not held: it reverses.
+//!
+//!    Why the mean and not the force at one instant: a stiff bristle relaxes to its steady
+//!    state within the sub-step, so at any instant after that `ż = 0` and the damping term
+//!    `σ1 ż` vanishes, while along the true solution `ż` follows `d z_ss(v(t))/dt ≠ 0` as the
+//!    velocity changes (through the Stribeck region, into sticking). The mean keeps it as
+//!    `σ1 (z(Δ) − z(0))/Δ`. Evaluating the force at `z(ϑΔ)` instead (an earlier version)
+//!    left an error of ≈ 5e-4 on `J` for LuGre `σ0 = 1e5` that did not shrink from 1 to 16
+//!    sub-steps per 1 ms sample; with the mean, one sub-step gives 3e-5 … 7e-5.
 //! 2. **Mechanics, explicit.** Classical RK4 on `(θ, θ̇, φ, φ̇)` with `τ = u − F̄` held.
 //! 3. **Bristle, exact.** `z₁ = advance(v̄, z₀, Δ)` with `v̄` from the RK4 end velocity.
 //!
@@ -52,9 +62,10 @@
 //! `Δ |∂ż/∂z| ≤ 0.5` is checked first (2 of the probe's 6 evaluations); a sub-step found stiff
 //! at its start keeps the rest of its sample implicit without probing again; and a plant whose
 //! friction fails the test at every state [`Furuta::new`] surveys (with the smallest `b`)
-//! never probes at that sub-step. The implicit path evaluates "force after the bristle
-//! update" by [`FrictionModel::advance_with_force`] for dynamic models (LuGre shares its
-//! Stribeck curve there; by its contract only static stick/slip laws use the applied torque). In all sub-steps the four RK4 stages share one `sin_cos`: the stage
+//! never probes at that sub-step. The implicit path's held force of a dynamic model is
+//! [`FrictionModel::advance_with_mean_force`] (closed forms for LuGre, Dahl and the filtered
+//! map, one Stribeck curve per evaluation; by its contract only static stick/slip laws use
+//! the applied torque). In all sub-steps the four RK4 stages share one `sin_cos`: the stage
 //! angles differ from the start by `Δθ̇/2` or `Δθ̇`, handled by the angle-addition formulas
 //! with short Taylor polynomials (exact to rounding).
 //!
@@ -340,18 +351,17 @@ impl<F: FrictionModel> Furuta<F> {
         self.accel_terms(s, c, theta_dot, phi_dot).accelerations(tau)
     }
 
-    /// The friction force after the state is advanced over `dt` with `v` held from `z0`:
-    /// `force_with_applied(v, advance(v, z0, dt), applied)`. For a dynamic model (which by the
-    /// [`FrictionModel::force_with_applied`] contract ignores `applied`: only static
-    /// stick/slip laws use it) by [`FrictionModel::advance_with_force`], which models
-    /// override to share work (LuGre evaluates its Stribeck curve once instead of twice).
+    /// The friction force held over a sub-step of length `dt` with `v` held from `z0`: for a
+    /// dynamic model the mean of the force along the state's exact solution,
+    /// [`FrictionModel::advance_with_mean_force`] (by the
+    /// [`FrictionModel::force_with_applied`] contract dynamic models ignore `applied`); for a
+    /// static law `force_with_applied(v, z0, applied)`.
     #[inline]
-    fn force_after(&self, v: f64, z0: f64, dt: f64, applied: f64) -> f64 {
+    fn held_force(&self, v: f64, z0: f64, dt: f64, applied: f64) -> f64 {
         if self.friction.is_dynamic() {
-            self.friction.advance_with_force(v, z0, dt).1
+            self.friction.advance_with_mean_force(v, z0, dt).1
         } else {
-            let z = self.friction.advance(v, z0, dt);
-            self.friction.force_with_applied(v, z, applied)
+            self.friction.force_with_applied(v, z0, applied)
         }
     }
 
@@ -361,7 +371,7 @@ impl<F: FrictionModel> Furuta<F> {
     #[inline]
     fn probe(&self, v0: f64, z0: f64, dt: f64, b: f64, applied: f64) -> (f64, f64, f64) {
         let eps = STIFFNESS_PROBE * (1.0 + v0.abs());
-        let f = |v: f64| self.force_after(v, z0, dt, applied);
+        let f = |v: f64| self.held_force(v, z0, dt, applied);
         let at_v0 = f(v0);
         let mut slope = (f(v0 + eps) - at_v0) / eps;
         if v0 <= 0.0 && v0 + eps > 0.0 {
@@ -395,7 +405,7 @@ impl<F: FrictionModel> Furuta<F> {
         // alpha here is the arm acceleration with τ = u (friction-free).
         let force = |v1: f64| {
             let v_bar = (1.0 - blend) * v0 + blend * v1;
-            self.force_after(v_bar, z0, blend * dt, applied)
+            self.held_force(v_bar, z0, dt, applied)
         };
         let residual = |v1: f64, f: f64| v1 - v0 - dt * (alpha - b * f);
         let tol = 1e-13 * (1e-3 + v0.abs() + dt * alpha.abs());

@@ -141,7 +141,7 @@ fn cost_converged_at_default_substeps() {
     let d: Vec<f64> = seq.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
     assert!(d[2] < d[0] / 10.0, "{d:?}");
     assert_eq!(lugre.substeps_for(h), 4);
-    check("LuGre σ0=1e5 h=1ms", seq[0], seq[3], 5e-4);
+    check("LuGre σ0=1e5 h=1ms", seq[0], seq[3], 2.5e-4);
     let lab = stiff_lugre(1e6);
     let h = 1e-2;
     assert_eq!(lab.substeps_for(h), 40);
@@ -172,18 +172,19 @@ fn disturbed_cost(h: f64, horizon: f64, mut step: impl FnMut(&mut FurutaState, f
 #[test]
 fn stiff_lugre_agrees_with_adaptive() {
     // The benchmark's case: LuGre σ0 = 1e5, 1 ms samples, stick-slip, against DOPRI5 at
-    // rtol 1e-10. The sticking transients (the bristle spring against the arm, ≈ 3900 rad/s,
-    // damping ratio ≈ 0.6) are not resolved below ≈ 64 sub-steps per sample: the L-stable
-    // scheme damps them instead, and J carries an error of a few 1e-4 from 1 to 16 sub-steps
-    // (tabulated in the crate docs).
+    // rtol 1e-10. With the mean force held over each sub-step one sub-step per sample already
+    // meets SPEC §5.1's 1e-4 on J (the end-point force missed σ1 ż and left ≈ 5e-4 from 1 to
+    // 16 sub-steps). The sticking transients (the bristle spring against the arm, ≈ 3900 rad/s)
+    // are damped, not resolved, at coarse sub-steps; 64 resolve them.
     let p = stiff_lugre(1e5);
     let h = 1e-3;
     assert_eq!(p.substeps_for(h), 4);
     let opts =
         DoPriOptions { rtol: 1e-10, atol: 1e-13, max_steps: 10_000_000, ..DoPriOptions::default() };
     let horizon = 3.0;
-    let reference =
-        disturbed_cost(h, horizon, |x, u| drop(p.step_adaptive(x, u, h, &opts).unwrap()));
+    let reference = disturbed_cost(h, horizon, |x, u| {
+        p.step_adaptive(x, u, h, &opts).unwrap();
+    });
     let rel = |n: usize| {
         let j = disturbed_cost(h, horizon, |x, u| p.step(x, u, h, n).unwrap());
         (j - reference).abs() / reference
@@ -192,8 +193,9 @@ fn stiff_lugre_agrees_with_adaptive() {
     eprintln!(
         "LuGre σ0=1e5 stick-slip, {horizon} s: J vs DOPRI5 for 1, 4, 64 sub-steps: {errors:?}"
     );
-    assert!(errors[0] < 5e-4 && errors[1] < 5e-4, "{errors:?}");
-    assert!(errors[2] < 1e-4, "{errors:?}");
+    assert!(errors[0] < 1e-4, "{errors:?}");
+    assert!(errors[1] < 3e-4, "{errors:?}");
+    assert!(errors[2] < 1e-6, "{errors:?}");
 }
 
 #[test]
