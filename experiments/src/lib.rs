@@ -44,7 +44,7 @@
 //! | `closed_loop/sim-dahl-pos/20000` | 2.74 ms | 2.76 ms (138 ns/sample) | ≤ 5 ms: met |
 //! | `closed_loop/sim-dahl-vel/20000` | 13.5 ms | 13.39 ms (670 ns/sample; one warm Newton step per sample) | ≤ 20 ms: met |
 //!
-//! The plant step (furuta-dynamics' `sample_1ms_dahl/1`, 85 ns) is most of a Dahl sample; the
+//! The plant step (furuta-dynamics' `sample_1ms_dahl/1`, 90 ns) is most of a Dahl sample; the
 //! velocity run adds control's warm-started per-sample redesign. The 28 thesis scenarios take
 //! 0.50 s serially. Under a load of about 7 the same code measured 1.5–1.8x slower on-CPU and
 //! 3.4–3.7x slower in criterion wall time.

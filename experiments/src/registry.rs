@@ -39,6 +39,15 @@ pub const SIM_OBSERVER_GAIN: f64 = 50.0;
 /// (k = 50: `J_pos` = 0.217 but velocity mode nearly unstable) and divergence.
 pub const LAB_OBSERVER_GAIN: f64 = 1.5;
 
+/// Plant sub-steps per 1 ms sample of the `sim-static*` scenarios. The filtered map's state
+/// law jumps with `sgn(v)`, which the plant's scheme resolves at first order at every arm
+/// reversal: its default (4 sub-steps) leaves `J` 2.6e-4 (`sim-static-pos`) to 9.6e-4
+/// (`sim-static-rls-pos`) from the 256-sub-step value, 64 sub-steps within 4e-5 and 8e-5,
+/// inside SPEC §5.1's 1e-4 (furuta-dynamics' crate docs; `tests/scenarios.rs` checks that
+/// doubling it changes `J` by less than 1e-4). The filtered map is cheap: 64 sub-steps
+/// cost ≈ 4 µs per sample.
+pub const SIM_STATIC_SUBSTEPS: usize = 64;
+
 /// Every `(stem, description, friction, compensator)` of SPEC §5.1.
 fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec)> {
     vec![
@@ -167,7 +176,7 @@ fn sim_spec(
         sensors: crate::spec::SensorSpec::default(),
         actuator: crate::spec::ActuatorSpec::default(),
         seed: 0,
-        substeps: None,
+        substeps: if friction == SIM_STATIC { Some(SIM_STATIC_SUBSTEPS) } else { None },
     }
 }
 
