@@ -71,59 +71,46 @@ pub trait FrictionModel {
     fn is_dynamic(&self) -> bool;
 }
 
-impl<T: FrictionModel + ?Sized> FrictionModel for &T {
-    fn force(&self, velocity: f64, state: f64) -> f64 {
-        (**self).force(velocity, state)
-    }
-    fn force_with_applied(&self, velocity: f64, state: f64, applied: f64) -> f64 {
-        (**self).force_with_applied(velocity, state, applied)
-    }
-    fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
-        (**self).state_derivative(velocity, state)
-    }
-    fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
-        (**self).advance(velocity, state, dt)
-    }
-    fn steady_state(&self, velocity: f64) -> f64 {
-        (**self).steady_state(velocity)
-    }
-    fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-        (**self).advance_with_force(velocity, state, dt)
-    }
-    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-        (**self).advance_with_mean_force(velocity, state, dt)
-    }
-    fn is_dynamic(&self) -> bool {
-        (**self).is_dynamic()
-    }
+/// Forwards every method (the provided ones too, so that overrides are kept) through a
+/// pointer type.
+macro_rules! forward_friction_model {
+    ($($pointer:ty),*) => {$(
+        impl<T: FrictionModel + ?Sized> FrictionModel for $pointer {
+            #[inline]
+            fn force(&self, velocity: f64, state: f64) -> f64 {
+                (**self).force(velocity, state)
+            }
+            #[inline]
+            fn force_with_applied(&self, velocity: f64, state: f64, applied: f64) -> f64 {
+                (**self).force_with_applied(velocity, state, applied)
+            }
+            #[inline]
+            fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
+                (**self).state_derivative(velocity, state)
+            }
+            #[inline]
+            fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
+                (**self).advance(velocity, state, dt)
+            }
+            fn steady_state(&self, velocity: f64) -> f64 {
+                (**self).steady_state(velocity)
+            }
+            #[inline]
+            fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+                (**self).advance_with_force(velocity, state, dt)
+            }
+            #[inline]
+            fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+                (**self).advance_with_mean_force(velocity, state, dt)
+            }
+            fn is_dynamic(&self) -> bool {
+                (**self).is_dynamic()
+            }
+        }
+    )*};
 }
 
-impl<T: FrictionModel + ?Sized> FrictionModel for Box<T> {
-    fn force(&self, velocity: f64, state: f64) -> f64 {
-        (**self).force(velocity, state)
-    }
-    fn force_with_applied(&self, velocity: f64, state: f64, applied: f64) -> f64 {
-        (**self).force_with_applied(velocity, state, applied)
-    }
-    fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
-        (**self).state_derivative(velocity, state)
-    }
-    fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
-        (**self).advance(velocity, state, dt)
-    }
-    fn steady_state(&self, velocity: f64) -> f64 {
-        (**self).steady_state(velocity)
-    }
-    fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-        (**self).advance_with_force(velocity, state, dt)
-    }
-    fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-        (**self).advance_with_mean_force(velocity, state, dt)
-    }
-    fn is_dynamic(&self) -> bool {
-        (**self).is_dynamic()
-    }
-}
+forward_friction_model!(&T, Box<T>);
 
 /// No friction at all. Handy as the plant's friction in frictionless scenarios.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
