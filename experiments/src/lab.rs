@@ -18,6 +18,11 @@
 //! the thesis's 1.255. The search is the bisection in `examples/calibrate_lab.rs`; its
 //! result is fixed here and `tests/scenarios.rs` asserts the 10 % band. All the other lab
 //! numbers were chosen a priori as plausible values for the Lund pendulum and not tuned.
+//!
+//! The lab's position-mode `J` moves by about ±2 % with any rounding-level change (an
+//! integrator detail, the noise seed, the sub-step count): stick-slip under quantised, noisy
+//! sensors. `study-observer`'s means and standard deviations over seeds measure that spread;
+//! differences between methods below a few percent are not significant (experiments README).
 
 use crate::spec::{
     ActuatorSpec, CompensatorSpec, DesignKind, DesignSpec, FrictionSpec, ModeSpec, PlantSpec,
@@ -40,7 +45,11 @@ pub const PENDULUM_OFFSET: f64 = 0.004;
 pub const SEED: u64 = 2004;
 /// The one calibrated number (see the module docs): the bisection of
 /// `examples/calibrate_lab.rs` found J(lab-none-pos) = 1.2586 at 0.5375 (J = 1.131 at 0.5,
-/// 1.339 at 0.55, 5.51 at 1).
+/// 1.339 at 0.55, 5.51 at 1) with the plant of that time. With the current plant step (the
+/// mean friction force held over each sub-step) `lab-none-pos` gives 1.267 at 0.5375
+/// (1.254 ± 0.011 over `study-observer`'s 4 noise seeds): within 1 % of the thesis's 1.255
+/// and inside the lab's ≈ ±2 % sensitivity to rounding-level changes (experiments README),
+/// so the value is kept.
 pub const FRICTION_SCALE: f64 = 0.5375;
 /// Time over which the PI's `Ki` is ramped from 0 (s).
 pub const PI_RAMP_TIME: f64 = 5.0;

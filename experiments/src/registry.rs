@@ -35,8 +35,12 @@ pub const SIM_FFB_SATURATION: f64 = 0.2;
 pub const SIM_OBSERVER_GAIN: f64 = 50.0;
 
 /// The Theorem 3.2 gain of `lab-dahl-observer` (rad/(s·N·m)), by the same sweep on the lab
-/// (`h = 10 ms`): `J_pos + J_vel` = 2.048, **1.933** (k = 1.5), 1.949, 1.941, then 135.6
-/// (k = 50: `J_pos` = 0.217 but velocity mode nearly unstable) and divergence.
+/// (`h = 10 ms`), each `J` averaged over 8 noise seeds: `J_pos + J_vel` = 2.033 (k = 0.5),
+/// **1.931** (k = 1.5), 1.926 (5), 1.900 (15), then 132.7 (k = 50, velocity mode
+/// destabilised), 6032 (k = 150) and divergence. The lab's position-mode `J` moves by ≈ 2 %
+/// with rounding-level changes (experiments README), so the sweep is flat from k = 1.5 to 15
+/// and the test checks a band: this gain within 2 % of the best grid point, k = 0.5 more
+/// than 3 % worse, k ≥ 50 destabilising.
 pub const LAB_OBSERVER_GAIN: f64 = 1.5;
 
 /// Plant sub-steps per 1 ms sample of the `sim-static*` scenarios. The filtered map's state

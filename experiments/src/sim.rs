@@ -17,7 +17,9 @@
 //!    (the §4.1 estimate counts as 0 on the first sample, before it has a history);
 //! 7. `J` accumulates `x_kᵀ Q x_k + R u_k²` with the TRUE state of the mode and `u_k`;
 //! 8. the plant is integrated over `[t_k, t_{k+1})` with the actuator's torque for `u_k`
-//!    held (zero-order hold), with a fixed number of sub-steps per sample;
+//!    held (zero-order hold), with a fixed number of sub-steps per sample (the plant's
+//!    default, or the spec's `substeps`: 64 for `sim-static*`,
+//!    [`crate::registry::SIM_STATIC_SUBSTEPS`]);
 //! 9. the observer advances over the same sample with `φ̇_k` and its correction held;
 //! 10. in an identification run, `(φ̇_k, F̂_k)` feeds the recursive identifier.
 //!

@@ -70,7 +70,8 @@ pub struct ScenarioSpec {
     /// Seed of the sensor noise.
     #[serde(default)]
     pub seed: u64,
-    /// Plant sub-steps per sample (default: the plant's own choice, sub-steps ≤ 1 ms).
+    /// Plant sub-steps per sample (default: the plant's own choice, sub-steps ≤ 1 ms; the
+    /// `sim-static*` scenarios set [`crate::registry::SIM_STATIC_SUBSTEPS`] = 64).
     #[serde(default)]
     pub substeps: Option<usize>,
 }
