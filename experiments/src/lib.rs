@@ -45,10 +45,10 @@
 //! | `closed_loop/sim-dahl-vel/20000` | 13.5 ms | 13.39 ms (670 ns/sample; one warm Newton step per sample) | ≤ 20 ms: met |
 //!
 //! The plant step (furuta-dynamics' `sample_1ms_dahl/1`, 90 ns) is most of a Dahl sample; the
-//! velocity run adds control's warm-started per-sample redesign. The 28 thesis scenarios took
-//! 0.50 s serially with `sim-static*` at 4 plant sub-steps (not re-measured at their 64,
-//! [`registry::SIM_STATIC_SUBSTEPS`]: those six runs now take 0.10–0.23 s each in
-//! `run-all`). Under a load of about 7 the same code measured 1.5–1.8x slower on-CPU and
+//! velocity run adds control's warm-started per-sample redesign. The 28 thesis scenarios take
+//! 1.16 s serially (on-CPU), most of it the six `sim-static*` runs at their 64 plant
+//! sub-steps per sample ([`registry::SIM_STATIC_SUBSTEPS`]; 0.50 s at the 4 they used to
+//! run with). Under a load of about 7 the same code measured 1.5–1.8x slower on-CPU and
 //! 3.4–3.7x slower in criterion wall time.
 #![deny(missing_docs)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]

@@ -106,7 +106,7 @@ fn parallel_and_serial_runs_are_identical() {
 fn j_is_converged_in_the_plant_substeps() {
     // SPEC §5.1: J converged to 1e-4 relative: doubling the default sub-steps changes it by
     // less. (The lab's J is not converged in this sense: its quantised, noisy sensors make the
-    // trajectory depend discontinuously on the state, so J moves by about 1 % with the
+    // trajectory depend discontinuously on the state, so J moves by about 2 % with the
     // sub-steps; see the crate docs.)
     for id in ["sim-nofric-pos", "sim-static-pos", "sim-static-vel", "sim-dahl-pos", "sim-dahl-vel"]
     {
