@@ -78,8 +78,8 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use estimation::{FrictionEstimator, IdentificationPlan, LuGreIdentification};
-use friction_models::{LuGreParams, MicroDamping};
-use furuta_dynamics::{ActuatorParams, Furuta, FurutaState, SensorParams};
+use friction_models::{AnyFriction, LuGreParams, MicroDamping};
+use furuta_dynamics::{Actuator, Furuta, SensorParams, Sensors};
 use observers::{
     AdaptiveLuGreObserverParams, DisturbanceObserverParams, FrictionObserver, Gain,
     LuGreObserverParams, ObserverInput,
@@ -88,10 +88,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::compensation::AnyCompensator;
 use crate::error::{ExperimentError, Result};
-use crate::modes::{POSITION_R, PositionMode, VELOCITY_R, VelocityMode};
+use crate::modes::{POSITION_R, VELOCITY_R};
 use crate::result::{ScenarioResult, ScenarioSummary, Status};
-use crate::scenario::{RECORD_PERIOD, friction, plant_params};
-use crate::sim::{ClosedLoop, EstimateSource, Identifier, LoopSettings, RunOutcome};
+use crate::scenario::{self, InMode, friction, plant_params};
+use crate::sim::{ClosedLoop, EstimateSource, Identifier, LoopSettings, Mode, RunOutcome};
 use crate::spec::{
     CompensatorSpec, DahlSource, DesignKind, DesignSpec, FrictionSpec, ModeSpec, PlantSpec,
     ScenarioSpec,
@@ -358,68 +358,46 @@ fn lugre_map(p: &LuGreParams) -> BTreeMap<String, f64> {
 
 /// One closed loop of `spec` with `observer` feeding the compensation `u = v + F̂`.
 fn run_loop<O: FrictionObserver>(spec: &ScenarioSpec, observer: O) -> Result<RunOutcome> {
-    let params = plant_params(&spec.plant)?;
-    let plant = Furuta::new(params, friction(&spec.friction)?);
-    let h = spec.sample_period;
-    let substeps = match spec.substeps {
-        Some(0) => {
-            return Err(ExperimentError::InvalidParameter {
-                name: "substeps",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
-        }
-        Some(n) => n,
-        None => plant.substeps_for(h),
+    let (plant, substeps) = scenario::plant(spec)?;
+    let (sensors, actuator, settings) = scenario::loop_parts(spec, spec.horizon, substeps)?;
+    let params = *plant.params();
+    let parts = ObserverLoop {
+        plant: &plant,
+        observer,
+        sensors,
+        actuator,
+        estimator: FrictionEstimator::new(params, spec.sample_period)?,
     };
-    let sensors = SensorParams {
-        encoder_counts_per_rev: spec.sensors.encoder_counts_per_rev,
-        noise_std: spec.sensors.noise_std,
-        pendulum_angle_offset: spec.sensors.pendulum_angle_offset,
-        seed: spec.seed,
-    }
-    .check()?;
-    let actuator =
-        ActuatorParams { gain: spec.actuator.gain, saturation: spec.actuator.saturation }
-            .check()?;
-    let settings = LoopSettings {
-        h,
-        horizon: spec.horizon,
-        substeps,
-        record_every: ((RECORD_PERIOD / h).round() as usize).max(1),
-        initial: FurutaState::at_rest(spec.initial_theta),
-    };
-    macro_rules! go {
-        ($mode:expr, $n:literal) => {
-            ClosedLoop {
-                plant: &plant,
-                mode: $mode,
-                compensator: AnyCompensator::observer(),
-                observer,
-                estimate_source: EstimateSource::Observer,
-                sensors,
-                actuator,
-                estimator: FrictionEstimator::new(params, h)?,
-                identifier: Identifier::None,
-            }
-            .run::<$n>(&settings)
-        };
-    }
-    match spec.mode {
-        ModeSpec::Position => {
-            go!(PositionMode::new(&params, spec.design.kind, h, spec.design.factor)?, 4)
+    scenario::run_in_mode(spec, &params, &settings, parts)
+}
+
+/// The LuGre track's loop besides the mode: the observer's estimate compensates.
+struct ObserverLoop<'p, O> {
+    plant: &'p Furuta<AnyFriction>,
+    observer: O,
+    sensors: Sensors,
+    actuator: Actuator,
+    estimator: FrictionEstimator,
+}
+
+impl<O: FrictionObserver> InMode for ObserverLoop<'_, O> {
+    fn run<M: Mode<N>, const N: usize>(
+        self,
+        mode: M,
+        settings: &LoopSettings,
+    ) -> Result<RunOutcome> {
+        ClosedLoop {
+            plant: self.plant,
+            mode,
+            compensator: AnyCompensator::observer(),
+            observer: self.observer,
+            estimate_source: EstimateSource::Observer,
+            sensors: self.sensors,
+            actuator: self.actuator,
+            estimator: self.estimator,
+            identifier: Identifier::None,
         }
-        ModeSpec::Velocity { amplitude, angular_frequency } => go!(
-            VelocityMode::new(
-                &params,
-                spec.design.kind,
-                h,
-                spec.design.factor,
-                amplitude,
-                angular_frequency
-            )?,
-            3
-        ),
+        .run::<N>(settings)
     }
 }
 

@@ -16,7 +16,8 @@ use friction_models::{
     FrictionModel, LuGreParams, MicroDamping, NoFriction, StribeckParams,
 };
 use furuta_dynamics::{
-    ActuatorParams, Furuta, FurutaParams, FurutaState, LumpedParams, SensorParams,
+    Actuator, ActuatorParams, Furuta, FurutaParams, FurutaState, LumpedParams, SensorParams,
+    Sensors,
 };
 use observers::{DahlObserver, DahlObserverParams, FrictionObserver, Gain};
 
@@ -24,7 +25,9 @@ use crate::compensation::{AnyCompensator, CoulombViscousLevels};
 use crate::error::{ExperimentError, Result};
 use crate::modes::{PositionMode, VelocityMode};
 use crate::result::{ScenarioResult, ScenarioSummary, Status};
-use crate::sim::{ClosedLoop, EstimateSource, Identifier, LoopSettings, NoObserver, RunOutcome};
+use crate::sim::{
+    ClosedLoop, EstimateSource, Identifier, LoopSettings, Mode, NoObserver, RunOutcome,
+};
 use crate::spec::{
     CompensatorSpec, DahlSource, FrictionSpec, ModeSpec, PlantSpec, ScenarioSpec, StaticSource,
     StribeckSpec,
@@ -113,7 +116,7 @@ pub fn substeps(spec: &ScenarioSpec) -> Result<usize> {
 }
 
 /// The plant of a spec, with its sub-step count.
-fn plant(spec: &ScenarioSpec) -> Result<(Furuta<AnyFriction>, usize)> {
+pub(crate) fn plant(spec: &ScenarioSpec) -> Result<(Furuta<AnyFriction>, usize)> {
     let plant = Furuta::new(plant_params(&spec.plant)?, friction(&spec.friction)?);
     let substeps = match spec.substeps {
         Some(0) => {
@@ -301,7 +304,73 @@ fn run_loop_on<F: FrictionModel>(
     observer: Option<DahlObserver>,
     identifier: Identifier,
 ) -> Result<RunOutcome> {
+    let (sensors, actuator, settings) = loop_parts(spec, horizon, substeps)?;
     let params = *plant.params();
+    let estimate_source =
+        if observer.is_some() { EstimateSource::Observer } else { EstimateSource::Estimator };
+    let parts = LoopParts {
+        plant,
+        compensator,
+        observer,
+        estimate_source,
+        sensors,
+        actuator,
+        estimator: FrictionEstimator::new(params, spec.sample_period)?,
+        identifier,
+    };
+    run_in_mode(spec, &params, &settings, parts)
+}
+
+/// What the thesis scenarios' loops share besides the mode (see [`run_loop_on`]).
+struct LoopParts<'p, F: FrictionModel> {
+    plant: &'p Furuta<F>,
+    compensator: AnyCompensator,
+    observer: Option<DahlObserver>,
+    estimate_source: EstimateSource,
+    sensors: Sensors,
+    actuator: Actuator,
+    estimator: FrictionEstimator,
+    identifier: Identifier,
+}
+
+impl<F: FrictionModel> InMode for LoopParts<'_, F> {
+    fn run<M: Mode<N>, const N: usize>(
+        self,
+        mode: M,
+        settings: &LoopSettings,
+    ) -> Result<RunOutcome> {
+        macro_rules! with_observer {
+            ($observer:expr) => {
+                ClosedLoop {
+                    plant: self.plant,
+                    mode,
+                    compensator: self.compensator,
+                    observer: $observer,
+                    estimate_source: self.estimate_source,
+                    sensors: self.sensors,
+                    actuator: self.actuator,
+                    estimator: self.estimator,
+                    identifier: self.identifier,
+                }
+                .run::<N>(settings)
+            };
+        }
+        match self.observer {
+            Some(observer) => with_observer!(observer),
+            None => with_observer!(NoObserver),
+        }
+    }
+}
+
+/// The sensors, actuator and loop settings of a closed loop of `spec` over `horizon`.
+///
+/// # Errors
+/// Invalid sensor or actuator parameters.
+pub(crate) fn loop_parts(
+    spec: &ScenarioSpec,
+    horizon: f64,
+    substeps: usize,
+) -> Result<(Sensors, Actuator, LoopSettings)> {
     let h = spec.sample_period;
     let sensors = SensorParams {
         encoder_counts_per_rev: spec.sensors.encoder_counts_per_rev,
@@ -313,7 +382,6 @@ fn run_loop_on<F: FrictionModel>(
     let actuator =
         ActuatorParams { gain: spec.actuator.gain, saturation: spec.actuator.saturation }
             .check()?;
-    let estimator = FrictionEstimator::new(params, h)?;
     let settings = LoopSettings {
         h,
         horizon,
@@ -321,52 +389,42 @@ fn run_loop_on<F: FrictionModel>(
         record_every: ((RECORD_PERIOD / h).round() as usize).max(1),
         initial: FurutaState::at_rest(spec.initial_theta),
     };
-    let estimate_source =
-        if observer.is_some() { EstimateSource::Observer } else { EstimateSource::Estimator };
-    macro_rules! go {
-        ($mode:expr, $n:literal) => {
-            match observer {
-                Some(obs) => ClosedLoop {
-                    plant,
-                    mode: $mode,
-                    compensator,
-                    observer: obs,
-                    estimate_source,
-                    sensors,
-                    actuator,
-                    estimator,
-                    identifier,
-                }
-                .run::<$n>(&settings),
-                None => ClosedLoop {
-                    plant,
-                    mode: $mode,
-                    compensator,
-                    observer: NoObserver,
-                    estimate_source,
-                    sensors,
-                    actuator,
-                    estimator,
-                    identifier,
-                }
-                .run::<$n>(&settings),
-            }
-        };
-    }
+    Ok((sensors, actuator, settings))
+}
+
+/// A closed loop that runs in whichever mode a spec asks for: [`run_in_mode`] builds the mode
+/// and calls [`InMode::run`] with its design dimension (a trait, as Rust has no generic
+/// closures).
+pub(crate) trait InMode {
+    /// Runs the loop with `mode`.
+    ///
+    /// # Errors
+    /// Those of [`ClosedLoop::run`].
+    fn run<M: Mode<N>, const N: usize>(
+        self,
+        mode: M,
+        settings: &LoopSettings,
+    ) -> Result<RunOutcome>;
+}
+
+/// Builds the mode of `spec` (position: 4 states, velocity: 3) and runs `run` in it.
+///
+/// # Errors
+/// A failed design, or those of `run`.
+pub(crate) fn run_in_mode(
+    spec: &ScenarioSpec,
+    params: &FurutaParams,
+    settings: &LoopSettings,
+    run: impl InMode,
+) -> Result<RunOutcome> {
+    let (h, design) = (spec.sample_period, spec.design);
     match spec.mode {
         ModeSpec::Position => {
-            go!(PositionMode::new(&params, spec.design.kind, h, spec.design.factor)?, 4)
+            run.run::<_, 4>(PositionMode::new(params, design.kind, h, design.factor)?, settings)
         }
-        ModeSpec::Velocity { amplitude, angular_frequency } => go!(
-            VelocityMode::new(
-                &params,
-                spec.design.kind,
-                h,
-                spec.design.factor,
-                amplitude,
-                angular_frequency
-            )?,
-            3
+        ModeSpec::Velocity { amplitude, angular_frequency } => run.run::<_, 3>(
+            VelocityMode::new(params, design.kind, h, design.factor, amplitude, angular_frequency)?,
+            settings,
         ),
     }
 }
