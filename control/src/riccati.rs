@@ -162,7 +162,7 @@ fn is_finite(mat: MatRef<'_, f64>) -> bool {
 }
 
 fn symmetrize(mat: &Mat<f64>) -> Mat<f64> {
-    Mat::from_fn(mat.nrows(), mat.ncols(), |i, j| 0.5 * (mat[(i, j)] + mat[(j, i)]))
+    Mat::from_fn(mat.nrows(), mat.ncols(), |i, j| f64::midpoint(mat[(i, j)], mat[(j, i)]))
 }
 
 /// Relative change `‖new − old‖₁ / ‖new‖₁` (entrywise 1-norm; 0 when both are zero).
@@ -430,7 +430,8 @@ pub fn care(
         // Determinant scaling μ = |det Z|^(−1/2n) speeds up the early iterations; it is
         // switched off near convergence, where it would only add rounding.
         let mu = if scaling { (-log_det / (2 * n) as f64).exp() } else { 1.0 };
-        let next = Mat::from_fn(2 * n, 2 * n, |i, j| 0.5 * (mu * z[(i, j)] + z_inv[(i, j)] / mu));
+        let next =
+            Mat::from_fn(2 * n, 2 * n, |i, j| f64::midpoint(mu * z[(i, j)], z_inv[(i, j)] / mu));
         let change = relative_change(next.as_ref(), z.as_ref());
         z = next;
         if !change.is_finite() {

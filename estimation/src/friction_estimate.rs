@@ -251,7 +251,7 @@ mod tests {
                 plant.step(&mut x, u, h, 20).unwrap();
                 let f1 = dahl.force(x.phi_dot, x.friction_state);
                 let f_hat = est.update(&x.mechanical(), u).unwrap();
-                prop_assert!((f_hat - 0.5 * (f0 + f1)).abs() < 1e-4, "{} vs {}", f_hat, 0.5 * (f0 + f1));
+                prop_assert!((f_hat - f64::midpoint(f0, f1)).abs() < 1e-4, "{} vs {}", f_hat, f64::midpoint(f0, f1));
             }
         }
     }

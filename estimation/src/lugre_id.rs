@@ -292,7 +292,7 @@ pub fn torque_run<F: FrictionModel>(
         match est.update(&y, u_prev) {
             Some(f) => {
                 // The estimate refers to the midpoint of the last sample; so does this.
-                rec.displacement.push(0.5 * (y[2] + phi_prev) - phi0);
+                rec.displacement.push(f64::midpoint(y[2], phi_prev) - phi0);
                 rec.velocity.push(est.velocity());
                 rec.friction.push(f);
             }

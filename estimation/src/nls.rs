@@ -398,7 +398,7 @@ pub fn lugre_force_along(
     let mut z = 0.0;
     let mut v_prev = velocities.first().copied().unwrap_or(0.0);
     for &v in velocities {
-        let vm = 0.5 * (v + v_prev);
+        let vm = f64::midpoint(v, v_prev);
         z = advance_exact(vm, z, h, sigma0, g(vm));
         let zdot = v - sigma0 * v.abs() * z / g(v);
         out.push(sigma0 * z + sigma1 * zdot + ss.viscous * v);

@@ -44,7 +44,7 @@ fn main() -> Result<(), experiments::ExperimentError> {
         return Ok(());
     };
     for _ in 0..20 {
-        let mid = 0.5 * (lo + hi);
+        let mid = f64::midpoint(lo, hi);
         let j = j_at(mid)?;
         println!("bisect {mid:.5}: J = {j:.4}");
         if (jlo - TARGET) * (j - TARGET) <= 0.0 {
@@ -58,6 +58,6 @@ fn main() -> Result<(), experiments::ExperimentError> {
             return Ok(());
         }
     }
-    println!("calibrated FRICTION_SCALE ≈ {:.4}", 0.5 * (lo + hi));
+    println!("calibrated FRICTION_SCALE ≈ {:.4}", f64::midpoint(lo, hi));
     Ok(())
 }

@@ -168,7 +168,7 @@ fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
     let span = hi - lo;
     if span <= 1e-12 * (1.0 + lo.abs().max(hi.abs())) {
-        let d = 0.5 * (1.0 + lo.abs() * 0.1);
+        let d = 0.5 + 0.05 * lo.abs();
         (lo - d, hi + d)
     } else {
         (lo - 0.05 * span, hi + 0.05 * span)

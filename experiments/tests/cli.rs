@@ -33,7 +33,7 @@ fn unknown_id_fails_with_one_line() {
     let (code, out, err) =
         furuta(&["run", "sim-nope-pos", "--out", tmp("unknown").to_str().unwrap()]);
     assert_eq!(code, 1);
-    assert!(out.is_empty());
+    assert_eq!(out, "");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("unknown scenario id `sim-nope-pos`"), "{err}");
 }

@@ -56,14 +56,14 @@ where
     // Predictor: velocity held at its initial value.
     let u0 = applied(time, x0, v0);
     let z_pred = model.advance(v0, z0, h);
-    let f_pred = model.force_with_applied(v0, 0.5 * (z0 + z_pred), u0);
+    let f_pred = model.force_with_applied(v0, f64::midpoint(z0, z_pred), u0);
     let v_pred = v0 + h * (u0 - f_pred);
     let x_pred = x0 + 0.5 * h * (v0 + v_pred);
     // Corrector: everything at the midpoint.
-    let v_mid = 0.5 * (v0 + v_pred);
-    let u_mid = applied(time + 0.5 * h, 0.5 * (x0 + x_pred), v_mid);
+    let v_mid = f64::midpoint(v0, v_pred);
+    let u_mid = applied(time + 0.5 * h, f64::midpoint(x0, x_pred), v_mid);
     let z1 = model.advance(v_mid, z0, h);
-    let friction = model.force_with_applied(v_mid, 0.5 * (z0 + z1), u_mid);
+    let friction = model.force_with_applied(v_mid, f64::midpoint(z0, z1), u_mid);
     let v1 = v0 + h * (u_mid - friction);
     let x1 = x0 + 0.5 * h * (v0 + v1);
     (UnitMassState { position: x1, velocity: v1, bristle: z1 }, friction)
@@ -304,7 +304,7 @@ fn run_lag<M: FrictionModel + ?Sized>(model: &M, omega: f64, config: &LagConfig)
         let f = model.force(v, z);
         if k >= start {
             if let Some((v_prev, f_prev)) = previous {
-                out.loop_area += 0.5 * (f + f_prev) * (v - v_prev);
+                out.loop_area += f64::midpoint(f, f_prev) * (v - v_prev);
             }
             previous = Some((v, f));
             if (k - start) % config.record_every == 0 {

@@ -36,7 +36,7 @@ fn presliding_is_a_small_hysteretic_spring() {
     for ((&tk, &u), &x) in p.time.iter().zip(&p.applied_force).zip(&p.displacement) {
         if tk >= t && tk <= 5.0 * t {
             if let Some((u0, x0)) = prev {
-                area += 0.5 * (u + u0) * (x - x0);
+                area += f64::midpoint(u, u0) * (x - x0);
             }
             prev = Some((u, x));
         }

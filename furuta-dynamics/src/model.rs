@@ -131,7 +131,7 @@ impl<F: FrictionModel> Furuta<F> {
         let (s, c) = state.theta.sin_cos();
         let (td, pd) = (state.theta_dot, state.phi_dot);
         0.5 * p.jp() * td * td
-            + 0.5 * (p.ja() + p.jp() * s * s) * pd * pd
+            + 0.5 * pd * pd * (p.ja() + p.jp() * s * s)
             + p.gamma() * c * td * pd
             + p.delta() * c
     }

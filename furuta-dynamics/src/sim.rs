@@ -463,7 +463,7 @@ impl<F: FrictionModel> Furuta<F> {
                 // If only the model's state update jumps (a filtered map: the force is a
                 // continuous state) the arm merely reverses within the sub-step: no sticking.
                 if bracketed && lo.1.abs().min(hi.1.abs()) > JUMP_RESIDUAL * tol {
-                    let v1 = if collapsed { 0.5 * (lo.0 + hi.0) } else { xb };
+                    let v1 = if collapsed { f64::midpoint(lo.0, hi.0) } else { xb };
                     let side = |x: f64| {
                         let v_bar = (1.0 - blend) * v0 + blend * x;
                         self.friction.force_with_applied(v_bar, z0, applied)
@@ -477,7 +477,7 @@ impl<F: FrictionModel> Furuta<F> {
             let denom = gb - ga;
             let mut xn = if denom == 0.0 { f64::NAN } else { xb - gb * (xb - xa) / denom };
             if bracketed && !(xn > lo.0 && xn < hi.0) {
-                xn = 0.5 * (lo.0 + hi.0);
+                xn = f64::midpoint(lo.0, hi.0);
             } else if !xn.is_finite() {
                 // Unbracketed and degenerate: a plain fixed-point step.
                 xn = xb - gb;
@@ -542,7 +542,7 @@ impl Local {
     fn stiffness(&self, b: f64) -> f64 {
         let a11 = -b * self.dfdv;
         let a12 = -b * self.dfdz;
-        let half_trace = 0.5 * (a11 + self.dgdz);
+        let half_trace = f64::midpoint(a11, self.dgdz);
         let det = a11 * self.dgdz - a12 * self.dgdv;
         half_trace.abs() + (half_trace * half_trace - det).abs().sqrt()
     }

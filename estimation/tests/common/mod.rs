@@ -43,7 +43,11 @@ pub fn run<F: FrictionModel>(friction: F, mode: Mode, h: f64, horizon: f64) -> V
     for k in 0..n {
         let t = k as f64 * h;
         let f_now = plant.friction().force(x.phi_dot, x.friction_state);
-        out.push(Sample { y: x.mechanical(), u_prev, true_friction_mid: 0.5 * (f_prev + f_now) });
+        out.push(Sample {
+            y: x.mechanical(),
+            u_prev,
+            true_friction_mid: f64::midpoint(f_prev, f_now),
+        });
         let u = match mode {
             Mode::Position => {
                 -(L_POSITION[0] * x.theta

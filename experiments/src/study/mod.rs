@@ -400,8 +400,8 @@ pub fn dahl_equivalent() -> Result<(f64, f64, f64)> {
     match crate::lab::friction(crate::lab::FRICTION_SCALE) {
         FrictionSpec::AsymmetricLugre { sigma0, positive, negative, .. } => Ok((
             sigma0,
-            0.5 * (positive.coulomb + negative.coulomb),
-            0.5 * (positive.viscous + negative.viscous),
+            f64::midpoint(positive.coulomb, negative.coulomb),
+            f64::midpoint(positive.viscous, negative.viscous),
         )),
         FrictionSpec::Lugre { sigma0, coulomb, viscous, .. } => Ok((sigma0, coulomb, viscous)),
         _ => Err(ExperimentError::InvalidParameter {
