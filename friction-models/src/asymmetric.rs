@@ -1,7 +1,7 @@
 //! LuGre with direction-dependent Stribeck curves and viscous terms (the virtual lab's plant
 //! friction, SPEC §5.2).
 
-use crate::bristle::{advance_exact, relax, sgn};
+use crate::bristle::{advance_exact, sgn};
 use crate::check::{non_negative, positive};
 use crate::error::{FrictionError, Result};
 use crate::lugre::{MicroDamping, dissipative_viscous_threshold};
@@ -97,6 +97,18 @@ impl AsymmetricLuGre {
         self.side(velocity).curve(velocity)
     }
 
+    /// The coefficients of the direction of `velocity`, for a step with it held.
+    #[inline]
+    fn held(&self, velocity: f64) -> crate::lugre::HeldVelocity {
+        let side = self.side(velocity);
+        crate::lugre::HeldVelocity {
+            sigma0: self.p.sigma0,
+            sigma1: self.micro_damping(velocity),
+            sigma2: side.params().viscous,
+            g: side.curve(velocity),
+        }
+    }
+
     /// The micro-damping `σ1(v)`.
     #[inline]
     pub fn micro_damping(&self, velocity: f64) -> f64 {
@@ -153,30 +165,13 @@ impl FrictionModel for AsymmetricLuGre {
 
     #[inline]
     fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-        let side = self.side(velocity);
-        let g = side.curve(velocity);
-        let rate = self.p.sigma0 * velocity.abs() / g;
-        let next = relax(state, g * sgn(velocity) / self.p.sigma0, rate * dt);
-        let zdot = velocity - rate * next;
-        let force = self.p.sigma0 * next
-            + self.micro_damping(velocity) * zdot
-            + side.params().viscous * velocity;
-        (next, force)
+        self.held(velocity).advance_with_force(velocity, state, dt)
     }
 
     /// Closed form, as [`crate::LuGre`]'s, with the direction's curve and `σ2`.
     #[inline]
     fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-        let side = self.side(velocity);
-        let g = side.curve(velocity);
-        let rate = self.p.sigma0 * velocity.abs() / g;
-        let target = g * sgn(velocity) / self.p.sigma0;
-        let (next, mean) = crate::bristle::relax_with_mean(state, target, rate * dt);
-        let mean_rate = if dt > 0.0 { (next - state) / dt } else { velocity - rate * state };
-        let force = self.p.sigma0 * mean
-            + self.micro_damping(velocity) * mean_rate
-            + side.params().viscous * velocity;
-        (next, force)
+        self.held(velocity).advance_with_mean_force(velocity, state, dt)
     }
 
     fn is_dynamic(&self) -> bool {

@@ -119,6 +119,17 @@ impl LuGre {
         self.stribeck.curve(velocity)
     }
 
+    /// The coefficients at one velocity, for a step with it held.
+    #[inline]
+    fn held(&self, velocity: f64) -> HeldVelocity {
+        HeldVelocity {
+            sigma0: self.p.sigma0,
+            sigma1: self.micro_damping(velocity),
+            sigma2: self.p.sigma2,
+            g: self.stribeck_curve(velocity),
+        }
+    }
+
     /// The micro-damping `σ1(v)`.
     #[inline]
     pub fn micro_damping(&self, velocity: f64) -> f64 {
@@ -212,35 +223,52 @@ impl FrictionModel for LuGre {
 
     #[inline]
     fn advance_with_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-        let g = self.stribeck_curve(velocity);
-        let rate = self.p.sigma0 * velocity.abs() / g;
-        let next = crate::bristle::relax(
-            state,
-            g * crate::bristle::sgn(velocity) / self.p.sigma0,
-            rate * dt,
-        );
-        let zdot = velocity - rate * next;
-        let force =
-            self.p.sigma0 * next + self.micro_damping(velocity) * zdot + self.p.sigma2 * velocity;
-        (next, force)
+        self.held(velocity).advance_with_force(velocity, state, dt)
     }
 
     /// Closed form: `F̄ = σ0 z̄ + σ1(v) (z(dt) − z(0))/dt + σ2 v` with `z̄` the mean of the
     /// exact relaxation.
     #[inline]
     fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-        let g = self.stribeck_curve(velocity);
-        let rate = self.p.sigma0 * velocity.abs() / g;
-        let target = g * crate::bristle::sgn(velocity) / self.p.sigma0;
-        let (next, mean) = crate::bristle::relax_with_mean(state, target, rate * dt);
-        let mean_rate = if dt > 0.0 { (next - state) / dt } else { velocity - rate * state };
-        let force = self.p.sigma0 * mean
-            + self.micro_damping(velocity) * mean_rate
-            + self.p.sigma2 * velocity;
-        (next, force)
+        self.held(velocity).advance_with_mean_force(velocity, state, dt)
     }
 
     fn is_dynamic(&self) -> bool {
         true
+    }
+}
+
+/// A LuGre contact's coefficients at one held velocity `v`: `σ0`, `σ1(v)`, `σ2` and `g(v)`
+/// (shared by [`LuGre`] and [`crate::AsymmetricLuGre`], which differ only in where these come
+/// from).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct HeldVelocity {
+    pub sigma0: f64,
+    pub sigma1: f64,
+    pub sigma2: f64,
+    pub g: f64,
+}
+
+impl HeldVelocity {
+    /// The exact bristle update and the force at its end (see
+    /// [`FrictionModel::advance_with_force`]).
+    #[inline]
+    pub fn advance_with_force(self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let rate = self.sigma0 * velocity.abs() / self.g;
+        let target = self.g * crate::bristle::sgn(velocity) / self.sigma0;
+        let next = crate::bristle::relax(state, target, rate * dt);
+        let zdot = velocity - rate * next;
+        (next, self.sigma0 * next + self.sigma1 * zdot + self.sigma2 * velocity)
+    }
+
+    /// The exact bristle update and the mean force over the step (see
+    /// [`FrictionModel::advance_with_mean_force`]).
+    #[inline]
+    pub fn advance_with_mean_force(self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+        let rate = self.sigma0 * velocity.abs() / self.g;
+        let target = self.g * crate::bristle::sgn(velocity) / self.sigma0;
+        let (next, mean) = crate::bristle::relax_with_mean(state, target, rate * dt);
+        let mean_rate = if dt > 0.0 { (next - state) / dt } else { velocity - rate * state };
+        (next, self.sigma0 * mean + self.sigma1 * mean_rate + self.sigma2 * velocity)
     }
 }
