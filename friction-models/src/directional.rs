@@ -1,6 +1,6 @@
 //! Direction-dependent (asymmetric) static friction: one map per direction of motion.
 
-use crate::traits::{FrictionModel, StaticFriction};
+use crate::traits::StaticFriction;
 
 /// A pair of static maps, `positive` for `v > 0` and `negative` for `v < 0` (and 0 at `v = 0`).
 ///
@@ -33,24 +33,7 @@ impl<M> Directional<M> {
     }
 }
 
-impl<M: StaticFriction> FrictionModel for Directional<M> {
-    #[inline]
-    fn force(&self, velocity: f64, _state: f64) -> f64 {
-        self.static_force(velocity)
-    }
-    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
-        0.0
-    }
-    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
-        state
-    }
-    fn steady_state(&self, _velocity: f64) -> f64 {
-        0.0
-    }
-    fn is_dynamic(&self) -> bool {
-        false
-    }
-}
+crate::traits::memoryless_friction_model!(Directional<M> where M: StaticFriction);
 
 impl<M: StaticFriction> StaticFriction for Directional<M> {
     #[inline]

@@ -2,7 +2,7 @@
 
 use crate::check::positive;
 use crate::error::Result;
-use crate::traits::{FrictionModel, StaticFriction};
+use crate::traits::StaticFriction;
 
 /// The smooth function that replaces `sgn(v)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,24 +72,7 @@ impl<M> Regularised<M> {
     }
 }
 
-impl<M: StaticFriction> FrictionModel for Regularised<M> {
-    #[inline]
-    fn force(&self, velocity: f64, _state: f64) -> f64 {
-        self.static_force(velocity)
-    }
-    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
-        0.0
-    }
-    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
-        state
-    }
-    fn steady_state(&self, _velocity: f64) -> f64 {
-        0.0
-    }
-    fn is_dynamic(&self) -> bool {
-        false
-    }
-}
+crate::traits::memoryless_friction_model!(Regularised<M> where M: StaticFriction);
 
 impl<M: StaticFriction> StaticFriction for Regularised<M> {
     #[inline]

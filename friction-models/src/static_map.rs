@@ -3,7 +3,7 @@
 use crate::bristle::sgn;
 use crate::check::{non_negative, positive};
 use crate::error::{FrictionError, Result};
-use crate::traits::{FrictionModel, StaticFriction};
+use crate::traits::StaticFriction;
 
 /// Unchecked Coulomb + viscous parameters, `F = fc sgn(v) + fv v`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,24 +49,7 @@ impl CoulombViscous {
     }
 }
 
-impl FrictionModel for CoulombViscous {
-    #[inline]
-    fn force(&self, velocity: f64, _state: f64) -> f64 {
-        self.p.coulomb * sgn(velocity) + self.p.viscous * velocity
-    }
-    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
-        0.0
-    }
-    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
-        state
-    }
-    fn steady_state(&self, _velocity: f64) -> f64 {
-        0.0
-    }
-    fn is_dynamic(&self) -> bool {
-        false
-    }
-}
+crate::traits::memoryless_friction_model!(CoulombViscous);
 
 /// Unchecked Stribeck parameters,
 /// `F = g(v) sgn(v) + fv v`, `g(v) = fc + (fs − fc) exp(−|v/vs|^δ)`.
@@ -176,24 +159,7 @@ impl StaticFriction for CoulombViscous {
     }
 }
 
-impl FrictionModel for Stribeck {
-    #[inline]
-    fn force(&self, velocity: f64, _state: f64) -> f64 {
-        self.curve(velocity) * sgn(velocity) + self.p.viscous * velocity
-    }
-    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
-        0.0
-    }
-    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
-        state
-    }
-    fn steady_state(&self, _velocity: f64) -> f64 {
-        0.0
-    }
-    fn is_dynamic(&self) -> bool {
-        false
-    }
-}
+crate::traits::memoryless_friction_model!(Stribeck);
 
 impl StaticFriction for Stribeck {
     #[inline]

@@ -112,6 +112,33 @@ macro_rules! forward_friction_model {
 
 forward_friction_model!(&T, Box<T>);
 
+/// [`FrictionModel`] for a memoryless map: the force is [`StaticFriction::static_force`],
+/// there is no state. `memoryless_friction_model!(Type)` or, for a wrapper,
+/// `memoryless_friction_model!(Wrapper<M> where M: StaticFriction)`.
+macro_rules! memoryless_friction_model {
+    ($ty:ty $(where $param:ident: $bound:path)?) => {
+        impl$(<$param: $bound>)? $crate::FrictionModel for $ty {
+            #[inline]
+            fn force(&self, velocity: f64, _state: f64) -> f64 {
+                $crate::StaticFriction::static_force(self, velocity)
+            }
+            fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
+                0.0
+            }
+            fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
+                state
+            }
+            fn steady_state(&self, _velocity: f64) -> f64 {
+                0.0
+            }
+            fn is_dynamic(&self) -> bool {
+                false
+            }
+        }
+    };
+}
+pub(crate) use memoryless_friction_model;
+
 /// No friction at all. Handy as the plant's friction in frictionless scenarios.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct NoFriction;
