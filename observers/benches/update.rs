@@ -11,9 +11,10 @@ use observers::{
     Gain, LuGreObserverParams, ObserverInput,
 };
 
-fn sample<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O, speed: f64) {
-    // Alternate the velocity sign so the branch predictor does not see a constant.
-    let inputs = [
+/// Two inputs of alternating velocity sign, so that the branch predictor does not see a
+/// constant.
+fn inputs(speed: f64) -> [ObserverInput; 2] {
+    [
         ObserverInput { velocity: speed, control: 0.05, passive_output: -0.1, applied: 0.1 },
         ObserverInput {
             velocity: -0.7 * speed,
@@ -21,7 +22,11 @@ fn sample<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O, speed
             passive_output: 0.08,
             applied: -0.1,
         },
-    ];
+    ]
+}
+
+fn sample<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O, speed: f64) {
+    let inputs = inputs(speed);
     let mut i = 0;
     c.bench_function(name, |b| {
         b.iter(|| {
@@ -36,15 +41,7 @@ fn sample<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O, speed
 
 /// `update` alone: the cost the task's target (≤ 40 ns) refers to.
 fn update_only<O: FrictionObserver>(c: &mut Criterion, name: &str, obs: &mut O, speed: f64) {
-    let inputs = [
-        ObserverInput { velocity: speed, control: 0.05, passive_output: -0.1, applied: 0.1 },
-        ObserverInput {
-            velocity: -0.7 * speed,
-            control: -0.04,
-            passive_output: 0.08,
-            applied: -0.1,
-        },
-    ];
+    let inputs = inputs(speed);
     let mut i = 0;
     c.bench_function(name, |b| {
         b.iter(|| {
