@@ -112,13 +112,7 @@ impl AsymmetricLuGre {
     /// The micro-damping `σ1(v)`.
     #[inline]
     pub fn micro_damping(&self, velocity: f64) -> f64 {
-        match self.p.micro_damping {
-            MicroDamping::Constant => self.p.sigma1,
-            MicroDamping::VelocityDependent { vd } => {
-                let r = velocity / vd;
-                self.p.sigma1 * (-r * r).exp()
-            }
-        }
+        self.p.micro_damping.at(self.p.sigma1, velocity)
     }
 
     /// Whether both directions satisfy the sufficient passivity condition of

@@ -19,6 +19,20 @@ pub enum MicroDamping {
     },
 }
 
+impl MicroDamping {
+    /// `σ1(v)` for the nominal `σ1`: `σ1`, or `σ1 exp(−(v/vd)²)`.
+    #[inline]
+    pub fn at(self, sigma1: f64, velocity: f64) -> f64 {
+        match self {
+            MicroDamping::Constant => sigma1,
+            MicroDamping::VelocityDependent { vd } => {
+                let r = velocity / vd;
+                sigma1 * (-r * r).exp()
+            }
+        }
+    }
+}
+
 /// Unchecked LuGre parameters; [`LuGreParams::check`] turns them into a [`LuGre`] model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LuGreParams {
@@ -133,13 +147,7 @@ impl LuGre {
     /// The micro-damping `σ1(v)`.
     #[inline]
     pub fn micro_damping(&self, velocity: f64) -> f64 {
-        match self.p.micro_damping {
-            MicroDamping::Constant => self.p.sigma1,
-            MicroDamping::VelocityDependent { vd } => {
-                let r = velocity / vd;
-                self.p.sigma1 * (-r * r).exp()
-            }
-        }
+        self.p.micro_damping.at(self.p.sigma1, velocity)
     }
 
     /// The smallest viscous coefficient `σ2` for which [`LuGre::is_dissipative`] holds.
