@@ -69,16 +69,5 @@ impl<M: StaticFriction> FrictionModel for Karnopp<M> {
             self.map.static_force(velocity)
         }
     }
-    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
-        0.0
-    }
-    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
-        state
-    }
-    fn steady_state(&self, _velocity: f64) -> f64 {
-        0.0
-    }
-    fn is_dynamic(&self) -> bool {
-        false
-    }
+    crate::traits::stateless_methods!();
 }

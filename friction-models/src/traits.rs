@@ -112,6 +112,25 @@ macro_rules! forward_friction_model {
 
 forward_friction_model!(&T, Box<T>);
 
+/// The [`FrictionModel`] methods of a model without state (inside its `impl` block).
+macro_rules! stateless_methods {
+    () => {
+        fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
+            0.0
+        }
+        fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
+            state
+        }
+        fn steady_state(&self, _velocity: f64) -> f64 {
+            0.0
+        }
+        fn is_dynamic(&self) -> bool {
+            false
+        }
+    };
+}
+pub(crate) use stateless_methods;
+
 /// [`FrictionModel`] for a memoryless map: the force is [`StaticFriction::static_force`],
 /// there is no state. `memoryless_friction_model!(Type)` or, for a wrapper,
 /// `memoryless_friction_model!(Wrapper<M> where M: StaticFriction)`.
@@ -122,18 +141,7 @@ macro_rules! memoryless_friction_model {
             fn force(&self, velocity: f64, _state: f64) -> f64 {
                 $crate::StaticFriction::static_force(self, velocity)
             }
-            fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
-                0.0
-            }
-            fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
-                state
-            }
-            fn steady_state(&self, _velocity: f64) -> f64 {
-                0.0
-            }
-            fn is_dynamic(&self) -> bool {
-                false
-            }
+            $crate::traits::stateless_methods!();
         }
     };
 }
@@ -147,18 +155,7 @@ impl FrictionModel for NoFriction {
     fn force(&self, _velocity: f64, _state: f64) -> f64 {
         0.0
     }
-    fn state_derivative(&self, _velocity: f64, _state: f64) -> f64 {
-        0.0
-    }
-    fn advance(&self, _velocity: f64, state: f64, _dt: f64) -> f64 {
-        state
-    }
-    fn steady_state(&self, _velocity: f64) -> f64 {
-        0.0
-    }
-    fn is_dynamic(&self) -> bool {
-        false
-    }
+    stateless_methods!();
 }
 
 /// A memoryless friction map `F = g(v) sgn(v) + viscous(v)` (or a smooth version of it).
