@@ -3,23 +3,32 @@
 //! virtual lab), the penalty `J` of SPEC §6, the outputs of SPEC §7, the `furuta` CLI and the
 //! library behind `cargo xtask run-all`.
 //!
-//! - [`spec::ScenarioSpec`] describes a run completely (plant, friction, mode, design,
-//!   compensator, sensors, actuator, horizon, seed); [`registry`] builds the thesis's ids
-//!   from it, [`config`] reads user scenarios from TOML.
-//! - [`scenario::run`] composes the components of the other crates (furuta-dynamics plant,
-//!   control designs and compensators, estimation's §4.1 estimator and RLS identifiers,
-//!   observers' Dahl observer) and runs the thesis's two-run procedure for identified
-//!   scenarios.
-//! - [`sim::ClosedLoop`] is the generic sampled-data loop (timing in its docs);
-//!   [`metric`] the `J` accumulator and the divergence rule.
-//! - [`lab`] documents and builds the virtual lab, calibrated on `lab-none-pos` only.
-//! - [`report`] runs scenario sets (in parallel, deterministically) and writes CSV,
-//!   `summary.json`, figures ([`plot`], bundled font) and `report.md`.
-//! - Beyond the thesis (issue 8): [`lugre_track`], the `sim-lugre-*` scenarios (LuGre plant,
-//!   staged LuGre identification, LuGre observer with the Theorem 3.1/3.2 gains, disturbance
-//!   and adaptive observers); [`study`], the `study-observer` designed experiment on the
-//!   virtual lab (why the observer trailed friction feedback on the rig; the factor 2) with
-//!   conclusions generated from its numbers.
+//! The crate is a pipeline whose data flows one way; each stage only uses those before it:
+//!
+//! | stage | module | in → out |
+//! | --- | --- | --- |
+//! | describe | [`spec`], [`registry`], [`lab`], [`lugre_track`], [`config`] | → [`spec::ScenarioSpec`] (plain, serde-able data) |
+//! | build | [`build`] | spec → plant, friction, sensors, actuator, controller and metric ([`modes`]) |
+//! | identify | [`identify`] | spec → [`identify::Identification`] (RLS runs of SPEC §4.2–4.3, staged LuGre of §4.4) |
+//! | design | [`design`] | spec + identification → compensator ([`compensation`]) and observer ([`observer`]) |
+//! | run, evaluate | [`scenario`], [`sim`], [`metric`] | → [`sim::RunOutcome`] → [`result::ScenarioSummary`] (`J`, `J_state`, `J_control`) |
+//! | run sets | [`runs`] | specs → results, each identification once, in parallel |
+//! | write | [`output`], `report`, `plot` (feature `plot`) | results → CSV, `summary.json`, figures, `report.md` |
+//!
+//! [`sim::ClosedLoop`] is the generic sampled-data loop (timing in its docs), built with
+//! defaults (no compensation, no observer, ideal sensors) and generic over the plant
+//! ([`sim::ArmPlant`], a `SampledPlant`), control's `Controller`, the compensator, the
+//! observer, the sensors, the cost metric and a [`sim::Recorder`] hook. [`study`] is the
+//! `study-observer` designed experiment on the virtual lab.
+//!
+//! # Features
+//!
+//! | feature | what it adds | dependencies |
+//! | --- | --- | --- |
+//! | (none) | scenarios, the loop, identification, `summary.json` and CSV data | serde, toml, csv, serde_json |
+//! | `plot` | figures (PNG/SVG with a bundled font), `report`, the study's write-up | plotters |
+//! | `parallel` | run sets and the study on rayon's thread pool (same bytes as serial) | rayon |
+//! | `cli` | the `furuta` binary, progress bars (implies `plot`, `parallel`) | clap, indicatif |
 //!
 //! ```
 //! use experiments::{registry, scenario};
@@ -53,22 +62,36 @@
 #![deny(missing_docs)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
-pub mod cli;
-pub mod compensation;
-pub mod config;
+// Data and errors.
 pub mod error;
-pub mod lab;
-pub mod lugre_track;
+pub mod output;
+pub mod result;
+pub mod spec;
+// Components and the loop.
+pub mod compensation;
 pub mod metric;
 pub mod modes;
-pub mod output;
-pub mod plot;
-pub mod registry;
-pub mod report;
-pub mod result;
-pub mod scenario;
+pub mod observer;
 pub mod sim;
-pub mod spec;
+// The pipeline: build → identify → design → run/evaluate (scenario) → write (report).
+pub mod build;
+pub mod design;
+pub mod identify;
+pub mod scenario;
+// Scenario tables.
+pub mod lab;
+pub mod lugre_track;
+pub mod registry;
+// Runs, outputs and the CLI.
+#[cfg(feature = "cli")]
+pub mod cli;
+pub mod config;
+#[cfg(feature = "plot")]
+pub mod plot;
+pub mod progress;
+#[cfg(feature = "plot")]
+pub mod report;
+pub mod runs;
 pub mod study;
 
 pub use error::{ExperimentError, Result};

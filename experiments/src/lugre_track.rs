@@ -42,9 +42,9 @@
 //!
 //! The identified scenarios follow SPEC §4.4: the staged experiments (constant-velocity runs,
 //! presliding ramp, torque step; `estimation::LuGreIdentification` with its default plan and
-//! the scenario's sensors) run on the scenario's plant before the evaluation run; the result
-//! is cached per plant friction (it is a deterministic function of it) and its parameters go
-//! into the summary.
+//! the scenario's sensors) run on the scenario's plant before the evaluation run; a run set
+//! identifies once per plant (the result is a deterministic function of
+//! `crate::identify::key`) and passes it to each scenario; its parameters go into the summary.
 //!
 //! # Results and cost
 //!
@@ -70,32 +70,21 @@
 //! Criterion (`cargo bench -p experiments --bench lugre_track -- --warm-up-time 1
 //! --measurement-time 2`, wall time on the shared, loaded 2-core machine):
 //! `lugre_track/sim-lugre-none-pos/20000` 57 ms, `lugre_track/sim-lugre-observer32-pos/20000`
-//! 73 ms (the stiff LuGre plant dominates; the identification is cached),
+//! 73 ms (the stiff LuGre plant dominates; measured before identifications were passed on instead of cached, so the observer figure now includes one staged identification),
 //! `study_cell/lab-dahl-observer/2000` 51 ms.
 
-use std::collections::BTreeMap;
-use std::sync::Mutex;
-use std::time::Instant;
+use friction_models::LuGreParams;
 
-use estimation::{FrictionEstimator, IdentificationPlan, LuGreIdentification};
-use friction_models::{AnyFriction, LuGreParams, MicroDamping};
-use furuta_dynamics::{Actuator, Furuta, SensorParams, Sensors};
-use observers::{
-    AdaptiveLuGreObserverParams, DisturbanceObserverParams, FrictionObserver, Gain,
-    LuGreObserverParams, ObserverInput,
-};
-use serde::{Deserialize, Serialize};
-
-use crate::compensation::AnyCompensator;
 use crate::error::{ExperimentError, Result};
-use crate::modes::{POSITION_R, VELOCITY_R};
-use crate::result::{ScenarioResult, ScenarioSummary, Status};
-use crate::scenario::{self, InMode, friction, plant_params};
-use crate::sim::{ClosedLoop, EstimateSource, Identifier, LoopSettings, Mode, RunOutcome};
+use crate::identify::{self, Identified};
 use crate::spec::{
-    CompensatorSpec, DahlSource, DesignKind, DesignSpec, FrictionSpec, ModeSpec, PlantSpec,
-    ScenarioSpec,
+    AdaptiveObserverSpec, CompensatorSpec, DahlSource, DesignKind, DesignSpec,
+    DisturbanceObserverSpec, FrictionSpec, LugreGainSpec, LugreObserverSpec, LugreSource,
+    LugreValues, ModeSpec, PlantSpec, ScenarioSpec,
 };
+
+pub use crate::design::ADAPTIVE_LEVEL_BOUNDS;
+pub use crate::observer::LqPassiveOutput;
 
 /// The LuGre track's plant friction (module docs).
 pub const SIM_LUGRE: FrictionSpec = FrictionSpec::Lugre {
@@ -138,349 +127,27 @@ pub const DOB_BANDWIDTH: f64 = 30.0;
 /// 0.01 %, so adapting it can only add error. The adaptive observer earns its keep when the
 /// level is wrong (the study's parameter-error factor), not here.
 pub const ADAPTATION_GAIN: f64 = 0.001;
-/// Projection bounds of the adaptive observer's level `θ̂` (around the identified 1).
-pub const ADAPTIVE_LEVEL_BOUNDS: (f64, f64) = (0.25, 4.0);
-
-fn default_micro_damping_constant() -> bool {
-    true
-}
-
-/// Given LuGre parameters (constant `σ1`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LugreValues {
-    /// Stiffness `σ0`.
-    pub sigma0: f64,
-    /// Micro-damping `σ1`.
-    pub sigma1: f64,
-    /// Coulomb level `fc`.
-    pub coulomb: f64,
-    /// Stiction level `fs`.
-    pub stiction: f64,
-    /// Stribeck velocity `vs`.
-    pub stribeck_velocity: f64,
-    /// Viscous coefficient `σ2`.
-    pub viscous: f64,
-    /// Constant micro-damping (the only kind offered here; kept for the file format).
-    #[serde(default = "default_micro_damping_constant")]
-    pub constant_micro_damping: bool,
-}
-
-impl LugreValues {
-    fn params(&self) -> LuGreParams {
-        LuGreParams {
-            sigma0: self.sigma0,
-            sigma1: self.sigma1,
-            sigma2: self.viscous,
-            coulomb: self.coulomb,
-            stiction: self.stiction,
-            stribeck_velocity: self.stribeck_velocity,
-            micro_damping: MicroDamping::Constant,
-        }
-    }
-}
-
-/// Where a LuGre-model observer's parameters come from.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum LugreSource {
-    /// Given values (the oracle).
-    Given(LugreValues),
-    /// The staged identification of SPEC §4.4 on the scenario's plant.
-    Identified,
-}
-
-/// The correction term of the LuGre observer.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "theorem", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum LugreGainSpec {
-    /// `K = 0`.
-    None,
-    /// Theorem 3.1, `K = −(σ0/ρ)(1 − σ1|v|/g) y`, `y = −2 R v`.
-    #[serde(rename = "3.1")]
-    PassiveOutput {
-        /// Storage weight `ρ > 0`.
-        rho: f64,
-    },
-    /// Theorem 3.2, `K = k (1 − σ1|v|/g) v`.
-    #[serde(rename = "3.2")]
-    Control {
-        /// Gain `k > 0` (rad/(s·N·m)).
-        k: f64,
-    },
-}
-
-impl LugreGainSpec {
-    fn gain(self) -> Gain {
-        match self {
-            Self::None => Gain::None,
-            Self::PassiveOutput { rho } => Gain::PassiveOutput { rho },
-            Self::Control { k } => Gain::Control { k },
-        }
-    }
-}
-
-/// `u = v + F̂` from a LuGre observer.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LugreObserverSpec {
-    /// Parameter source.
-    pub parameters: LugreSource,
-    /// Correction term.
-    pub gain: LugreGainSpec,
-}
-
-/// `u = v + d̂` from the disturbance observer (`J` = the plant's `Ja`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DisturbanceObserverSpec {
-    /// Bandwidth `ω0` (rad/s): both error poles at `−ω0`.
-    pub bandwidth: f64,
-}
-
-/// `u = v + F̂` from the adaptive LuGre observer.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AdaptiveObserverSpec {
-    /// Nominal model.
-    pub parameters: LugreSource,
-    /// Storage weight `ρ` of its Theorem 3.1 correction.
-    pub rho: f64,
-    /// Adaptation gain `γ`.
-    pub adaptation_gain: f64,
-}
-
-/// The observer of a LuGre-track compensator, if `spec` is one.
-pub fn handles(spec: &CompensatorSpec) -> bool {
-    matches!(
-        spec,
-        CompensatorSpec::LugreObserver(_)
-            | CompensatorSpec::DisturbanceObserver(_)
-            | CompensatorSpec::AdaptiveLugreObserver(_)
-    )
-}
-
-/// Wraps an observer so that its passive output is `y = −2 R v`, formed from the
-/// state-feedback output the loop provides (`observers::lq::passive_output_from_control`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LqPassiveOutput<O> {
-    /// The wrapped observer.
-    pub inner: O,
-    /// The mode's `R`.
-    pub r: f64,
-}
-
-impl<O> LqPassiveOutput<O> {
-    #[inline]
-    fn with_output(&self, input: &ObserverInput) -> ObserverInput {
-        ObserverInput {
-            passive_output: observers::lq::passive_output_from_control(self.r, input.control),
-            ..*input
-        }
-    }
-}
-
-impl<O: FrictionObserver> FrictionObserver for LqPassiveOutput<O> {
-    #[inline]
-    fn estimate(&self, input: &ObserverInput) -> f64 {
-        self.inner.estimate(&self.with_output(input))
-    }
-    #[inline]
-    fn update(
-        &mut self,
-        input: &ObserverInput,
-        h: f64,
-    ) -> std::result::Result<(), observers::ObserverError> {
-        let i = self.with_output(input);
-        self.inner.update(&i, h)
-    }
-    fn reset(&mut self) {
-        self.inner.reset();
-    }
-    fn state(&self) -> f64 {
-        self.inner.state()
-    }
-}
-
-/// Cache of staged identifications, keyed by the plant (pendulum, friction, sensors).
-type IdentificationKey = (PlantSpec, FrictionSpec, crate::spec::SensorSpec, u64);
-static IDENTIFIED: Mutex<Vec<(IdentificationKey, LuGreParams)>> = Mutex::new(Vec::new());
 
 /// The staged LuGre identification (SPEC §4.4) of the plant of `spec`, with the default plan
-/// of the estimation crate and the scenario's sensors (its seed), cached.
+/// of the estimation crate and the scenario's sensors (its seed): [`identify::identify`] of a
+/// LuGre-observer scenario on `spec`'s plant.
 ///
 /// # Errors
 /// A failed experiment or fit.
 pub fn identify_lugre(spec: &ScenarioSpec) -> Result<LuGreParams> {
-    let key = (spec.plant, spec.friction, spec.sensors, spec.seed);
-    if let Some(p) =
-        IDENTIFIED.lock().ok().and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, p)| *p))
-    {
-        return Ok(p);
+    let mut s = spec.clone();
+    s.compensator = CompensatorSpec::LugreObserver(LugreObserverSpec {
+        parameters: LugreSource::Identified,
+        gain: LugreGainSpec::None,
+    });
+    match identify::identify(&s)?.and_then(|i| i.identified) {
+        Some(Identified::LuGre(p)) => Ok(p),
+        _ => Err(ExperimentError::InvalidParameter {
+            name: "friction",
+            value: f64::NAN,
+            reason: "the staged LuGre identification produced no model",
+        }),
     }
-    let plan = IdentificationPlan {
-        sensors: SensorParams {
-            encoder_counts_per_rev: spec.sensors.encoder_counts_per_rev,
-            noise_std: spec.sensors.noise_std,
-            pendulum_angle_offset: spec.sensors.pendulum_angle_offset,
-            seed: spec.seed,
-        },
-        ..IdentificationPlan::default()
-    };
-    let est =
-        LuGreIdentification::run(plant_params(&spec.plant)?, friction(&spec.friction)?, &plan)?;
-    if let Ok(mut cache) = IDENTIFIED.lock() {
-        cache.push((key, est.params));
-    }
-    Ok(est.params)
-}
-
-fn resolve(source: LugreSource, spec: &ScenarioSpec) -> Result<(LuGreParams, bool)> {
-    match source {
-        LugreSource::Given(v) => Ok((v.params(), false)),
-        LugreSource::Identified => Ok((identify_lugre(spec)?, true)),
-    }
-}
-
-fn lugre_map(p: &LuGreParams) -> BTreeMap<String, f64> {
-    [
-        ("sigma0", p.sigma0),
-        ("sigma1", p.sigma1),
-        ("sigma2", p.sigma2),
-        ("coulomb", p.coulomb),
-        ("stiction", p.stiction),
-        ("stribeck_velocity", p.stribeck_velocity),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_owned(), v))
-    .collect()
-}
-
-/// One closed loop of `spec` with `observer` feeding the compensation `u = v + F̂`.
-fn run_loop<O: FrictionObserver>(spec: &ScenarioSpec, observer: O) -> Result<RunOutcome> {
-    let (plant, substeps) = scenario::plant(spec)?;
-    let (sensors, actuator, settings) = scenario::loop_parts(spec, spec.horizon, substeps)?;
-    let params = *plant.params();
-    let parts = ObserverLoop {
-        plant: &plant,
-        observer,
-        sensors,
-        actuator,
-        estimator: FrictionEstimator::new(params, spec.sample_period)?,
-    };
-    scenario::run_in_mode(spec, &params, &settings, parts)
-}
-
-/// The LuGre track's loop besides the mode: the observer's estimate compensates.
-struct ObserverLoop<'p, O> {
-    plant: &'p Furuta<AnyFriction>,
-    observer: O,
-    sensors: Sensors,
-    actuator: Actuator,
-    estimator: FrictionEstimator,
-}
-
-impl<O: FrictionObserver> InMode for ObserverLoop<'_, O> {
-    fn run<M: Mode<N>, const N: usize>(
-        self,
-        mode: M,
-        settings: &LoopSettings,
-    ) -> Result<RunOutcome> {
-        ClosedLoop {
-            plant: self.plant,
-            mode,
-            compensator: AnyCompensator::observer(),
-            observer: self.observer,
-            estimate_source: EstimateSource::Observer,
-            sensors: self.sensors,
-            actuator: self.actuator,
-            estimator: self.estimator,
-            identifier: Identifier::None,
-        }
-        .run::<N>(settings)
-    }
-}
-
-fn check_positive(name: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(ExperimentError::InvalidParameter {
-            name,
-            value,
-            reason: "must be finite and positive",
-        })
-    }
-}
-
-/// Runs a scenario whose compensator is one of the LuGre track's observers
-/// ([`handles`]): identification (if asked for), then the evaluation run.
-///
-/// # Errors
-/// Invalid parameters, a failed identification or design; a compensator this module does not
-/// handle is [`ExperimentError::InvalidParameter`].
-pub fn run(spec: &ScenarioSpec) -> Result<ScenarioResult> {
-    let start = Instant::now();
-    let r = match spec.mode {
-        ModeSpec::Position => POSITION_R,
-        ModeSpec::Velocity { .. } => VELOCITY_R,
-    };
-    let (outcome, identified) = match spec.compensator {
-        CompensatorSpec::LugreObserver(o) => {
-            let (model, identified) = resolve(o.parameters, spec)?;
-            if let LugreGainSpec::PassiveOutput { rho } = o.gain {
-                check_positive("compensator.gain.rho", rho)?;
-            }
-            if let LugreGainSpec::Control { k } = o.gain {
-                check_positive("compensator.gain.k", k)?;
-            }
-            let inner = LuGreObserverParams { friction: model, gain: o.gain.gain() }.check()?;
-            (run_loop(spec, LqPassiveOutput { inner, r })?, identified.then(|| lugre_map(&model)))
-        }
-        CompensatorSpec::DisturbanceObserver(o) => {
-            check_positive("compensator.bandwidth", o.bandwidth)?;
-            let ja = plant_params(&spec.plant)?.ja();
-            let observer =
-                DisturbanceObserverParams { inertia: ja, bandwidth: o.bandwidth }.check()?;
-            (run_loop(spec, observer)?, None)
-        }
-        CompensatorSpec::AdaptiveLugreObserver(o) => {
-            check_positive("compensator.rho", o.rho)?;
-            check_positive("compensator.adaptation_gain", o.adaptation_gain)?;
-            let (model, identified) = resolve(o.parameters, spec)?;
-            let inner = AdaptiveLuGreObserverParams {
-                friction: model,
-                rho: o.rho,
-                adaptation_gain: o.adaptation_gain,
-                initial_level: 1.0,
-                min_level: ADAPTIVE_LEVEL_BOUNDS.0,
-                max_level: ADAPTIVE_LEVEL_BOUNDS.1,
-            }
-            .check()?;
-            (run_loop(spec, LqPassiveOutput { inner, r })?, identified.then(|| lugre_map(&model)))
-        }
-        _ => {
-            return Err(ExperimentError::InvalidParameter {
-                name: "compensator",
-                value: f64::NAN,
-                reason: "not an observer of the LuGre track",
-            });
-        }
-    };
-    let summary = ScenarioSummary {
-        id: spec.id.clone(),
-        status: if outcome.j.is_some() { Status::Ok } else { Status::Diverged },
-        j: outcome.j,
-        diverged_at: outcome.divergence.as_ref().map(|d| d.time),
-        reason: outcome.divergence.map(|d| d.reason),
-        identified: identified.unwrap_or_default(),
-        seed: spec.seed,
-        sample_period: spec.sample_period,
-        horizon: spec.horizon,
-        samples: outcome.samples,
-        wall_time_s: start.elapsed().as_secs_f64(),
-    };
-    Ok(ScenarioResult { summary, trace: outcome.trace, identification_trace: None })
 }
 
 /// The true parameters of [`SIM_LUGRE`] as observer values (the oracle).

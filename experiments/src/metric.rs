@@ -15,8 +15,21 @@ pub struct CostAccumulator<const N: usize> {
     q_diagonal: SVector<f64, N>,
     r: f64,
     h: f64,
-    sum: f64,
+    state_sum: f64,
+    control_sum: f64,
     samples: usize,
+}
+
+/// `J` split into its state part `(1/T) Σ h xᵀQx` and its control part `(1/T) Σ h R u²`;
+/// `J = J_state + J_control`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostParts {
+    /// `J` of SPEC §6.
+    pub j: f64,
+    /// The state part.
+    pub state: f64,
+    /// The control part.
+    pub control: f64,
 }
 
 impl<const N: usize> CostAccumulator<N> {
@@ -47,7 +60,7 @@ impl<const N: usize> CostAccumulator<N> {
                 reason: "must be finite and positive",
             });
         }
-        Ok(Self { q_diagonal, r, h, sum: 0.0, samples: 0 })
+        Ok(Self { q_diagonal, r, h, state_sum: 0.0, control_sum: 0.0, samples: 0 })
     }
 
     /// The stage cost `xᵀQx + R u²` of one sample.
@@ -59,7 +72,8 @@ impl<const N: usize> CostAccumulator<N> {
     /// Adds sample `k`: the true mode state `x_k` and the applied command `u_k`.
     #[inline]
     pub fn add(&mut self, x: &SVector<f64, N>, u: f64) {
-        self.sum += self.h * self.stage_cost(x, u);
+        self.state_sum += self.h * x.component_mul(x).dot(&self.q_diagonal);
+        self.control_sum += self.h * self.r * u * u;
         self.samples += 1;
     }
 
@@ -70,10 +84,17 @@ impl<const N: usize> CostAccumulator<N> {
 
     /// `J` over the horizon `T = samples · h`, or `None` before the first sample.
     pub fn value(&self) -> Option<f64> {
+        self.parts().map(|p| p.j)
+    }
+
+    /// `J` with its state and control parts, or `None` before the first sample.
+    pub fn parts(&self) -> Option<CostParts> {
         if self.samples == 0 {
             return None;
         }
-        Some(self.sum / (self.samples as f64 * self.h))
+        let t = self.samples as f64 * self.h;
+        let (state, control) = (self.state_sum / t, self.control_sum / t);
+        Some(CostParts { j: state + control, state, control })
     }
 }
 

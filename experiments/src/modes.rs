@@ -1,9 +1,11 @@
 //! The two modes of the thesis (§4.2, SPEC §3.1, §5): position control and velocity
-//! tracking, each an LQ state feedback on the linearisation of SPEC §1.4.
+//! tracking, each an LQ state feedback on the linearisation of SPEC §1.4 (a control
+//! [`Controller`] on the pendulum's measurements) and a [`CostMetric`] (the mode's `J`).
 //!
 //! Continuous designs solve the CARE; discrete designs discretise the linear model with
 //! zero-order hold at the sample period (`control::discretize::zoh_static`) and solve the DARE. The gain may be multiplied by a factor (the lab's 2, thesis §7).
 
+use control::ControlError;
 use control::controller::{Controller, Design, StateFeedback, VelocityTracking};
 use control::discretize::zoh_static;
 use control::lq::{dlqr_static, lqr_static};
@@ -14,7 +16,7 @@ use furuta_dynamics::{
 use nalgebra::{Matrix3, RowSVector, SMatrix, SVector, Vector3, Vector4};
 
 use crate::error::{ExperimentError, Result};
-use crate::sim::Mode;
+use crate::sim::CostMetric;
 use crate::spec::DesignKind;
 
 /// Position-mode weights `Q = diag(100, 1, 5, 0.1)`, `R = 70` (SPEC §3.1).
@@ -50,18 +52,24 @@ pub fn design<const N: usize>(
     Ok(d.gain)
 }
 
-/// Position control: `v = −factor · L (y − 0)` on `(θ, θ̇, φ, φ̇)`, `φ_ref = 0`.
+/// Position control: `v = −factor · L y` on `(θ, θ̇, φ, φ̇)`, `φ_ref = 0`: control's
+/// [`StateFeedback`] behind the loop's [`Controller`] seam.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PositionMode {
+pub struct PositionController {
     feedback: StateFeedback<4>,
 }
 
-impl PositionMode {
-    /// The design for `params` (linearised at `φ̇0 = 0`), multiplied by `factor`.
+impl PositionController {
+    /// Wraps a state feedback on `(θ, θ̇, φ, φ̇)`.
+    pub fn new(feedback: StateFeedback<4>) -> Self {
+        Self { feedback }
+    }
+
+    /// The thesis's design for `params` (linearised at `φ̇0 = 0`), multiplied by `factor`.
     ///
     /// # Errors
     /// A failed design or a non-finite factor.
-    pub fn new(params: &FurutaParams, kind: DesignKind, h: f64, factor: f64) -> Result<Self> {
+    pub fn design(params: &FurutaParams, kind: DesignKind, h: f64, factor: f64) -> Result<Self> {
         check_factor(factor)?;
         let lin = linearize_position(params, 0.0);
         let gain = design::<4>(&lin.a, &lin.b, &POSITION_Q, POSITION_R, kind, h)?;
@@ -86,10 +94,21 @@ fn check_factor(factor: f64) -> Result<()> {
     }
 }
 
-impl Mode<4> for PositionMode {
-    fn feedback(&mut self, t: f64, y: &Measurement) -> Result<f64> {
-        Ok(self.feedback.control(t, &y.as_vector())?)
+impl Controller for PositionController {
+    type Measurement = Measurement;
+    fn control(&mut self, t: f64, y: &Measurement) -> std::result::Result<f64, ControlError> {
+        self.feedback.control(t, &y.as_vector())
     }
+    fn reset(&mut self) {
+        self.feedback.reset();
+    }
+}
+
+/// The position-mode metric: `x = (θ, θ̇, φ, φ̇)`, `Q = diag(100, 1, 5, 0.1)`, `R = 70`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PositionMetric;
+
+impl CostMetric<4> for PositionMetric {
     fn cost_state(&self, _t: f64, x: &FurutaState) -> SVector<f64, 4> {
         Vector4::new(x.theta, x.theta_dot, x.phi, x.phi_dot)
     }
@@ -99,50 +118,27 @@ impl Mode<4> for PositionMode {
     fn weights(&self) -> (SVector<f64, 4>, f64) {
         (SVector::from(POSITION_Q), POSITION_R)
     }
-    fn reset(&mut self) {
-        self.feedback.reset();
+}
+
+/// The reference `φ̇_ref(t) = A sin(−ω t)` of a velocity run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SineReference {
+    /// Amplitude `A` (rad/s).
+    pub amplitude: f64,
+    /// Angular frequency `ω` (rad/s).
+    pub angular_frequency: f64,
+}
+
+impl SineReference {
+    /// `φ̇_ref(t)`.
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        self.amplitude * (-self.angular_frequency * t).sin()
     }
-}
 
-/// The reference `φ̇_ref(t)` of a velocity run.
-pub type Reference = Box<dyn Fn(f64) -> f64 + Send + Sync>;
-/// The velocity-mode linearisation `φ̇0 ↦ (A, B)` (SPEC §1.4).
-pub type Linearisation = Box<dyn Fn(f64) -> (Matrix3<f64>, Vector3<f64>) + Send + Sync>;
-
-/// Velocity tracking of `φ̇_ref(t) = A sin(−ω t)` on `(θ, θ̇, φ̇ − φ̇_ref)`, with the design
-/// recomputed every sample at `φ̇0 = φ̇_ref(t_k)` (control's `VelocityTracking`).
-pub struct VelocityMode {
-    tracking: VelocityTracking<Reference, Linearisation>,
-    amplitude: f64,
-    angular_frequency: f64,
-}
-
-impl std::fmt::Debug for VelocityMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("VelocityMode")
-            .field("tracking", &self.tracking)
-            .field("amplitude", &self.amplitude)
-            .field("angular_frequency", &self.angular_frequency)
-            .finish()
-    }
-}
-
-impl VelocityMode {
-    /// Velocity tracking for `params`.
-    ///
-    /// # Errors
-    /// A non-finite factor, amplitude or frequency, or a bad sample period.
-    pub fn new(
-        params: &FurutaParams,
-        kind: DesignKind,
-        h: f64,
-        factor: f64,
-        amplitude: f64,
-        angular_frequency: f64,
-    ) -> Result<Self> {
-        check_factor(factor)?;
+    fn check(self) -> Result<Self> {
         for (name, value) in
-            [("mode.amplitude", amplitude), ("mode.angular_frequency", angular_frequency)]
+            [("mode.amplitude", self.amplitude), ("mode.angular_frequency", self.angular_frequency)]
         {
             if !value.is_finite() {
                 return Err(ExperimentError::InvalidParameter {
@@ -152,8 +148,62 @@ impl VelocityMode {
                 });
             }
         }
+        Ok(self)
+    }
+}
+
+/// The velocity-mode metric: `x = (θ, θ̇, φ̇ − φ̇_ref)`, `Q = diag(100, 1, 10)`, `R = 60`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VelocityMetric {
+    /// The reference.
+    pub reference: SineReference,
+}
+
+impl CostMetric<3> for VelocityMetric {
+    fn cost_state(&self, t: f64, x: &FurutaState) -> SVector<f64, 3> {
+        Vector3::new(x.theta, x.theta_dot, x.phi_dot - self.reference.at(t))
+    }
+    fn reference(&self, t: f64) -> f64 {
+        self.reference.at(t)
+    }
+    fn weights(&self) -> (SVector<f64, 3>, f64) {
+        (SVector::from(VELOCITY_Q), VELOCITY_R)
+    }
+}
+
+/// The reference as control's tracking controller takes it.
+pub type Reference = Box<dyn Fn(f64) -> f64 + Send + Sync>;
+/// The velocity-mode linearisation `φ̇0 ↦ (A, B)` (SPEC §1.4).
+pub type Linearisation = Box<dyn Fn(f64) -> (Matrix3<f64>, Vector3<f64>) + Send + Sync>;
+
+/// Velocity tracking of a [`SineReference`] on `(θ, θ̇, φ̇ − φ̇_ref)`, with the design
+/// recomputed every sample at `φ̇0 = φ̇_ref(t_k)` (control's [`VelocityTracking`]).
+pub struct VelocityController {
+    tracking: VelocityTracking<Reference, Linearisation>,
+}
+
+impl std::fmt::Debug for VelocityController {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VelocityController").field("tracking", &self.tracking).finish()
+    }
+}
+
+impl VelocityController {
+    /// The thesis's velocity tracking for `params`.
+    ///
+    /// # Errors
+    /// A non-finite factor, amplitude or frequency, or a bad sample period.
+    pub fn design(
+        params: &FurutaParams,
+        kind: DesignKind,
+        h: f64,
+        factor: f64,
+        reference: SineReference,
+    ) -> Result<Self> {
+        check_factor(factor)?;
+        let r = reference.check()?;
         let p = *params;
-        let reference: Reference = Box::new(move |t| amplitude * (-angular_frequency * t).sin());
+        let reference: Reference = Box::new(move |t| r.at(t));
         let linearisation: Linearisation = Box::new(move |w0| {
             let lin = linearize_velocity(&p, w0);
             (lin.a, lin.b)
@@ -165,12 +215,7 @@ impl VelocityMode {
         let tracking = VelocityTracking::new(reference, linearisation, design)?
             .with_weights(Weights::diagonal(VELOCITY_Q, VELOCITY_R))
             .with_factor(factor)?;
-        Ok(Self { tracking, amplitude, angular_frequency })
-    }
-
-    /// The reference `φ̇_ref(t) = A sin(−ω t)`.
-    pub fn reference_speed(&self, t: f64) -> f64 {
-        self.amplitude * (-self.angular_frequency * t).sin()
+        Ok(Self { tracking })
     }
 
     /// The gain at the operating point `φ̇0` (without the factor).
@@ -182,18 +227,10 @@ impl VelocityMode {
     }
 }
 
-impl Mode<3> for VelocityMode {
-    fn feedback(&mut self, t: f64, y: &Measurement) -> Result<f64> {
-        Ok(self.tracking.control(t, &Vector3::new(y.theta, y.theta_dot, y.phi_dot))?)
-    }
-    fn cost_state(&self, t: f64, x: &FurutaState) -> SVector<f64, 3> {
-        Vector3::new(x.theta, x.theta_dot, x.phi_dot - self.reference_speed(t))
-    }
-    fn reference(&self, t: f64) -> f64 {
-        self.reference_speed(t)
-    }
-    fn weights(&self) -> (SVector<f64, 3>, f64) {
-        (SVector::from(VELOCITY_Q), VELOCITY_R)
+impl Controller for VelocityController {
+    type Measurement = Measurement;
+    fn control(&mut self, t: f64, y: &Measurement) -> std::result::Result<f64, ControlError> {
+        self.tracking.control(t, &Vector3::new(y.theta, y.theta_dot, y.phi_dot))
     }
     fn reset(&mut self) {
         self.tracking.reset();
@@ -207,15 +244,21 @@ mod tests {
     #[test]
     fn position_gain_matches_the_thesis() {
         // SPEC §1.2: L ≈ [−2.6042, −0.44718, −0.26726, −0.18520].
-        let m = PositionMode::new(&FurutaParams::lund_2002(), DesignKind::Continuous, 1e-3, 1.0)
-            .unwrap();
+        let m = PositionController::design(
+            &FurutaParams::lund_2002(),
+            DesignKind::Continuous,
+            1e-3,
+            1.0,
+        )
+        .unwrap();
         let expected = [-2.6042, -0.44718, -0.26726, -0.18520];
         for (g, e) in m.gain().iter().zip(expected) {
             assert!((g - e).abs() < 1e-4, "{g} vs {e}");
         }
         // The discrete design at a short period approaches the continuous one.
         let d =
-            PositionMode::new(&FurutaParams::lund_2002(), DesignKind::Discrete, 1e-4, 2.0).unwrap();
+            PositionController::design(&FurutaParams::lund_2002(), DesignKind::Discrete, 1e-4, 2.0)
+                .unwrap();
         for (g, e) in d.gain().iter().zip(expected) {
             assert!((g - e).abs() < 0.02 * e.abs(), "{g} vs {e}");
         }

@@ -13,13 +13,10 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
-
 use crate::error::{ExperimentError, Result};
 use crate::output::{TimeSeries, ensure_dir, write_atomic};
 use crate::plot::{Figure, LineStyle, Panel, Series};
 use crate::result::{ScenarioResult, ScenarioSummary, Status, Summary};
-use crate::spec::ScenarioSpec;
 
 /// The workspace root: the parent of this crate's manifest folder.
 pub fn workspace_root() -> PathBuf {
@@ -32,31 +29,7 @@ pub fn run_all_dir() -> PathBuf {
     workspace_root().join("target").join("run-all")
 }
 
-/// Runs `specs`, in parallel with rayon when `parallel`; results are in the order of `specs`
-/// either way, and identical (the runs share nothing).
-///
-/// # Errors
-/// The first scenario error, in `specs` order.
-pub fn run_specs(specs: &[ScenarioSpec], parallel: bool) -> Result<Vec<ScenarioResult>> {
-    run_specs_with_progress(specs, parallel, &|| {})
-}
-
-/// As [`run_specs`], calling `tick` after each scenario (for a progress bar).
-///
-/// # Errors
-/// As [`run_specs`].
-pub fn run_specs_with_progress(
-    specs: &[ScenarioSpec],
-    parallel: bool,
-    tick: &(dyn Fn() + Sync),
-) -> Result<Vec<ScenarioResult>> {
-    let one = |s: &ScenarioSpec| {
-        let r = crate::scenario::run(s);
-        tick();
-        r
-    };
-    if parallel { specs.par_iter().map(one).collect() } else { specs.iter().map(one).collect() }
-}
+pub use crate::runs::{run_specs, run_specs_with_progress};
 
 fn col(ts: &TimeSeries, name: &str) -> Vec<f64> {
     ts.column(name).map(<[f64]>::to_vec).unwrap_or_default()
@@ -267,7 +240,7 @@ fn thesis_figure(f: &ThesisFigure, results: &[ScenarioResult]) -> Option<Figure>
         FigureKind::ObserverVersusEstimate => {
             // A third run: compensation off, the observer (identified parameters) alongside.
             let spec = crate::registry::find(&pos.summary.id).ok()?;
-            let passive = crate::scenario::run_passive_observer(&spec).ok()?.trace;
+            let (_, passive) = crate::scenario::run_passive_observer(&spec).ok()?;
             vec![
                 friction_panel(
                     &passive,
@@ -628,18 +601,9 @@ fn row(md: &mut String, results: &[ScenarioResult], stem: &str, table: &TableKin
 /// Scenario, I/O or plotting errors.
 pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioResult>> {
     let specs = crate::registry::all();
-    let bar = if progress {
-        indicatif::ProgressBar::new(specs.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} scenarios {elapsed}")
-    {
-        bar.set_style(style);
-    }
-    let results = run_specs_with_progress(&specs, !serial, &|| bar.inc(1))?;
-    bar.finish_and_clear();
+    let bar = crate::progress::Progress::new(specs.len() as u64, "scenarios", progress);
+    let results = run_specs_with_progress(&specs, !serial, &|| bar.inc())?;
+    bar.finish();
     write_results(dir, &results, false)?;
     let mut figures = Vec::new();
     for f in &THESIS_FIGURES {

@@ -27,6 +27,13 @@ pub struct ScenarioSummary {
     /// `J` of SPEC §6 of the evaluation run, null when diverged.
     #[serde(rename = "J")]
     pub j: Option<f64>,
+    /// The state part of `J`, `(1/T) Σ h xᵀQx` (`J = J_state + J_control`), null when
+    /// diverged.
+    #[serde(rename = "J_state")]
+    pub j_state: Option<f64>,
+    /// The control part of `J`, `(1/T) Σ h R u²`, null when diverged.
+    #[serde(rename = "J_control")]
+    pub j_control: Option<f64>,
     /// Time at which a diverged run was stopped (s), else null.
     pub diverged_at: Option<f64>,
     /// Why it diverged, else null.

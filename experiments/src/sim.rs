@@ -1,5 +1,5 @@
 //! The closed-loop sampled-data simulation (SPEC §5, §6): one generic loop for every
-//! scenario.
+//! scenario, assembled with a builder.
 //!
 //! # Sample timing
 //!
@@ -8,59 +8,130 @@
 //! 1. the divergence rule of SPEC §6 is checked on the true state (a fallen pendulum or a
 //!    non-finite state ends the run, with the time and reason, and no `J`);
 //! 2. the sensors measure `y_k` (exact in simulation; quantised, noisy, offset in the lab);
-//! 3. the mode's state feedback gives `v_k` (velocity mode: the design is recomputed at
-//!    `φ̇0 = φ̇_ref(t_k)`);
-//! 4. the friction estimator of SPEC §4.1 turns `y_k` and the previous command `u_{k−1}` into
-//!    `F̂_k` (the friction over `[t_{k−1}, t_k)`, from the backward difference of `θ̇`);
+//! 3. the controller (control's [`Controller`] trait) gives the state-feedback output `v_k`
+//!    (velocity mode: the design is recomputed at `φ̇0 = φ̇_ref(t_k)`);
+//! 4. the friction estimator of SPEC §4.1, if the loop has one, turns `y_k` and the previous
+//!    command `u_{k−1}` into `F̂_k` (the friction over `[t_{k−1}, t_k)`, from the backward
+//!    difference of `θ̇`);
 //! 5. the observer gives its estimate from its state at `t_k`;
 //! 6. the compensator forms the command `u_k` from `v_k` and the estimate it is wired to
 //!    (the §4.1 estimate counts as 0 on the first sample, before it has a history);
-//! 7. `J` accumulates `x_kᵀ Q x_k + R u_k²` with the TRUE state of the mode and `u_k`;
-//! 8. the plant is integrated over `[t_k, t_{k+1})` with the actuator's torque for `u_k`
-//!    held (zero-order hold), with a fixed number of sub-steps per sample (the plant's
-//!    default, or the spec's `substeps`: 64 for `sim-static*`,
-//!    [`crate::registry::SIM_STATIC_SUBSTEPS`]);
-//! 9. the observer advances over the same sample with `φ̇_k` and its correction held;
-//! 10. in an identification run, `(φ̇_k, F̂_k)` feeds the recursive identifier.
+//! 7. the [`CostMetric`] accumulates `x_kᵀ Q x_k + R u_k²` with the TRUE state of the mode
+//!    and `u_k` (kept apart from the controller: the metric is not part of the loop);
+//! 8. the recorder, if it wants sample `k`, receives a [`SampleRecord`];
+//! 9. the plant ([`ArmPlant`], a [`SampledPlant`] of the pendulum: actuator, mechanics,
+//!    friction) is integrated over `[t_k, t_{k+1})` with `u_k` held (zero-order hold);
+//! 10. the observer advances over the same sample with `φ̇_k` and its correction held;
+//! 11. in an identification run, `(φ̇_k, F̂_k)` feeds the recursive identifier.
 //!
-//! The loop is generic over the plant's friction model, the mode, the compensator and the
-//! observer, so the inner loop is monomorphic; run-time choice happens once per scenario in
-//! [`crate::scenario`]. Nothing is allocated per sample except the recorded rows, whose
-//! buffers are reserved up front.
+//! The loop is generic over the plant, the controller, the compensator, the observer, the
+//! sensors, the metric and the recorder, so the inner loop is monomorphic; run-time choice
+//! happens once per scenario ([`crate::scenario`]). Nothing is allocated per sample.
+//!
+//! ```
+//! use control::controller::StateFeedback;
+//! use experiments::modes::{PositionController, PositionMetric};
+//! use experiments::sim::{ClosedLoop, LoopSettings, NoRecorder};
+//! use furuta_dynamics::{Furuta, FurutaParams, FurutaState};
+//! use friction_models::NoFriction;
+//! use nalgebra::RowVector4;
+//!
+//! let plant = Furuta::new(FurutaParams::lund_2002(), NoFriction);
+//! let gain = RowVector4::new(-2.6042, -0.44718, -0.26726, -0.18520); // SPEC §1.2
+//! let controller = PositionController::new(StateFeedback::new(gain)?);
+//! let settings = LoopSettings::new(1e-3, 2.0, FurutaState::at_rest(0.1));
+//! // Defaults: no compensation, no observer, ideal sensors, no §4.1 estimator.
+//! let out = ClosedLoop::new(&plant, controller).run(&PositionMetric, &settings, &mut NoRecorder)?;
+//! assert!(out.divergence.is_none() && out.samples == 2000);
+//! # Ok::<(), experiments::ExperimentError>(())
+//! ```
 
-use control::compensator::{Compensator, CompensatorInput};
+use control::compensator::{Compensator, CompensatorInput, NoCompensation};
+use control::controller::Controller;
 use estimation::{DahlIdentifier, FrictionEstimator, RecursiveEstimator, StaticIdentifier};
 use friction_models::FrictionModel;
-use furuta_dynamics::{Actuator, Furuta, FurutaState, Measurement, Sensors};
+use furuta_dynamics::{Actuator, Furuta, FurutaState, Measurement, SampledPlant, Sensors};
 use nalgebra::SVector;
 use observers::{FrictionObserver, ObserverInput};
 
 use crate::error::{ExperimentError, Result};
-use crate::metric::{CostAccumulator, Divergence, check_divergence};
+use crate::metric::{CostAccumulator, CostParts, Divergence, check_divergence};
 use crate::output::TimeSeries;
 
-/// The mode of a run (position or velocity tracking): its state feedback and its `J` state.
+/// What the cost of a mode is measured on (SPEC §6): the true state of the mode, its
+/// reference and its LQ weights. Separate from the controller, which only sees measurements.
 ///
-/// `N` is the dimension of the mode's design: 4 for position mode `(θ, θ̇, φ, φ̇)`, 3 for
+/// `N` is the dimension of the mode's state: 4 for position mode `(θ, θ̇, φ, φ̇)`, 3 for
 /// velocity mode `(θ, θ̇, φ̇ − φ̇_ref)`.
-pub trait Mode<const N: usize> {
-    /// The state-feedback output `v_k` for the measurement `y_k` at `t_k`.
-    ///
-    /// # Errors
-    /// A failed design (velocity mode recomputes its gain every sample).
-    fn feedback(&mut self, t: f64, y: &Measurement) -> Result<f64>;
-
-    /// The true state of the mode at `t`, the `x_k` of the metric (SPEC §6).
+pub trait CostMetric<const N: usize> {
+    /// The true state of the mode at `t`, the `x_k` of the metric.
     fn cost_state(&self, t: f64, x: &FurutaState) -> SVector<f64, N>;
 
     /// The reference at `t` (arm angle in position mode, arm speed in velocity mode).
     fn reference(&self, t: f64) -> f64;
 
-    /// The diagonal of `Q` and the scalar `R` of the mode's LQ design.
+    /// The diagonal of `Q` and the scalar `R`.
     fn weights(&self) -> (SVector<f64, N>, f64);
+}
 
-    /// Back to the state at `t = 0`.
-    fn reset(&mut self);
+/// A pendulum rig simulated one sample at a time: the plant of the closed loop.
+///
+/// Implemented for [`Furuta`] (ideal actuator, the plant's default sub-steps) and for
+/// [`Rig`] (an actuator and a fixed sub-step count); a richer rig (delays, actuator
+/// dynamics, position-dependent friction) implements it for its own type.
+pub trait ArmPlant: SampledPlant<State = FurutaState> {
+    /// The arm friction torque at `x`, for the trace (`NaN` if the plant does not model it).
+    fn arm_friction(&self, x: &FurutaState) -> f64;
+}
+
+impl<F: FrictionModel> ArmPlant for Furuta<F> {
+    fn arm_friction(&self, x: &FurutaState) -> f64 {
+        self.friction().force(x.phi_dot, x.friction_state)
+    }
+}
+
+/// A [`Furuta`] plant behind an [`Actuator`], integrated with a fixed number of sub-steps
+/// per sample.
+#[derive(Debug, Clone, Copy)]
+pub struct Rig<'p, F: FrictionModel> {
+    /// The pendulum with its friction.
+    pub plant: &'p Furuta<F>,
+    /// Command → delivered torque.
+    pub actuator: Actuator,
+    /// Plant sub-steps per sample (at least 1).
+    pub substeps: usize,
+}
+
+impl<F: FrictionModel> SampledPlant for Rig<'_, F> {
+    type State = FurutaState;
+
+    fn step_sample(
+        &self,
+        state: &mut FurutaState,
+        input: f64,
+        h: f64,
+    ) -> std::result::Result<(), furuta_dynamics::DynamicsError> {
+        self.plant.step(state, self.actuator.apply(input), h, self.substeps)
+    }
+}
+
+impl<F: FrictionModel> ArmPlant for Rig<'_, F> {
+    fn arm_friction(&self, x: &FurutaState) -> f64 {
+        self.plant.arm_friction(x)
+    }
+}
+
+/// What the loop measures with.
+pub trait MeasurementModel {
+    /// The measurement `y_k` of the true state.
+    fn measure(&mut self, x: &FurutaState) -> Measurement;
+}
+
+impl MeasurementModel for Sensors {
+    #[inline]
+    fn measure(&mut self, x: &FurutaState) -> Measurement {
+        Sensors::measure(self, x)
+    }
 }
 
 /// The observer of runs without one: estimate 0, nothing to update.
@@ -96,9 +167,10 @@ pub enum EstimateSource {
 }
 
 /// A recursive identifier fed during an identification run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub enum Identifier {
     /// No identification.
+    #[default]
     None,
     /// Coulomb + viscous per direction (SPEC §4.2).
     Static(Box<StaticIdentifier>),
@@ -108,49 +180,97 @@ pub enum Identifier {
 
 /// Fixed settings of one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct LoopSettings {
     /// Sample period `h` (s).
     pub h: f64,
     /// Horizon `T` (s); the run has `N = round(T/h)` samples.
     pub horizon: f64,
-    /// Plant sub-steps per sample.
-    pub substeps: usize,
-    /// Record every this many samples in the trace (J always uses every sample).
-    pub record_every: usize,
     /// Initial state of the plant.
     pub initial: FurutaState,
 }
 
+/// Largest number of samples of one run.
+pub const MAX_SAMPLES: f64 = 1e9;
+
 impl LoopSettings {
+    /// Settings for sample period `h`, horizon `T` and the initial state.
+    pub fn new(h: f64, horizon: f64, initial: FurutaState) -> Self {
+        Self { h, horizon, initial }
+    }
+
     /// Number of samples `N = round(T/h)`.
     ///
     /// # Errors
-    /// [`ExperimentError::InvalidParameter`] for a non-positive `h`, `T` or `substeps`, or
-    /// a horizon shorter than one sample.
+    /// [`ExperimentError::InvalidParameter`] for a non-positive `h` or `T`, a horizon shorter
+    /// than one sample, or more than [`MAX_SAMPLES`] samples.
     pub fn samples(&self) -> Result<usize> {
         let bad =
             |name, value, reason| Err(ExperimentError::InvalidParameter { name, value, reason });
         if !(self.h.is_finite() && self.h > 0.0) {
-            return bad("h", self.h, "sample period must be finite and positive");
+            return bad("sample_period", self.h, "must be finite and positive");
         }
         if !(self.horizon.is_finite() && self.horizon >= self.h) {
             return bad("horizon", self.horizon, "must be finite and at least one sample");
         }
-        if self.substeps == 0 {
-            return bad("substeps", 0.0, "must be at least 1");
-        }
-        if self.record_every == 0 {
-            return bad("record_every", 0.0, "must be at least 1");
-        }
         let n = (self.horizon / self.h).round();
-        if n > 1e9 {
+        if n > MAX_SAMPLES {
             return bad("horizon", self.horizon, "more than 1e9 samples");
         }
         Ok(n as usize)
     }
 }
 
-/// Column names of the recorded trace, in order.
+/// One sample of a run, as the recorder sees it: the TRUE plant state, the commands and the
+/// estimates (`NaN` where an estimate is not yet available).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct SampleRecord {
+    /// `t_k` (s).
+    pub t: f64,
+    /// The true plant state at `t_k`.
+    pub state: FurutaState,
+    /// The mode's reference at `t_k`.
+    pub reference: f64,
+    /// State-feedback output `v_k`.
+    pub v: f64,
+    /// Applied command `u_k`.
+    pub u: f64,
+    /// The plant's arm friction at `t_k`.
+    pub friction: f64,
+    /// The §4.1 estimate `F̂_k` (`NaN` without an estimator or before it has a history).
+    pub friction_estimate: f64,
+    /// The observer's estimate at `t_k`.
+    pub observer_estimate: f64,
+    /// The observer's state at `t_k`.
+    pub observer_state: f64,
+}
+
+/// Receives the samples of a run (the loop's hook for traces, streaming, statistics).
+pub trait Recorder {
+    /// Whether sample `k` is wanted (the record is only formed for wanted samples).
+    fn wants(&self, k: usize) -> bool;
+    /// Takes sample `k`.
+    ///
+    /// # Errors
+    /// Implementation specific (an I/O error of a streaming recorder).
+    fn record(&mut self, k: usize, sample: &SampleRecord) -> Result<()>;
+}
+
+/// Records nothing.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NoRecorder;
+
+impl Recorder for NoRecorder {
+    fn wants(&self, _k: usize) -> bool {
+        false
+    }
+    fn record(&mut self, _k: usize, _sample: &SampleRecord) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Column names of [`TraceRecorder`]'s series, in order.
 pub const TRACE_COLUMNS: [&str; 13] = [
     "t",
     "theta",
@@ -167,61 +287,206 @@ pub const TRACE_COLUMNS: [&str; 13] = [
     "observer_state",
 ];
 
+impl SampleRecord {
+    /// The record as one row of [`TRACE_COLUMNS`].
+    pub fn row(&self) -> [f64; 13] {
+        let x = &self.state;
+        [
+            self.t,
+            x.theta,
+            x.theta_dot,
+            x.phi,
+            x.phi_dot,
+            self.reference,
+            self.v,
+            self.u,
+            self.friction,
+            self.friction_estimate,
+            self.observer_estimate,
+            x.friction_state,
+            self.observer_state,
+        ]
+    }
+}
+
+/// Keeps every `every`-th sample as a row of [`TRACE_COLUMNS`] in memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TraceRecorder {
+    every: usize,
+    series: TimeSeries,
+}
+
+impl TraceRecorder {
+    /// Records samples `0, every, 2·every, …`, with room for `capacity` rows.
+    ///
+    /// # Errors
+    /// [`ExperimentError::InvalidParameter`] for `every = 0`.
+    pub fn new(every: usize, capacity: usize) -> Result<Self> {
+        if every == 0 {
+            return Err(ExperimentError::InvalidParameter {
+                name: "record_every",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        Ok(Self { every, series: TimeSeries::new(&TRACE_COLUMNS, capacity) })
+    }
+
+    /// The recorded series.
+    pub fn into_series(self) -> TimeSeries {
+        self.series
+    }
+}
+
+impl Recorder for TraceRecorder {
+    fn wants(&self, k: usize) -> bool {
+        k % self.every == 0
+    }
+    fn record(&mut self, _k: usize, sample: &SampleRecord) -> Result<()> {
+        self.series.push(&sample.row())
+    }
+}
+
 /// What a run produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOutcome {
-    /// `J` of SPEC §6, `None` if the run diverged.
-    pub j: Option<f64>,
+    /// `J` of SPEC §6 with its state and control parts, `None` if the run diverged.
+    pub cost: Option<CostParts>,
     /// Why and when the run stopped early.
     pub divergence: Option<Divergence>,
     /// Samples simulated.
     pub samples: usize,
-    /// The recorded trace (columns [`TRACE_COLUMNS`]: the TRUE plant state, the commands and
-    /// the estimates; `NaN` where an estimate is not yet available).
-    pub trace: TimeSeries,
     /// The identifier after the run (for identification runs).
     pub identifier: Identifier,
 }
 
-/// The parts of one closed loop.
-#[derive(Debug)]
-pub struct ClosedLoop<'p, F: FrictionModel, M, K, O> {
-    /// The plant with its friction.
-    pub plant: &'p Furuta<F>,
-    /// The mode (state feedback and cost).
-    pub mode: M,
-    /// The compensator that turns `v_k` into `u_k`.
-    pub compensator: K,
-    /// The friction observer ([`NoObserver`] if none).
-    pub observer: O,
-    /// Which estimate the compensator receives.
-    pub estimate_source: EstimateSource,
-    /// The sensors.
-    pub sensors: Sensors,
-    /// The actuator.
-    pub actuator: Actuator,
-    /// The friction estimator of SPEC §4.1.
-    pub estimator: FrictionEstimator,
-    /// The identifier fed with `(φ̇_k, F̂_k)` (identification runs).
-    pub identifier: Identifier,
+impl RunOutcome {
+    /// `J`, `None` if the run diverged.
+    pub fn j(&self) -> Option<f64> {
+        self.cost.map(|c| c.j)
+    }
 }
 
-impl<F: FrictionModel, M, K: Compensator, O: FrictionObserver> ClosedLoop<'_, F, M, K, O> {
-    /// Runs the loop of the [module docs](self) for `settings`.
+/// The parts of one closed loop; build it with [`ClosedLoop::new`] and the `with_*`
+/// methods.
+#[derive(Debug)]
+pub struct ClosedLoop<'p, P, C, K = NoCompensation, O = NoObserver, S = Sensors> {
+    plant: &'p P,
+    controller: C,
+    compensator: K,
+    observer: O,
+    estimate_source: EstimateSource,
+    sensors: S,
+    estimator: Option<FrictionEstimator>,
+    identifier: Identifier,
+}
+
+impl<'p, P: ArmPlant, C: Controller<Measurement = Measurement>> ClosedLoop<'p, P, C> {
+    /// A loop of `plant` under `controller`, with no compensation, no observer, ideal sensors
+    /// and no §4.1 estimator.
+    pub fn new(plant: &'p P, controller: C) -> Self {
+        Self {
+            plant,
+            controller,
+            compensator: NoCompensation,
+            observer: NoObserver,
+            estimate_source: EstimateSource::Estimator,
+            sensors: Sensors::ideal(),
+            estimator: None,
+            identifier: Identifier::None,
+        }
+    }
+}
+
+impl<'p, P, C, K, O, S> ClosedLoop<'p, P, C, K, O, S> {
+    /// With this compensator.
+    pub fn with_compensator<K2: Compensator>(
+        self,
+        compensator: K2,
+    ) -> ClosedLoop<'p, P, C, K2, O, S> {
+        ClosedLoop {
+            plant: self.plant,
+            controller: self.controller,
+            compensator,
+            observer: self.observer,
+            estimate_source: self.estimate_source,
+            sensors: self.sensors,
+            estimator: self.estimator,
+            identifier: self.identifier,
+        }
+    }
+
+    /// With this observer; `source` says which estimate the compensator receives.
+    pub fn with_observer<O2: FrictionObserver>(
+        self,
+        observer: O2,
+        source: EstimateSource,
+    ) -> ClosedLoop<'p, P, C, K, O2, S> {
+        ClosedLoop {
+            plant: self.plant,
+            controller: self.controller,
+            compensator: self.compensator,
+            observer,
+            estimate_source: source,
+            sensors: self.sensors,
+            estimator: self.estimator,
+            identifier: self.identifier,
+        }
+    }
+
+    /// With these sensors.
+    pub fn with_sensors<S2: MeasurementModel>(self, sensors: S2) -> ClosedLoop<'p, P, C, K, O, S2> {
+        ClosedLoop {
+            plant: self.plant,
+            controller: self.controller,
+            compensator: self.compensator,
+            observer: self.observer,
+            estimate_source: self.estimate_source,
+            sensors,
+            estimator: self.estimator,
+            identifier: self.identifier,
+        }
+    }
+
+    /// With the §4.1 friction estimator (friction feedback, identification runs).
+    #[must_use]
+    pub fn with_estimator(self, estimator: FrictionEstimator) -> Self {
+        Self { estimator: Some(estimator), ..self }
+    }
+
+    /// Feeding `identifier` with `(φ̇_k, F̂_k)` (needs the estimator).
+    #[must_use]
+    pub fn with_identifier(self, identifier: Identifier) -> Self {
+        Self { identifier, ..self }
+    }
+}
+
+impl<P, C, K, O, S> ClosedLoop<'_, P, C, K, O, S>
+where
+    P: ArmPlant,
+    C: Controller<Measurement = Measurement>,
+    K: Compensator,
+    O: FrictionObserver,
+    S: MeasurementModel,
+{
+    /// Runs the loop of the [module docs](self) for `settings`, measuring `metric` and
+    /// handing wanted samples to `recorder`.
     ///
     /// A divergence is not an error: it ends the run and is reported in the outcome.
     ///
     /// # Errors
-    /// Invalid settings, a failed design, or an identifier rejecting its data.
-    pub fn run<const N: usize>(mut self, settings: &LoopSettings) -> Result<RunOutcome>
-    where
-        M: Mode<N>,
-    {
+    /// Invalid settings, a failed design, an identifier rejecting its data, or the
+    /// recorder's error.
+    pub fn run<M: CostMetric<N>, R: Recorder, const N: usize>(
+        mut self,
+        metric: &M,
+        settings: &LoopSettings,
+        recorder: &mut R,
+    ) -> Result<RunOutcome> {
         let n = settings.samples()?;
         let h = settings.h;
-        let (q, r) = self.mode.weights();
+        let (q, r) = metric.weights();
         let mut cost = CostAccumulator::new(q, r, h)?;
-        let mut trace = TimeSeries::new(&TRACE_COLUMNS, n / settings.record_every + 1);
         let mut state = settings.initial;
         let mut u_prev = 0.0;
         let mut divergence = None;
@@ -233,8 +498,11 @@ impl<F: FrictionModel, M, K: Compensator, O: FrictionObserver> ClosedLoop<'_, F,
                 break;
             }
             let y = self.sensors.measure(&state);
-            let v = self.mode.feedback(t, &y)?;
-            let estimate = self.estimator.update(&y.as_vector(), u_prev);
+            let v = self.controller.control(t, &y)?;
+            let estimate = match &mut self.estimator {
+                Some(e) => e.update(&y.as_vector(), u_prev),
+                None => None,
+            };
             let mut obs_input = ObserverInput {
                 velocity: y.phi_dot,
                 control: v,
@@ -254,28 +522,24 @@ impl<F: FrictionModel, M, K: Compensator, O: FrictionObserver> ClosedLoop<'_, F,
                     Some(Divergence { time: t, reason: format!("command u = {u} is not finite") });
                 break;
             }
-            cost.add(&self.mode.cost_state(t, &state), u);
-            if k % settings.record_every == 0 {
-                let row = [
-                    t,
-                    state.theta,
-                    state.theta_dot,
-                    state.phi,
-                    state.phi_dot,
-                    self.mode.reference(t),
-                    v,
-                    u,
-                    self.plant.friction().force(state.phi_dot, state.friction_state),
-                    estimate.unwrap_or(f64::NAN),
-                    observer_estimate,
-                    state.friction_state,
-                    self.observer.state(),
-                ];
-                trace.push(&row)?;
+            cost.add(&metric.cost_state(t, &state), u);
+            if recorder.wants(k) {
+                recorder.record(
+                    k,
+                    &SampleRecord {
+                        t,
+                        state,
+                        reference: metric.reference(t),
+                        v,
+                        u,
+                        friction: self.plant.arm_friction(&state),
+                        friction_estimate: estimate.unwrap_or(f64::NAN),
+                        observer_estimate,
+                        observer_state: self.observer.state(),
+                    },
+                )?;
             }
-            if let Err(e) =
-                self.plant.step(&mut state, self.actuator.apply(u), h, settings.substeps)
-            {
+            if let Err(e) = self.plant.step_sample(&mut state, u, h) {
                 divergence = Some(Divergence { time: t, reason: e.to_string() });
                 break;
             }
@@ -284,20 +548,19 @@ impl<F: FrictionModel, M, K: Compensator, O: FrictionObserver> ClosedLoop<'_, F,
                 divergence = Some(Divergence { time: t, reason: format!("observer: {e}") });
                 break;
             }
-            if let Some(f) = estimate {
+            if let (Some(f), Some(est)) = (estimate, &self.estimator) {
                 match &mut self.identifier {
                     Identifier::None => {}
-                    Identifier::Static(id) => id.update(&self.estimator.velocity(), f)?,
-                    Identifier::Dahl(id) => id.update(&self.estimator.velocity(), f)?,
+                    Identifier::Static(id) => id.update(&est.velocity(), f)?,
+                    Identifier::Dahl(id) => id.update(&est.velocity(), f)?,
                 }
             }
             u_prev = u;
         }
         Ok(RunOutcome {
-            j: if divergence.is_none() { cost.value() } else { None },
+            cost: if divergence.is_none() { cost.parts() } else { None },
             divergence,
             samples: cost.samples(),
-            trace,
             identifier: self.identifier,
         })
     }

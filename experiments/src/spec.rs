@@ -4,6 +4,8 @@
 //! CLI reads user scenarios from TOML into them, and [`crate::scenario`] turns a spec into a
 //! closed loop. Unknown keys are rejected everywhere (`deny_unknown_fields`).
 
+use friction_models::{LuGreParams, MicroDamping};
+use observers::Gain;
 use serde::{Deserialize, Serialize};
 
 fn default_horizon() -> f64 {
@@ -299,12 +301,12 @@ pub enum CompensatorSpec {
         #[serde(default)]
         k: f64,
     },
-    /// `u = v + F̂` from a LuGre observer (the LuGre track, [`crate::lugre_track`]).
-    LugreObserver(crate::lugre_track::LugreObserverSpec),
-    /// `u = v + d̂` from a disturbance observer ([`crate::lugre_track`]).
-    DisturbanceObserver(crate::lugre_track::DisturbanceObserverSpec),
-    /// `u = v + F̂` from an adaptive LuGre observer ([`crate::lugre_track`]).
-    AdaptiveLugreObserver(crate::lugre_track::AdaptiveObserverSpec),
+    /// `u = v + F̂` from a LuGre observer (the LuGre track).
+    LugreObserver(LugreObserverSpec),
+    /// `u = v + d̂` from a disturbance observer (the LuGre track).
+    DisturbanceObserver(DisturbanceObserverSpec),
+    /// `u = v + F̂` from an adaptive LuGre observer (the LuGre track).
+    AdaptiveLugreObserver(AdaptiveObserverSpec),
 }
 
 impl CompensatorSpec {
@@ -349,4 +351,115 @@ impl Default for ActuatorSpec {
     fn default() -> Self {
         Self { gain: 1.0, saturation: None }
     }
+}
+
+fn default_micro_damping_constant() -> bool {
+    true
+}
+
+/// Given LuGre parameters (constant `σ1`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LugreValues {
+    /// Stiffness `σ0`.
+    pub sigma0: f64,
+    /// Micro-damping `σ1`.
+    pub sigma1: f64,
+    /// Coulomb level `fc`.
+    pub coulomb: f64,
+    /// Stiction level `fs`.
+    pub stiction: f64,
+    /// Stribeck velocity `vs`.
+    pub stribeck_velocity: f64,
+    /// Viscous coefficient `σ2`.
+    pub viscous: f64,
+    /// Constant micro-damping (the only kind offered here; kept for the file format).
+    #[serde(default = "default_micro_damping_constant")]
+    pub constant_micro_damping: bool,
+}
+
+impl LugreValues {
+    /// The friction-models parameter set.
+    pub fn params(&self) -> LuGreParams {
+        LuGreParams {
+            sigma0: self.sigma0,
+            sigma1: self.sigma1,
+            sigma2: self.viscous,
+            coulomb: self.coulomb,
+            stiction: self.stiction,
+            stribeck_velocity: self.stribeck_velocity,
+            micro_damping: MicroDamping::Constant,
+        }
+    }
+}
+
+/// Where a LuGre-model observer's parameters come from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum LugreSource {
+    /// Given values (the oracle).
+    Given(LugreValues),
+    /// The staged identification of SPEC §4.4 on the scenario's plant.
+    Identified,
+}
+
+/// The correction term of the LuGre observer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "theorem", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum LugreGainSpec {
+    /// `K = 0`.
+    None,
+    /// Theorem 3.1, `K = −(σ0/ρ)(1 − σ1|v|/g) y`, `y = −2 R v`.
+    #[serde(rename = "3.1")]
+    PassiveOutput {
+        /// Storage weight `ρ > 0`.
+        rho: f64,
+    },
+    /// Theorem 3.2, `K = k (1 − σ1|v|/g) v`.
+    #[serde(rename = "3.2")]
+    Control {
+        /// Gain `k > 0` (rad/(s·N·m)).
+        k: f64,
+    },
+}
+
+impl LugreGainSpec {
+    /// The observers crate's gain.
+    pub fn gain(self) -> Gain {
+        match self {
+            Self::None => Gain::None,
+            Self::PassiveOutput { rho } => Gain::PassiveOutput { rho },
+            Self::Control { k } => Gain::Control { k },
+        }
+    }
+}
+
+/// `u = v + F̂` from a LuGre observer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LugreObserverSpec {
+    /// Parameter source.
+    pub parameters: LugreSource,
+    /// Correction term.
+    pub gain: LugreGainSpec,
+}
+
+/// `u = v + d̂` from the disturbance observer (`J` = the plant's `Ja`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceObserverSpec {
+    /// Bandwidth `ω0` (rad/s): both error poles at `−ω0`.
+    pub bandwidth: f64,
+}
+
+/// `u = v + F̂` from the adaptive LuGre observer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveObserverSpec {
+    /// Nominal model.
+    pub parameters: LugreSource,
+    /// Storage weight `ρ` of its Theorem 3.1 correction.
+    pub rho: f64,
+    /// Adaptation gain `γ`.
+    pub adaptation_gain: f64,
 }

@@ -4,12 +4,12 @@
 //! the new compensators survive a TOML round trip. Run with `-- --nocapture` for the tables.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
 
-use experiments::lugre_track::{
-    self, AdaptiveObserverSpec, DisturbanceObserverSpec, LugreGainSpec, LugreObserverSpec,
-    LugreSource,
-};
+use experiments::lugre_track;
 use experiments::registry;
-use experiments::spec::{CompensatorSpec, DahlSource, FrictionSpec};
+use experiments::spec::{
+    AdaptiveObserverSpec, CompensatorSpec, DahlSource, DisturbanceObserverSpec, FrictionSpec,
+    LugreGainSpec, LugreObserverSpec, LugreSource,
+};
 
 fn j(id: &str, horizon: f64) -> f64 {
     let mut spec = registry::find(id).unwrap();

@@ -128,7 +128,7 @@ fn oracle_observer_matches_a_run_with_given_parameters() {
     let spec = registry::find("sim-dahl-oracle-pos").unwrap();
     let direct = scenario::run(&spec).unwrap().summary.j.unwrap();
     let dahl = friction_models::DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
-    let helper = scenario::run_with_observer(&spec, dahl, 0.0).unwrap().j.unwrap();
+    let helper = scenario::run_with_observer(&spec, dahl, 0.0).unwrap().j().unwrap();
     assert_eq!(direct, helper);
     assert!(matches!(spec.compensator, CompensatorSpec::DahlObserver { k, .. } if k == 0.0));
 }
@@ -136,12 +136,12 @@ fn oracle_observer_matches_a_run_with_given_parameters() {
 #[test]
 fn passive_observer_run_records_the_observer_without_compensating() {
     let spec = short(registry::find("lab-dahl-observer-pos").unwrap(), 3.0);
-    let out = scenario::run_passive_observer(&spec).unwrap();
-    assert!(out.j.is_some());
-    let obs = out.trace.column("observer_estimate").unwrap();
+    let (out, trace) = scenario::run_passive_observer(&spec).unwrap();
+    assert!(out.j().is_some());
+    let obs = trace.column("observer_estimate").unwrap();
     assert!(obs.iter().any(|x| x.abs() > 1e-3));
     // Compensation is off: u equals the state-feedback output v.
-    let (u, v) = (out.trace.column("u").unwrap(), out.trace.column("v").unwrap());
+    let (u, v) = (trace.column("u").unwrap(), trace.column("v").unwrap());
     assert!(u.iter().zip(v).all(|(u, v)| u == v));
     assert!(scenario::run_passive_observer(&registry::find("sim-dahl-pos").unwrap()).is_err());
 }

@@ -67,11 +67,11 @@
 
 pub mod analysis;
 pub mod factor2;
+#[cfg(feature = "plot")]
 pub mod output;
 
 use std::collections::BTreeMap;
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ExperimentError, Result};
@@ -588,7 +588,7 @@ fn run_jobs(
         tick();
         r
     };
-    if parallel { jobs.par_iter().map(one).collect() } else { jobs.iter().map(one).collect() }
+    crate::runs::map_ordered(jobs, parallel, one)
 }
 
 fn run_identifications(
@@ -601,7 +601,7 @@ fn run_identifications(
         tick();
         r
     };
-    if parallel { specs.par_iter().map(one).collect() } else { specs.iter().map(one).collect() }
+    crate::runs::map_ordered(specs, parallel, one)
 }
 
 /// `(h, noise, plant)`: what the observer-independent runs and the identification depend on.

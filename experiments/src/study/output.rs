@@ -406,18 +406,9 @@ pub fn run_and_write(
     progress: bool,
     link_prefix: &str,
 ) -> Result<(StudyResults, String)> {
-    let bar = if progress {
-        indicatif::ProgressBar::new(super::run_count(design))
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} study runs {elapsed}")
-    {
-        bar.set_style(style);
-    }
-    let results = super::run_study(design, parallel, &|| bar.inc(1))?;
-    bar.finish_and_clear();
+    let bar = crate::progress::Progress::new(super::run_count(design), "study runs", progress);
+    let results = super::run_study(design, parallel, &|| bar.inc())?;
+    bar.finish();
     let md = write_study(dir, &results, link_prefix)?;
     Ok((results, md))
 }
