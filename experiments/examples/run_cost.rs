@@ -34,7 +34,7 @@ fn main() -> Result<(), experiments::ExperimentError> {
     }
     let specs = experiments::registry::thesis();
     let (c0, w0) = (on_cpu_ns(), Instant::now());
-    experiments::report::run_specs(&specs, false)?;
+    experiments::runs::run_specs(&specs, false)?;
     let wall = w0.elapsed().as_secs_f64();
     if let (Some(a), Some(b)) = (c0, on_cpu_ns()) {
         println!(

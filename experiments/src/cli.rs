@@ -223,7 +223,7 @@ pub fn run_cli(cli: Cli) -> Result<()> {
                 });
             }
             let out = out.unwrap_or_else(default_out_dir);
-            let results = crate::report::run_specs(&specs, false)?;
+            let results = crate::runs::run_specs(&specs, false)?;
             crate::report::write_results(&out, &results, !no_figures)?;
             print_table(&results);
             println!("outputs in {}", out.display());

@@ -9,7 +9,7 @@
 //!
 //! An identification is a deterministic function of [`key`]: a run set that holds several
 //! scenarios with the same key identifies once and hands the result to each
-//! ([`crate::report::run_specs`]); nothing is cached globally.
+//! ([`crate::runs::run_specs`]); nothing is cached globally.
 
 use std::collections::BTreeMap;
 

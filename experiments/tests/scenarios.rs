@@ -87,14 +87,14 @@ fn a_falling_pendulum_is_reported_as_diverged() {
     assert!(r.summary.reason.unwrap().contains("fell"));
     // The others go on.
     let specs = vec![registry::find("sim-nofric-pos").unwrap()];
-    assert_eq!(experiments::report::run_specs(&specs, true).unwrap()[0].summary.status, Status::Ok);
+    assert_eq!(experiments::runs::run_specs(&specs, true).unwrap()[0].summary.status, Status::Ok);
 }
 
 #[test]
 fn parallel_and_serial_runs_are_identical() {
     let specs: Vec<ScenarioSpec> = registry::all().into_iter().map(|s| short(s, 2.0)).collect();
-    let a = experiments::report::run_specs(&specs, true).unwrap();
-    let b = experiments::report::run_specs(&specs, false).unwrap();
+    let a = experiments::runs::run_specs(&specs, true).unwrap();
+    let b = experiments::runs::run_specs(&specs, false).unwrap();
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.summary.deterministic(), y.summary.deterministic());
