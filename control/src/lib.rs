@@ -1,6 +1,6 @@
 //! Riccati equations on faer, LQ design, state-feedback controllers and friction
 //! compensators for the Furuta-pendulum reproduction of "Friction Compensation by the use
-//! of Friction Observer" (Lund 2004). Equation numbers refer to `SPEC.md`.
+//! of Friction Observer" (Lund 2004). Equation numbers refer to `docs/SPEC.md`.
 //!
 //! - [`riccati`]: reference CARE/DARE solvers on faer (`MatRef` in, `Mat` out), any number
 //!   of states and inputs: the scaled matrix-sign function (continuous) and structure-

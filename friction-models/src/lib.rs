@@ -1,5 +1,5 @@
 //! Friction models for motion control, after the thesis "Friction Compensation by the use of
-//! Friction Observer" (Lund 2004) and the corrected specification SPEC.md §2.
+//! Friction Observer" (Lund 2004) and the corrected specification docs/SPEC.md §2.
 //!
 //! Every model implements [`FrictionModel`]: the force `F(v, state)` (opposing motion; a plant
 //! applies `u − F`), the state derivative, an update [`FrictionModel::advance`] over a step with
