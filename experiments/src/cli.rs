@@ -2,10 +2,16 @@
 //!
 //! ```text
 //! furuta list
-//! furuta run ID… [--out DIR] [--no-figures]
-//! furuta run --config FILE.toml [--out DIR]
+//! furuta run ID… [--config FILE.toml]… [--out DIR] [--no-figures]
+//! furuta spec ID                                  # the scenario as TOML for --config
 //! furuta design --mode position|velocity [--omega0 W] [--sample H] [--json]
 //! ```
+//!
+//! Exit codes: 0 success; 1 an error (one line on stderr: a config's `file:line:column:
+//! reason`, an unwritable output folder, …); 2 a usage error; 3 the run finished and wrote
+//! its outputs, but at least one scenario has status `failed` (its reason is in
+//! `summary.json` and the table). A closed standard output (`furuta list | head -1`) ends the
+//! command quietly with 0; any other write error of standard output is an error (exit 1).
 
 use std::path::PathBuf;
 
@@ -38,15 +44,20 @@ pub enum Command {
     Run {
         /// Scenario ids (see `furuta list`).
         ids: Vec<String>,
-        /// A user-defined scenario in TOML (see experiments/configs/example.toml).
+        /// User-defined scenarios in TOML (see experiments/configs/example.toml); repeatable.
         #[arg(long)]
-        config: Option<PathBuf>,
+        config: Vec<PathBuf>,
         /// Output folder (default: target/furuta-run in the workspace).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not draw figures.
         #[arg(long)]
         no_figures: bool,
+    },
+    /// Print a registered scenario as the TOML that `furuta run --config` accepts.
+    Spec {
+        /// Scenario id (see `furuta list`).
+        id: String,
     },
     /// Print the LQ design of a mode: Riccati solution S, gain L (u = −Lx) and poles.
     Design {
@@ -148,26 +159,52 @@ pub fn design_report(mode: DesignMode, omega0: f64, sample: Option<f64>) -> Resu
     }
 }
 
-fn print_design(d: &DesignReport) {
-    println!("S =");
-    for row in &d.s {
-        println!("  [{}]", row.iter().map(|x| format!("{x:>11.4}")).collect::<Vec<_>>().join(" "));
+/// Standard output that reports write errors instead of panicking (`println!` panics on a
+/// closed pipe).
+struct Out<W: std::io::Write> {
+    w: W,
+}
+
+impl<W: std::io::Write> Out<W> {
+    fn line(&mut self, text: std::fmt::Arguments<'_>) -> Result<()> {
+        self.w.write_fmt(text).and_then(|()| self.w.write_all(b"\n")).map_err(stdout_error)
     }
-    println!("L = [{}]", d.l.iter().map(|x| format!("{x:.5}")).collect::<Vec<_>>().join(", "));
-    println!("poles:");
-    for [re, im] in &d.poles {
-        println!("  {re:>10.4} {im:+.4}i");
+    fn flush(&mut self) -> Result<()> {
+        self.w.flush().map_err(stdout_error)
     }
 }
 
+fn stdout_error(source: std::io::Error) -> ExperimentError {
+    ExperimentError::Io { path: PathBuf::from("<stdout>"), source }
+}
+
+fn print_design<W: std::io::Write>(out: &mut Out<W>, d: &DesignReport) -> Result<()> {
+    out.line(format_args!("S ="))?;
+    for row in &d.s {
+        let cells = row.iter().map(|x| format!("{x:>11.4}")).collect::<Vec<_>>().join(" ");
+        out.line(format_args!("  [{cells}]"))?;
+    }
+    let l = d.l.iter().map(|x| format!("{x:.5}")).collect::<Vec<_>>().join(", ");
+    out.line(format_args!("L = [{l}]"))?;
+    out.line(format_args!("poles:"))?;
+    for [re, im] in &d.poles {
+        out.line(format_args!("  {re:>10.4} {im:+.4}i"))?;
+    }
+    Ok(())
+}
+
 /// Prints the J table of a set of results.
-fn print_table(results: &[crate::result::ScenarioResult]) {
-    println!("{:<26} {:>9} {:>12}  note", "scenario", "status", "J");
+fn print_table<W: std::io::Write>(
+    out: &mut Out<W>,
+    results: &[crate::result::ScenarioResult],
+) -> Result<()> {
+    out.line(format_args!("{:<26} {:>9} {:>12}  note", "scenario", "status", "J"))?;
     for r in results {
         let s = &r.summary;
         let j = s.j.map_or_else(|| "-".to_owned(), |j| format!("{j:.4}"));
         let note = match (&s.reason, s.diverged_at) {
             (Some(reason), Some(t)) => format!("diverged at t = {t:.3} s: {reason}"),
+            (Some(reason), None) => reason.clone(),
             _ if !s.identified.is_empty() => s
                 .identified
                 .iter()
@@ -179,22 +216,49 @@ fn print_table(results: &[crate::result::ScenarioResult]) {
         let status = match s.status {
             crate::result::Status::Ok => "ok",
             crate::result::Status::Diverged => "diverged",
+            crate::result::Status::Failed => "failed",
         };
-        println!("{:<26} {status:>9} {j:>12}  {note}", s.id);
+        out.line(format_args!("{:<26} {status:>9} {j:>12}  {note}", s.id))?;
     }
+    Ok(())
 }
 
-/// Runs the CLI on `args` (the first is the program name).
+/// What a successful command reports to [`main_with_args`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Everything ran.
+    Done,
+    /// The outputs were written, but some scenarios have status `failed` (exit code 3).
+    SomeFailed,
+}
+
+/// Runs a parsed command line, writing to standard output.
 ///
 /// # Errors
-/// Any error of the subcommand; usage errors are a [`clap::Error`] printed by the caller.
-pub fn run_cli(cli: Cli) -> Result<()> {
-    match cli.command {
+/// Any error of the subcommand, and write errors of standard output.
+pub fn run_cli(cli: Cli) -> Result<Outcome> {
+    let stdout = std::io::stdout();
+    run_cli_to(cli, &mut stdout.lock())
+}
+
+/// [`run_cli`] writing to `w`.
+///
+/// # Errors
+/// As [`run_cli`].
+pub fn run_cli_to<W: std::io::Write>(cli: Cli, w: W) -> Result<Outcome> {
+    let mut out = Out { w };
+    let outcome = match cli.command {
         Command::List => {
             for spec in crate::registry::all() {
-                println!("{:<26} {}", spec.id, spec.description);
+                out.line(format_args!("{:<26} {}", spec.id, spec.description))?;
             }
-            Ok(())
+            Outcome::Done
+        }
+        Command::Spec { id } => {
+            let spec = crate::registry::find(&id)?;
+            let text = crate::config::to_toml(&spec)?;
+            out.line(format_args!("{}", text.trim_end()))?;
+            Outcome::Done
         }
         Command::Design { mode, omega0, sample, json } => {
             let d = design_report(mode, omega0, sample)?;
@@ -203,17 +267,17 @@ pub fn run_cli(cli: Cli) -> Result<()> {
                     what: "design JSON",
                     reason: e.to_string(),
                 })?;
-                println!("{text}");
+                out.line(format_args!("{text}"))?;
             } else {
-                print_design(&d);
+                print_design(&mut out, &d)?;
             }
-            Ok(())
+            Outcome::Done
         }
-        Command::Run { ids, config, out, no_figures } => {
+        Command::Run { ids, config, out: dir, no_figures } => {
             let mut specs: Vec<ScenarioSpec> =
                 ids.iter().map(|id| crate::registry::find(id)).collect::<Result<_>>()?;
-            if let Some(path) = config {
-                specs.push(crate::config::load(&path)?);
+            for path in &config {
+                specs.push(crate::config::load(path)?);
             }
             if specs.is_empty() {
                 return Err(ExperimentError::InvalidParameter {
@@ -222,17 +286,29 @@ pub fn run_cli(cli: Cli) -> Result<()> {
                     reason: "give at least one scenario id or --config FILE",
                 });
             }
-            let out = out.unwrap_or_else(default_out_dir);
-            let results = crate::runs::run_specs(&specs, false)?;
-            crate::report::write_results(&out, &results, !no_figures)?;
-            print_table(&results);
-            println!("outputs in {}", out.display());
-            Ok(())
+            crate::spec::check_ids(specs.iter().map(|s| s.id.as_str()))?;
+            // The folder is checked and locked before anything is computed.
+            let staged = crate::outdir::OutputDir::prepare(&dir.unwrap_or_else(default_out_dir))?;
+            let bar = crate::progress::Progress::new(specs.len() as u64, "scenarios", true);
+            let results = crate::runs::run_specs_into(&specs, false, &|| bar.inc(), staged.path())?;
+            bar.finish();
+            crate::report::write_results(staged.path(), &results, !no_figures)?;
+            let target = staged.commit()?;
+            print_table(&mut out, &results)?;
+            out.line(format_args!("outputs in {}", target.display()))?;
+            if results.iter().any(crate::result::ScenarioResult::is_failed) {
+                Outcome::SomeFailed
+            } else {
+                Outcome::Done
+            }
         }
-    }
+    };
+    out.flush()?;
+    Ok(outcome)
 }
 
-/// Parses `args` and runs; returns the process exit code. Errors print one line on stderr.
+/// Parses `args` and runs; returns the process exit code (see the module docs). Errors
+/// print one line on stderr.
 pub fn main_with_args<I, T>(args: I) -> i32
 where
     I: IntoIterator<Item = T>,
@@ -247,9 +323,17 @@ where
         }
     };
     match run_cli(cli) {
-        Ok(()) => 0,
+        Ok(Outcome::Done) => 0,
+        Ok(Outcome::SomeFailed) => 3,
+        Err(ExperimentError::Io { path, source })
+            if path.as_os_str() == "<stdout>"
+                && source.kind() == std::io::ErrorKind::BrokenPipe =>
+        {
+            0
+        }
         Err(e) => {
-            eprintln!("error: {e}");
+            use std::io::Write as _;
+            let _ = writeln!(std::io::stderr(), "error: {e}");
             1
         }
     }

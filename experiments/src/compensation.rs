@@ -60,12 +60,28 @@ impl AnyCompensator {
     /// Static map with per-direction levels and a dead zone (rad/s).
     ///
     /// # Errors
-    /// A negative or non-finite dead zone.
+    /// A negative or non-finite dead zone, or non-finite levels.
     pub fn static_map(
         positive: CoulombViscousLevels,
         negative: CoulombViscousLevels,
         dead_zone: f64,
     ) -> Result<Self> {
+        for (name, value) in [
+            ("compensator.parameters.coulomb", positive.coulomb),
+            ("compensator.parameters.coulomb", negative.coulomb),
+            ("compensator.parameters.viscous", positive.viscous),
+            ("compensator.parameters.viscous", negative.viscous),
+        ] {
+            // (an identified level may come out negative on short runs: only finiteness is
+            // required)
+            if !value.is_finite() {
+                return Err(crate::ExperimentError::InvalidParameter {
+                    name,
+                    value,
+                    reason: "static-map levels must be finite",
+                });
+            }
+        }
         Ok(Self::StaticMap(StaticMapCompensation::new(
             directional_map(positive, negative),
             DeadZone::new(dead_zone)?,

@@ -21,42 +21,80 @@ fn line_column(text: &str, at: usize) -> (usize, usize) {
     (line, column)
 }
 
-/// The line of the first `key = …` assignment of the leaf key `key` (a dotted name such as
-/// `compensator.ki` matches `ki` inside a `[compensator]` table, or `compensator.ki = ` /
-/// `ki =` anywhere as a fallback).
-fn find_key(text: &str, key: &str) -> Option<(usize, usize)> {
-    let leaf = key.rsplit('.').next().unwrap_or(key);
-    let leaf = leaf.split('[').next().unwrap_or(leaf);
-    let mut offset = 0;
-    for line in text.split_inclusive('\n') {
-        let trimmed = line.trim_start();
-        let indent = line.len() - trimmed.len();
-        let name = trimmed.split('=').next().unwrap_or("").trim();
-        if trimmed.contains('=') && (name == leaf || name.ends_with(&format!(".{leaf}"))) {
-            return Some(line_column(text, offset + indent));
+/// Every key path of a TOML document (`friction.sigma0`, `a[0].b`) with the byte offset of
+/// its key, in document order.
+fn key_paths(table: &toml::de::DeTable<'_>, prefix: &str, out: &mut Vec<(String, usize)>) {
+    for (key, value) in table {
+        let path = if prefix.is_empty() {
+            key.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", key.get_ref())
+        };
+        out.push((path.clone(), key.span().start));
+        match value.get_ref() {
+            toml::de::DeValue::Table(t) => key_paths(t, &path, out),
+            toml::de::DeValue::Array(items) => {
+                for (i, item) in items.iter().enumerate() {
+                    if let toml::de::DeValue::Table(t) = item.get_ref() {
+                        key_paths(t, &format!("{path}[{i}]"), out);
+                    }
+                }
+            }
+            _ => {}
         }
-        // Inline tables: `friction = { model = "dahl", sigma0 = -1 }`.
-        if let Some(pos) = find_inline(trimmed, leaf) {
-            return Some(line_column(text, offset + indent + pos));
-        }
-        offset += line.len();
     }
-    None
 }
 
-fn find_inline(line: &str, leaf: &str) -> Option<usize> {
-    let mut start = 0;
-    while let Some(i) = line.get(start..).and_then(|s| s.find(leaf)) {
-        let at = start + i;
-        let before = line.get(..at).unwrap_or("");
-        let after = line.get(at + leaf.len()..).unwrap_or("");
-        let boundary = before.ends_with(['{', ',', ' ']) && after.trim_start().starts_with('=');
-        if boundary && before.contains('{') {
-            return Some(at);
-        }
-        start = at + leaf.len();
+/// Whether the dotted `path` (with `[i]` indices) names a value in `value`.
+fn has_path(value: &toml::Value, path: &str) -> bool {
+    let mut v = value;
+    for part in path.split('.') {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (part, None),
+        };
+        let Some(next) = v.get(name) else { return false };
+        v = match index {
+            Some(i) => match next.get(i) {
+                Some(x) => x,
+                None => return false,
+            },
+            None => next,
+        };
     }
-    None
+    true
+}
+
+/// The key of `paths` that a parameter error's `name` refers to: the exact path, else the
+/// path under `context` that ends in the leaf name, else the only path that does.
+fn locate<'a>(
+    paths: &'a [(String, usize)],
+    context: &str,
+    name: &str,
+) -> Option<&'a (String, usize)> {
+    let full = if context.is_empty() || name.starts_with(context) {
+        name.to_owned()
+    } else {
+        format!("{context}.{name}")
+    };
+    let leaf = name.rsplit('.').next().unwrap_or(name);
+    let ends = |p: &str| p == leaf || p.ends_with(&format!(".{leaf}"));
+    paths
+        .iter()
+        .find(|(p, _)| *p == full || *p == name)
+        .or_else(|| {
+            paths.iter().find(|(p, _)| {
+                (context.is_empty() || p.starts_with(&format!("{context}."))) && ends(p)
+            })
+        })
+        .or_else(|| {
+            let mut it = paths.iter().filter(|(p, _)| ends(p));
+            match (it.next(), it.next()) {
+                (Some(only), None) => Some(only),
+                _ => None,
+            }
+        })
+        .or_else(|| paths.iter().find(|(p, _)| !context.is_empty() && p == context))
 }
 
 /// The parameter name carried by a validation error, if any.
@@ -76,25 +114,44 @@ fn parameter_name(e: &ExperimentError) -> Option<String> {
     Some(name.to_owned())
 }
 
+/// Largest accepted configuration file (bytes).
+pub const MAX_CONFIG_BYTES: usize = 1 << 20;
+
 /// Parses a scenario from TOML text; `file` is used in error messages only.
 ///
 /// # Errors
 /// [`ExperimentError::Config`] with the line, column and reason, for syntax errors, unknown
-/// keys, wrong types, and values the components reject.
+/// keys (in every table, variants without fields included), wrong types, an unsafe id, and
+/// values the components reject.
 pub fn parse(text: &str, file: &Path) -> Result<ScenarioSpec> {
-    let spec: ScenarioSpec = toml::from_str(text).map_err(|e| {
-        let (line, column) = e.span().map_or((0, 0), |s| line_column(text, s.start));
-        ExperimentError::Config {
-            file: file.to_path_buf(),
-            line,
-            column,
-            reason: e.message().trim().to_owned(),
-        }
-    })?;
-    crate::scenario::validate(&spec).map_err(|e| {
-        let (line, column) =
-            parameter_name(&e).and_then(|name| find_key(text, &name)).unwrap_or((0, 0));
-        ExperimentError::Config { file: file.to_path_buf(), line, column, reason: e.to_string() }
+    let err = |at: Option<usize>, reason: String| {
+        let (line, column) = at.map_or((0, 0), |at| line_column(text, at));
+        ExperimentError::Config { file: file.to_path_buf(), line, column, reason }
+    };
+    if text.len() > MAX_CONFIG_BYTES {
+        return Err(err(None, format!("file larger than {MAX_CONFIG_BYTES} bytes")));
+    }
+    let document = toml::de::DeTable::parse(text)
+        .map_err(|e| err(e.span().map(|s| s.start), e.message().trim().to_owned()))?;
+    let mut paths = Vec::new();
+    key_paths(document.get_ref(), "", &mut paths);
+    let spec: ScenarioSpec = toml::from_str(text)
+        .map_err(|e| err(e.span().map(|s| s.start), e.message().trim().to_owned()))?;
+    // serde ignores extra keys beside the tag of a variant without fields (`kind = "none"`
+    // with `ki = 40`): every key of the file must survive the round trip.
+    let canonical = toml::Value::try_from(&spec)
+        .map_err(|e| ExperimentError::Serialise { what: "scenario TOML", reason: e.to_string() })?;
+    if let Some((path, at)) = paths.iter().find(|(p, _)| !has_path(&canonical, p)) {
+        return Err(err(Some(*at), format!("unknown key `{path}` (not a field of this variant)")));
+    }
+    let at_key = |key: &str| paths.iter().find(|(p, _)| p == key).map(|(_, at)| *at);
+    crate::spec::check_id(&spec.id).map_err(|e| err(at_key("id"), e.to_string()))?;
+    crate::scenario::validate_in_context(&spec).map_err(|(context, e)| {
+        let at = parameter_name(&e)
+            .and_then(|name| locate(&paths, context, &name))
+            .or_else(|| paths.iter().find(|(p, _)| p == context))
+            .map(|(_, at)| *at);
+        err(at, e.to_string())
     })?;
     Ok(spec)
 }
@@ -131,10 +188,18 @@ mod tests {
     }
 
     #[test]
-    fn finds_keys_in_tables_and_inline_tables() {
+    fn key_paths_with_offsets() {
         let t = "id = \"x\"\n[compensator]\nkind = \"pi\"\nki = -3\n";
-        assert_eq!(find_key(t, "compensator.ki"), Some((4, 1)));
+        let doc = toml::de::DeTable::parse(t).unwrap();
+        let mut paths = Vec::new();
+        key_paths(doc.get_ref(), "", &mut paths);
+        let ki = paths.iter().find(|(p, _)| p == "compensator.ki").unwrap();
+        assert_eq!(line_column(t, ki.1), (4, 1));
         let t = "friction = { model = \"dahl\", sigma0 = -1.0 }\n";
-        assert_eq!(find_key(t, "sigma0").map(|p| p.0), Some(1));
+        let doc = toml::de::DeTable::parse(t).unwrap();
+        let mut paths = Vec::new();
+        key_paths(doc.get_ref(), "", &mut paths);
+        let s0 = locate(&paths, "friction", "sigma0").unwrap();
+        assert_eq!(line_column(t, s0.1), (1, 30));
     }
 }

@@ -50,6 +50,48 @@ pub fn dahl_observer(friction: DahlParams, k: f64) -> Result<AnyObserver> {
     Ok(AnyObserver::Dahl(DahlObserverParams { friction, gain }.check()?))
 }
 
+/// Checks the compensator of `spec` without its identification: every value the evaluation
+/// run's design will use, so that a config file is refused at load, not at run time.
+///
+/// # Errors
+/// The first invalid compensator or observer parameter.
+pub fn check(spec: &ScenarioSpec) -> Result<()> {
+    let gain = |g: LugreGainSpec| match g {
+        LugreGainSpec::PassiveOutput { rho } => check_positive("compensator.gain.rho", rho),
+        LugreGainSpec::Control { k } => check_positive("compensator.gain.k", k),
+        LugreGainSpec::None => Ok(()),
+    };
+    match spec.compensator {
+        CompensatorSpec::StaticMap { parameters: StaticSource::Identified { .. }, dead_zone } => {
+            AnyCompensator::static_map(
+                CoulombViscousLevels { coulomb: 0.0, viscous: 0.0 },
+                CoulombViscousLevels { coulomb: 0.0, viscous: 0.0 },
+                dead_zone,
+            )
+            .map(|_| ())
+        }
+        CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k } => {
+            if k.is_finite() && k >= 0.0 {
+                Ok(())
+            } else {
+                Err(ExperimentError::InvalidParameter {
+                    name: "compensator.k",
+                    value: k,
+                    reason: "must be finite and non-negative",
+                })
+            }
+        }
+        CompensatorSpec::LugreObserver(o) if o.parameters == LugreSource::Identified => {
+            gain(o.gain)
+        }
+        CompensatorSpec::AdaptiveLugreObserver(o) if o.parameters == LugreSource::Identified => {
+            check_positive("compensator.rho", o.rho)?;
+            check_positive("compensator.adaptation_gain", o.adaptation_gain)
+        }
+        _ => design(spec, None).map(|_| ()),
+    }
+}
+
 /// The compensator, observer and estimate wiring of `spec`'s evaluation run, given what was
 /// identified (`None` for scenarios that need no identification).
 ///

@@ -34,6 +34,36 @@ pub enum ExperimentError {
         /// Why it was rejected.
         reason: &'static str,
     },
+    /// A scenario id that cannot be one file-name component.
+    #[error("scenario id `{id}` is invalid: {reason}")]
+    InvalidId {
+        /// The rejected id.
+        id: String,
+        /// Why.
+        reason: &'static str,
+    },
+    /// Two scenarios of one run have the same id.
+    #[error("scenario id `{id}` appears twice in one run (ids name the output files)")]
+    DuplicateId {
+        /// The repeated id.
+        id: String,
+    },
+    /// The identification a scenario needs failed.
+    #[error("identification for `{id}` failed: {reason}")]
+    Identification {
+        /// The scenario.
+        id: String,
+        /// The identification's error.
+        reason: String,
+    },
+    /// Another running process writes the output folder.
+    #[error("{path}: the output folder is being written by process {pid}")]
+    OutputLocked {
+        /// The lock file.
+        path: PathBuf,
+        /// The process holding it (0 if unknown).
+        pid: u32,
+    },
     /// No scenario has this id.
     #[error("unknown scenario id `{id}` (run `furuta list` for the ids)")]
     UnknownScenario {

@@ -21,8 +21,9 @@ use crate::compensation::CoulombViscousLevels;
 use crate::error::{ExperimentError, Result};
 use crate::metric::Divergence;
 use crate::output::TimeSeries;
-use crate::sim::{Identifier, TraceRecorder};
+use crate::sim::Identifier;
 use crate::spec::{CompensatorSpec, DahlSource, LugreSource, ScenarioSpec, StaticSource};
+use crate::trace::TraceRecorder;
 
 /// Dead band of the static identifier: samples with `|φ̇| < 0.01 rad/s` are left out
 /// (SPEC §4.2).
@@ -114,8 +115,45 @@ pub struct Identification {
     pub identified: Option<Identified>,
     /// Why the identification run stopped early, if it did.
     pub divergence: Option<Divergence>,
-    /// The identification run's trace (static and Dahl identifications).
+    /// The identification run's trace (static and Dahl identifications; thinned when it
+    /// was streamed to `trace_file`).
     pub trace: Option<TimeSeries>,
+    /// The CSV file the identification run's trace was streamed to, if it was.
+    pub trace_file: Option<std::path::PathBuf>,
+}
+
+/// Where a scenario's traces go.
+#[derive(Debug, Clone, Copy)]
+pub enum TraceSink<'a> {
+    /// In memory, whole (at most `trace::MAX_MEMORY_ROWS` rows).
+    Memory,
+    /// Streamed to `ID.csv` / `ID-identification.csv` in this folder, thinned in memory.
+    Files(&'a std::path::Path),
+}
+
+impl TraceSink<'_> {
+    /// The recorder of the run of `spec` over `horizon` whose file name is `ID` + `suffix`
+    /// (one row every [`RECORD_PERIOD`]).
+    ///
+    /// # Errors
+    /// A non-positive sample period or horizon, too long an in-memory trace, or a file that
+    /// cannot be created.
+    pub fn recorder(
+        &self,
+        spec: &ScenarioSpec,
+        horizon: f64,
+        suffix: &str,
+    ) -> Result<TraceRecorder> {
+        let n = build::settings(spec, horizon).samples()?;
+        let every = ((RECORD_PERIOD / spec.sample_period).round() as usize).max(1);
+        match self {
+            Self::Memory => TraceRecorder::new(every, n / every + 1),
+            Self::Files(dir) => {
+                crate::spec::check_id(&spec.id)?;
+                TraceRecorder::streaming(every, &dir.join(format!("{}{suffix}.csv", spec.id)))
+            }
+        }
+    }
 }
 
 /// The identity of an identification: two specs with the same key get the same result.
@@ -158,6 +196,14 @@ pub fn key(spec: &ScenarioSpec) -> Result<Option<String>> {
 /// Invalid parameters, a failed experiment or fit, or an identifier that saw too little
 /// excitation.
 pub fn identify(spec: &ScenarioSpec) -> Result<Option<Identification>> {
+    identify_to(spec, &TraceSink::Memory)
+}
+
+/// [`identify`], with the identification run's trace going to `sink`.
+///
+/// # Errors
+/// As [`identify`], and a trace file that cannot be written.
+pub fn identify_to(spec: &ScenarioSpec, sink: &TraceSink<'_>) -> Result<Option<Identification>> {
     let Some(kind) = needed(spec) else { return Ok(None) };
     if kind == IdentificationKind::LuGre {
         let plan = IdentificationPlan {
@@ -173,6 +219,7 @@ pub fn identify(spec: &ScenarioSpec) -> Result<Option<Identification>> {
             identified: Some(Identified::LuGre(est.params)),
             divergence: None,
             trace: None,
+            trace_file: None,
         }));
     }
     let identifier = match kind {
@@ -182,12 +229,18 @@ pub fn identify(spec: &ScenarioSpec) -> Result<Option<Identification>> {
         _ => Identifier::Dahl(Box::new(DahlIdentifier::new(spec.sample_period, false)?)),
     };
     let horizon = spec.identification_horizon;
-    let mut recorder = trace_recorder(spec, horizon)?;
+    let mut recorder = sink.recorder(spec, horizon, "-identification")?;
     let run =
         build::simulate(spec, horizon, LoopChoice::identification(identifier), &mut recorder)?;
-    let trace = Some(recorder.into_series());
+    let (series, trace_file) = recorder.finish()?;
+    let trace = Some(series);
     if run.divergence.is_some() {
-        return Ok(Some(Identification { identified: None, divergence: run.divergence, trace }));
+        return Ok(Some(Identification {
+            identified: None,
+            divergence: run.divergence,
+            trace,
+            trace_file,
+        }));
     }
     let identified = match (&run.identifier, kind) {
         (Identifier::Static(id), IdentificationKind::Static { per_direction }) => {
@@ -219,16 +272,5 @@ pub fn identify(spec: &ScenarioSpec) -> Result<Option<Identification>> {
             });
         }
     };
-    Ok(Some(Identification { identified: Some(identified), divergence: None, trace }))
-}
-
-/// The trace recorder of a run of `spec` over `horizon` (one row every [`RECORD_PERIOD`]).
-///
-/// # Errors
-/// A non-positive sample period or horizon.
-pub fn trace_recorder(spec: &ScenarioSpec, horizon: f64) -> Result<TraceRecorder> {
-    let settings = build::settings(spec, horizon);
-    let n = settings.samples()?;
-    let every = ((RECORD_PERIOD / spec.sample_period).round() as usize).max(1);
-    TraceRecorder::new(every, n / every + 1)
+    Ok(Some(Identification { identified: Some(identified), divergence: None, trace, trace_file }))
 }

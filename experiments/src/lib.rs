@@ -73,6 +73,7 @@ pub mod metric;
 pub mod modes;
 pub mod observer;
 pub mod sim;
+pub mod trace;
 // The pipeline: build → identify → design → run/evaluate (scenario) → write (report).
 pub mod build;
 pub mod design;
@@ -86,6 +87,7 @@ pub mod registry;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod config;
+pub mod outdir;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod progress;

@@ -49,6 +49,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     result
 }
 
+/// The CSV cells of one row: Rust's shortest round-trip formatting of each value.
+pub fn csv_cells(row: &[f64]) -> impl Iterator<Item = String> + '_ {
+    row.iter().map(f64::to_string)
+}
+
 /// A sampled time series with named columns of equal length, written as CSV.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TimeSeries {
@@ -107,6 +112,18 @@ impl TimeSeries {
         self.len() == 0
     }
 
+    /// Keeps rows `0, 2, 4, …` (thinning a figure's copy of a long trace).
+    pub fn keep_every_other(&mut self) {
+        for c in &mut self.columns {
+            let mut i = 0;
+            c.retain(|_| {
+                let keep = i % 2 == 0;
+                i += 1;
+                keep
+            });
+        }
+    }
+
     /// The CSV text: a header row, then one row per sample. Numbers use Rust's shortest
     /// round-trip formatting, so the bytes are a deterministic function of the values.
     ///
@@ -123,6 +140,7 @@ impl TimeSeries {
             row.extend(
                 self.columns.iter().map(|c| c.get(i).map_or_else(String::new, f64::to_string)),
             );
+            // (the same cells as `csv_cells`, so a streamed trace has these bytes)
             w.write_record(&row).map_err(ser)?;
         }
         w.into_inner()

@@ -41,7 +41,7 @@ fn col(ts: &TimeSeries, name: &str) -> Vec<f64> {
 pub fn response_panel(result: &ScenarioResult, title: &str) -> Panel {
     let ts = &result.trace;
     let t = col(ts, "t");
-    let velocity = result.summary.id.ends_with("-vel");
+    let velocity = result.summary.mode == crate::result::ModeKind::Velocity;
     let (a, b, la, lb, y) = if velocity {
         (col(ts, "phi_dot"), col(ts, "reference"), "arm speed", "reference", "rad/s")
     } else {
@@ -264,18 +264,23 @@ fn thesis_figure(f: &ThesisFigure, results: &[ScenarioResult]) -> Option<Figure>
     Some(Figure { title: format!("Figure {}: {}", f.number, f.caption), panels, columns: 2 })
 }
 
-/// Writes the CSVs, `summary.json` and (if `figures`) one response figure per scenario.
+/// Writes the CSVs (those not streamed already), `summary.json` and (if `figures`) one
+/// response figure per scenario that ran.
 ///
 /// # Errors
 /// I/O or plotting errors.
 pub fn write_results(dir: &Path, results: &[ScenarioResult], figures: bool) -> Result<()> {
     ensure_dir(dir)?;
+    crate::spec::check_ids(results.iter().map(|r| r.summary.id.as_str()))?;
     for r in results {
-        r.trace.write_csv(&dir.join(format!("{}.csv", r.summary.id)))?;
-        if let Some(t) = &r.identification_trace {
+        // Streamed traces are in their files already; the series here are thinned copies.
+        if r.files.trace.is_none() && !r.is_failed() {
+            r.trace.write_csv(&dir.join(format!("{}.csv", r.summary.id)))?;
+        }
+        if let (Some(t), None) = (&r.identification_trace, &r.files.identification) {
             t.write_csv(&dir.join(format!("{}-identification.csv", r.summary.id)))?;
         }
-        if figures {
+        if figures && !r.is_failed() {
             let fig = Figure {
                 title: format!("{}: J = {}", r.summary.id, format_j(&r.summary)),
                 panels: vec![
@@ -600,9 +605,12 @@ fn row(md: &mut String, results: &[ScenarioResult], stem: &str, table: &TableKin
 /// # Errors
 /// Scenario, I/O or plotting errors.
 pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioResult>> {
+    // Checked and locked before anything runs; replaced as a whole at the end.
+    let staged = crate::outdir::OutputDir::prepare(dir)?;
+    let dir = staged.path();
     let specs = crate::registry::all();
     let bar = crate::progress::Progress::new(specs.len() as u64, "scenarios", progress);
-    let results = run_specs_with_progress(&specs, !serial, &|| bar.inc())?;
+    let results = crate::runs::run_specs_into(&specs, !serial, &|| bar.inc(), dir)?;
     bar.finish();
     write_results(dir, &results, false)?;
     let mut figures = Vec::new();
@@ -626,5 +634,6 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
     md.push('\n');
     md.push_str(&study);
     write_atomic(&dir.join("report.md"), md.as_bytes())?;
+    staged.commit()?;
     Ok(results)
 }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ExperimentError, Result};
 use crate::output::TimeSeries;
 
-/// `ok` or `diverged` (SPEC §7).
+/// `ok`, `diverged` (SPEC §7) or `failed`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
@@ -15,6 +15,29 @@ pub enum Status {
     Ok,
     /// The pendulum fell or a state stopped being finite; `J` is null.
     Diverged,
+    /// The scenario could not be run (a failed design or identification, an invalid
+    /// parameter); `reason` says why, `J` is null. The other scenarios of the run still run.
+    Failed,
+}
+
+/// Position or velocity mode, as the summary records it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeKind {
+    /// Position mode (`-pos`).
+    Position,
+    /// Velocity tracking (`-vel`).
+    Velocity,
+}
+
+impl ModeKind {
+    /// The mode of a spec.
+    pub fn of(mode: &crate::spec::ModeSpec) -> Self {
+        match mode {
+            crate::spec::ModeSpec::Position => Self::Position,
+            crate::spec::ModeSpec::Velocity { .. } => Self::Velocity,
+        }
+    }
 }
 
 /// One scenario's entry in `summary.json`.
@@ -22,8 +45,10 @@ pub enum Status {
 pub struct ScenarioSummary {
     /// Scenario id.
     pub id: String,
-    /// `ok` or `diverged`.
+    /// `ok`, `diverged` or `failed`.
     pub status: Status,
+    /// Position or velocity mode.
+    pub mode: ModeKind,
     /// `J` of SPEC §6 of the evaluation run, null when diverged.
     #[serde(rename = "J")]
     pub j: Option<f64>,
@@ -36,7 +61,7 @@ pub struct ScenarioSummary {
     pub j_control: Option<f64>,
     /// Time at which a diverged run was stopped (s), else null.
     pub diverged_at: Option<f64>,
-    /// Why it diverged, else null.
+    /// Why it diverged or failed, else null.
     pub reason: Option<String>,
     /// Parameters identified in the identification run (name → value), empty if none.
     pub identified: BTreeMap<String, f64>,
@@ -54,10 +79,47 @@ pub struct ScenarioSummary {
 }
 
 impl ScenarioSummary {
+    /// The entry of a scenario that could not be run, with the error as its reason.
+    pub fn failed(spec: &crate::spec::ScenarioSpec, error: &crate::ExperimentError) -> Self {
+        Self {
+            id: spec.id.clone(),
+            status: Status::Failed,
+            mode: ModeKind::of(&spec.mode),
+            j: None,
+            j_state: None,
+            j_control: None,
+            diverged_at: None,
+            reason: Some(error.to_string()),
+            identified: BTreeMap::new(),
+            seed: spec.seed,
+            sample_period: spec.sample_period,
+            horizon: spec.horizon,
+            samples: 0,
+            wall_time_s: 0.0,
+        }
+    }
+
     /// A copy with the wall time zeroed, for byte-for-byte comparisons.
     #[must_use]
     pub fn deterministic(&self) -> Self {
         Self { wall_time_s: 0.0, ..self.clone() }
+    }
+}
+
+impl ScenarioResult {
+    /// The result of a scenario that could not be run: its summary entry, no traces.
+    pub fn failed(spec: &crate::spec::ScenarioSpec, error: &crate::ExperimentError) -> Self {
+        Self {
+            summary: ScenarioSummary::failed(spec, error),
+            trace: TimeSeries::default(),
+            identification_trace: None,
+            files: TraceFiles::default(),
+        }
+    }
+
+    /// Whether the scenario failed (it has no traces).
+    pub fn is_failed(&self) -> bool {
+        self.summary.status == Status::Failed
     }
 }
 
@@ -70,6 +132,18 @@ pub struct ScenarioResult {
     pub trace: TimeSeries,
     /// The identification run's trace, for identified scenarios.
     pub identification_trace: Option<TimeSeries>,
+    /// The CSV files the traces were streamed to (evaluation, identification), if they were;
+    /// the series above are then thinned copies for figures.
+    pub files: TraceFiles,
+}
+
+/// The CSV files of a scenario's streamed traces.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct TraceFiles {
+    /// The evaluation run's `ID.csv`.
+    pub trace: Option<std::path::PathBuf>,
+    /// The identification run's `ID-identification.csv`.
+    pub identification: Option<std::path::PathBuf>,
 }
 
 /// `summary.json`: `{"scenarios": [...]}`.

@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use crate::error::Result;
-use crate::identify::{self, Identification};
+use crate::identify::{self, Identification, TraceSink};
 use crate::result::ScenarioResult;
 use crate::spec::ScenarioSpec;
 
@@ -34,10 +34,11 @@ pub fn map_ordered<T: Sync, U: Send>(
 }
 
 /// Runs `specs`; results are in the order of `specs` and identical serially and in
-/// parallel.
+/// parallel. A scenario that cannot be run (an error, not a divergence) becomes a result
+/// with status `failed` and the error as its reason; the others still run.
 ///
 /// # Errors
-/// The first scenario error, in `specs` order.
+/// Invalid or repeated ids ([`crate::spec::check_ids`]), checked before anything runs.
 pub fn run_specs(specs: &[ScenarioSpec], parallel: bool) -> Result<Vec<ScenarioResult>> {
     run_specs_with_progress(specs, parallel, &|| {})
 }
@@ -51,8 +52,37 @@ pub fn run_specs_with_progress(
     parallel: bool,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<ScenarioResult>> {
-    // Stage 2 once per key, in first-appearance order.
-    let keys: Vec<Option<String>> = specs.iter().map(identify::key).collect::<Result<_>>()?;
+    run_set(specs, parallel, tick, &TraceSink::Memory)
+}
+
+/// As [`run_specs_with_progress`], streaming every trace to `ID.csv` and
+/// `ID-identification.csv` in `dir` as the runs go (memory independent of the horizons);
+/// the results hold thinned copies for figures.
+///
+/// # Errors
+/// As [`run_specs`].
+pub fn run_specs_into(
+    specs: &[ScenarioSpec],
+    parallel: bool,
+    tick: &(dyn Fn() + Sync),
+    dir: &std::path::Path,
+) -> Result<Vec<ScenarioResult>> {
+    run_set(specs, parallel, tick, &TraceSink::Files(dir))
+}
+
+/// An identification, or why it failed (shared by every spec with its key).
+type Found = std::result::Result<Option<Identification>, String>;
+
+fn run_set(
+    specs: &[ScenarioSpec],
+    parallel: bool,
+    tick: &(dyn Fn() + Sync),
+    sink: &TraceSink<'_>,
+) -> Result<Vec<ScenarioResult>> {
+    crate::spec::check_ids(specs.iter().map(|s| s.id.as_str()))?;
+    // Stage 2 once per key, in first-appearance order; a spec whose key cannot be formed
+    // gets its own identification (and fails there if it must).
+    let keys: Vec<Option<String>> = specs.iter().map(|s| identify::key(s).ok().flatten()).collect();
     let mut unique: Vec<(&String, &ScenarioSpec)> = Vec::new();
     for (k, s) in keys.iter().zip(specs) {
         if let Some(k) = k {
@@ -61,24 +91,31 @@ pub fn run_specs_with_progress(
             }
         }
     }
-    let found: Vec<Option<Identification>> =
-        map_ordered(&unique, parallel, |(_, s)| identify::identify(s))?;
-    let jobs: Vec<(&ScenarioSpec, Option<Identification>)> = specs
+    let found: Vec<Found> = map_ordered(&unique, parallel, |(_, s)| {
+        Ok(identify::identify_to(s, sink).map_err(|e| e.to_string()))
+    })?;
+    let jobs: Vec<(&ScenarioSpec, Option<&Found>)> = specs
         .iter()
         .zip(&keys)
         .map(|(s, k)| {
-            let id = k.as_ref().and_then(|k| {
-                unique
-                    .iter()
-                    .position(|(u, _)| *u == k)
-                    .and_then(|i| found.get(i).cloned().flatten())
-            });
+            let id = k
+                .as_ref()
+                .and_then(|k| unique.iter().position(|(u, _)| *u == k).and_then(|i| found.get(i)));
             (s, id)
         })
         .collect();
     map_ordered(&jobs, parallel, |(s, id)| {
-        let r = crate::scenario::run_identified(s, id.clone());
+        let r = match id {
+            Some(Ok(identification)) => crate::scenario::run_to(s, identification.clone(), sink),
+            Some(Err(reason)) => Err(crate::ExperimentError::Identification {
+                id: s.id.clone(),
+                reason: reason.clone(),
+            }),
+            None => {
+                identify::identify_to(s, sink).and_then(|i| crate::scenario::run_to(s, i, sink))
+            }
+        };
         tick();
-        r
+        Ok(r.unwrap_or_else(|e| ScenarioResult::failed(s, &e)))
     })
 }

@@ -15,10 +15,11 @@ use crate::build::{self, LoopChoice};
 use crate::compensation::AnyCompensator;
 use crate::design;
 use crate::error::{ExperimentError, Result};
-use crate::identify::{self, Identification};
+use crate::identify::{self, Identification, TraceSink};
 use crate::metric::CostParts;
 use crate::modes::{PositionController, SineReference, VelocityController};
-use crate::result::{ScenarioResult, ScenarioSummary, Status};
+use crate::output::TimeSeries;
+use crate::result::{ModeKind, ScenarioResult, ScenarioSummary, Status, TraceFiles};
 use crate::sim::{EstimateSource, Identifier, NoRecorder, RunOutcome};
 use crate::spec::{CompensatorSpec, DahlSource, ModeSpec, ScenarioSpec};
 
@@ -42,8 +43,18 @@ fn check_spec(spec: &ScenarioSpec) -> Result<()> {
             "must be finite and below the fall angle 1 rad",
         );
     }
-    if !(spec.sample_period.is_finite() && spec.sample_period > 0.0) {
-        return bad("sample_period", spec.sample_period, "must be finite and positive");
+    if !(spec.sample_period.is_finite()
+        && spec.sample_period > 0.0
+        && spec.sample_period <= MAX_SAMPLE_PERIOD)
+    {
+        return bad(
+            "sample_period",
+            spec.sample_period,
+            "must be finite, positive and at most 1 s",
+        );
+    }
+    if !(spec.horizon.is_finite() && spec.horizon > 0.0) {
+        return bad("horizon", spec.horizon, "must be finite and positive");
     }
     if !(spec.identification_horizon.is_finite()
         && spec.identification_horizon >= spec.sample_period)
@@ -95,7 +106,7 @@ pub fn run(spec: &ScenarioSpec) -> Result<ScenarioResult> {
     let start = Instant::now();
     check_spec(spec)?;
     let identification = identify::identify(spec)?;
-    evaluate_with(spec, identification, start)
+    evaluate_with(spec, identification, start, &TraceSink::Memory)
 }
 
 /// [`run`] with the identification already done (by [`identify::identify`] on this spec or
@@ -107,18 +118,47 @@ pub fn run_identified(
     spec: &ScenarioSpec,
     identification: Option<Identification>,
 ) -> Result<ScenarioResult> {
+    run_to(spec, identification, &TraceSink::Memory)
+}
+
+/// [`run_identified`], with the traces going to `sink` (streamed to CSV files in a folder,
+/// so that memory does not grow with the horizon). An identification trace streamed under
+/// another scenario's id (a shared identification) is copied to this one's name.
+///
+/// # Errors
+/// As [`run`], and trace files that cannot be written.
+pub fn run_to(
+    spec: &ScenarioSpec,
+    identification: Option<Identification>,
+    sink: &TraceSink<'_>,
+) -> Result<ScenarioResult> {
     let start = Instant::now();
     check_spec(spec)?;
-    evaluate_with(spec, identification, start)
+    let identification = match (identification, sink) {
+        (Some(mut i), TraceSink::Files(dir)) => {
+            if let Some(src) = &i.trace_file {
+                let dest = dir.join(format!("{}-identification.csv", spec.id));
+                if *src != dest {
+                    std::fs::copy(src, &dest)
+                        .map_err(|source| ExperimentError::Io { path: dest.clone(), source })?;
+                }
+                i.trace_file = Some(dest);
+            }
+            Some(i)
+        }
+        (i, _) => i,
+    };
+    evaluate_with(spec, identification, start, sink)
 }
 
 fn evaluate_with(
     spec: &ScenarioSpec,
     identification: Option<Identification>,
     start: Instant,
+    sink: &TraceSink<'_>,
 ) -> Result<ScenarioResult> {
-    let (identified, identification_trace) = match identification {
-        Some(Identification { divergence: Some(d), trace, .. }) => {
+    let (identified, identification_trace, identification_file) = match identification {
+        Some(Identification { divergence: Some(d), trace, trace_file, .. }) => {
             let summary = Evaluation {
                 cost: None,
                 diverged_at: Some(d.time),
@@ -128,18 +168,25 @@ fn evaluate_with(
             .summary(spec, None, start);
             return Ok(ScenarioResult {
                 summary,
-                trace: trace.unwrap_or_default(),
-                identification_trace: None,
+                trace: TimeSeries::default(),
+                identification_trace: trace,
+                files: TraceFiles { trace: None, identification: trace_file },
             });
         }
-        Some(i) => (i.identified, i.trace),
-        None => (None, None),
+        Some(i) => (i.identified, i.trace, i.trace_file),
+        None => (None, None, None),
     };
     let choice = design::design(spec, identified.as_ref())?;
-    let mut recorder = identify::trace_recorder(spec, spec.horizon)?;
+    let mut recorder = sink.recorder(spec, spec.horizon, "")?;
     let out = build::simulate(spec, spec.horizon, choice, &mut recorder)?;
+    let (trace, trace_file) = recorder.finish()?;
     let summary = Evaluation::of(&out).summary(spec, identified.as_ref(), start);
-    Ok(ScenarioResult { summary, trace: recorder.into_series(), identification_trace })
+    Ok(ScenarioResult {
+        summary,
+        trace,
+        identification_trace,
+        files: TraceFiles { trace: trace_file, identification: identification_file },
+    })
 }
 
 /// Stage 5: what the summary says of a run.
@@ -169,6 +216,7 @@ impl Evaluation {
         ScenarioSummary {
             id: spec.id.clone(),
             status: if self.cost.is_some() { Status::Ok } else { Status::Diverged },
+            mode: ModeKind::of(&spec.mode),
             j: self.cost.map(|c| c.j),
             j_state: self.cost.map(|c| c.state),
             j_control: self.cost.map(|c| c.control),
@@ -225,26 +273,60 @@ pub fn run_passive_observer(
     let mut choice = design::design(spec, identified.as_ref())?;
     choice.compensator = AnyCompensator::none();
     choice.estimate_source = EstimateSource::Estimator;
-    let mut recorder = identify::trace_recorder(spec, spec.horizon)?;
+    let mut recorder = TraceSink::Memory.recorder(spec, spec.horizon, "")?;
     let out = build::simulate(spec, spec.horizon, choice, &mut recorder)?;
     Ok((out, recorder.into_series()))
 }
+
+/// Longest sample period a spec may ask for (s): the loop is a sampled-data controller.
+pub const MAX_SAMPLE_PERIOD: f64 = 1.0;
+/// Most plant sub-steps one run may take (samples × sub-steps per sample): about an hour of
+/// CPU for the stiffest plant, far beyond every registered scenario (2e7 at most).
+pub const MAX_SUBSTEPS_PER_RUN: f64 = 1e10;
 
 /// Checks every parameter of `spec` by building its components, without running it.
 ///
 /// # Errors
 /// The first invalid parameter, as the component reports it.
 pub fn validate(spec: &ScenarioSpec) -> Result<()> {
-    check_spec(spec)?;
-    let (plant, _) = build::plant(spec)?;
+    validate_in_context(spec).map_err(|(_, e)| e)
+}
+
+/// [`validate`], with the spec table the failing check belongs to (`friction`, `sensors`,
+/// `compensator`, …; `""` for top-level keys), for error locations in config files.
+///
+/// # Errors
+/// The table and the first invalid parameter.
+pub fn validate_in_context(
+    spec: &ScenarioSpec,
+) -> std::result::Result<(), (&'static str, ExperimentError)> {
+    let at = |context: &'static str| move |e: ExperimentError| (context, e);
+    check_spec(spec).map_err(at(""))?;
+    build::plant_params(&spec.plant).map_err(at("plant"))?;
+    build::friction(&spec.friction).map_err(at("friction"))?;
+    let (plant, substeps) = build::plant(spec).map_err(at(""))?;
     let params = *plant.params();
     let h = spec.sample_period;
-    build::settings(spec, spec.horizon).samples()?;
-    build::sensors(spec)?;
-    build::actuator(spec)?;
+    let samples = build::settings(spec, spec.horizon).samples().map_err(at(""))?;
+    build::settings(spec, spec.identification_horizon).samples().map_err(at(""))?;
+    let work =
+        samples.max((spec.identification_horizon / h).round() as usize) as f64 * substeps as f64;
+    if work > MAX_SUBSTEPS_PER_RUN {
+        return Err((
+            "",
+            ExperimentError::InvalidParameter {
+                name: "horizon",
+                value: spec.horizon,
+                reason: "the run would take more than 1e10 plant sub-steps (horizon / sample_period x substeps)",
+            },
+        ));
+    }
+    build::sensors(spec).map_err(at("sensors"))?;
+    build::actuator(spec).map_err(at("actuator"))?;
     match spec.mode {
         ModeSpec::Position => {
-            PositionController::design(&params, spec.design.kind, h, spec.design.factor)?;
+            PositionController::design(&params, spec.design.kind, h, spec.design.factor)
+                .map_err(at("design"))?;
         }
         ModeSpec::Velocity { amplitude, angular_frequency } => {
             VelocityController::design(
@@ -253,12 +335,11 @@ pub fn validate(spec: &ScenarioSpec) -> Result<()> {
                 h,
                 spec.design.factor,
                 SineReference { amplitude, angular_frequency },
-            )?
-            .gain_at(0.0)?;
+            )
+            .and_then(|c| c.gain_at(0.0))
+            .map_err(at("mode"))?;
         }
     }
-    if identify::needed(spec).is_none() {
-        design::design(spec, None)?;
-    }
+    design::check(spec).map_err(at("compensator"))?;
     Ok(())
 }

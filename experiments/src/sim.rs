@@ -56,7 +56,6 @@ use observers::{FrictionObserver, ObserverInput};
 
 use crate::error::{ExperimentError, Result};
 use crate::metric::{CostAccumulator, CostParts, Divergence, check_divergence};
-use crate::output::TimeSeries;
 
 /// What the cost of a mode is measured on (SPEC §6): the true state of the mode, its
 /// reference and its LQ weights. Separate from the controller, which only sees measurements.
@@ -267,83 +266,6 @@ impl Recorder for NoRecorder {
     }
     fn record(&mut self, _k: usize, _sample: &SampleRecord) -> Result<()> {
         Ok(())
-    }
-}
-
-/// Column names of [`TraceRecorder`]'s series, in order.
-pub const TRACE_COLUMNS: [&str; 13] = [
-    "t",
-    "theta",
-    "theta_dot",
-    "phi",
-    "phi_dot",
-    "reference",
-    "v",
-    "u",
-    "friction",
-    "friction_estimate",
-    "observer_estimate",
-    "friction_state",
-    "observer_state",
-];
-
-impl SampleRecord {
-    /// The record as one row of [`TRACE_COLUMNS`].
-    pub fn row(&self) -> [f64; 13] {
-        let x = &self.state;
-        [
-            self.t,
-            x.theta,
-            x.theta_dot,
-            x.phi,
-            x.phi_dot,
-            self.reference,
-            self.v,
-            self.u,
-            self.friction,
-            self.friction_estimate,
-            self.observer_estimate,
-            x.friction_state,
-            self.observer_state,
-        ]
-    }
-}
-
-/// Keeps every `every`-th sample as a row of [`TRACE_COLUMNS`] in memory.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TraceRecorder {
-    every: usize,
-    series: TimeSeries,
-}
-
-impl TraceRecorder {
-    /// Records samples `0, every, 2·every, …`, with room for `capacity` rows.
-    ///
-    /// # Errors
-    /// [`ExperimentError::InvalidParameter`] for `every = 0`.
-    pub fn new(every: usize, capacity: usize) -> Result<Self> {
-        if every == 0 {
-            return Err(ExperimentError::InvalidParameter {
-                name: "record_every",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
-        }
-        Ok(Self { every, series: TimeSeries::new(&TRACE_COLUMNS, capacity) })
-    }
-
-    /// The recorded series.
-    pub fn into_series(self) -> TimeSeries {
-        self.series
-    }
-}
-
-impl Recorder for TraceRecorder {
-    fn wants(&self, k: usize) -> bool {
-        k % self.every == 0
-    }
-    fn record(&mut self, _k: usize, sample: &SampleRecord) -> Result<()> {
-        self.series.push(&sample.row())
     }
 }
 

@@ -30,6 +30,44 @@ fn default_dead_zone() -> f64 {
     0.01
 }
 
+/// Longest scenario id (bytes).
+pub const MAX_ID_LEN: usize = 100;
+
+/// Checks that `id` is one safe file-name component: 1 to [`MAX_ID_LEN`] ASCII letters,
+/// digits, `-`, `_` or `.`, starting with a letter or digit (so no `..`, no path separator,
+/// no hidden or absolute name). The id names the scenario's output files.
+///
+/// # Errors
+/// [`crate::ExperimentError::InvalidId`].
+pub fn check_id(id: &str) -> crate::Result<()> {
+    let bad = |reason| Err(crate::ExperimentError::InvalidId { id: id.to_owned(), reason });
+    if id.is_empty() || id.len() > MAX_ID_LEN {
+        return bad("must be 1 to 100 characters long");
+    }
+    if !id.bytes().all(|b| b.is_ascii_alphanumeric() || matches!(b, b'-' | b'_' | b'.')) {
+        return bad("may only contain ASCII letters, digits, '-', '_' and '.'");
+    }
+    if !id.as_bytes().first().is_some_and(u8::is_ascii_alphanumeric) {
+        return bad("must start with a letter or a digit");
+    }
+    Ok(())
+}
+
+/// Checks that the ids of one run are valid and distinct.
+///
+/// # Errors
+/// [`crate::ExperimentError::InvalidId`] or [`crate::ExperimentError::DuplicateId`].
+pub fn check_ids<'a>(ids: impl IntoIterator<Item = &'a str>) -> crate::Result<()> {
+    let mut seen = std::collections::BTreeSet::new();
+    for id in ids {
+        check_id(id)?;
+        if !seen.insert(id) {
+            return Err(crate::ExperimentError::DuplicateId { id: id.to_owned() });
+        }
+    }
+    Ok(())
+}
+
 /// A complete description of one run (SPEC §5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
