@@ -49,11 +49,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     result
 }
 
-/// The CSV cells of one row: Rust's shortest round-trip formatting of each value.
-pub fn csv_cells(row: &[f64]) -> impl Iterator<Item = String> + '_ {
-    row.iter().map(f64::to_string)
-}
-
 /// A sampled time series with named columns of equal length, written as CSV.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TimeSeries {
@@ -140,7 +135,7 @@ impl TimeSeries {
             row.extend(
                 self.columns.iter().map(|c| c.get(i).map_or_else(String::new, f64::to_string)),
             );
-            // (the same cells as `csv_cells`, so a streamed trace has these bytes)
+            // (`TraceRecorder::streaming` writes the same cells)
             w.write_record(&row).map_err(ser)?;
         }
         w.into_inner()

@@ -2,12 +2,13 @@
 //! memory or streamed to a CSV file with a thinned copy in memory for figures, so that a
 //! long run's memory does not grow with its horizon.
 
+use std::fmt::Write as _;
 use std::fs;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use crate::error::{ExperimentError, Result};
-use crate::output::{TimeSeries, csv_cells};
+use crate::output::TimeSeries;
 use crate::sim::{Recorder, SampleRecord};
 
 /// Column names of a trace, in order.
@@ -58,6 +59,7 @@ pub const MAX_MEMORY_ROWS: usize = 1_000_000;
 pub const FIGURE_ROWS: usize = 4096;
 
 struct CsvFile {
+    cell: String,
     tmp: PathBuf,
     path: PathBuf,
     writer: csv::Writer<BufWriter<fs::File>>,
@@ -146,7 +148,12 @@ impl TraceRecorder {
             stride: 1,
             recorded: 0,
             max_rows: 2 * FIGURE_ROWS,
-            file: Some(CsvFile { tmp, path: path.to_path_buf(), writer }),
+            file: Some(CsvFile {
+                cell: String::with_capacity(32),
+                tmp,
+                path: path.to_path_buf(),
+                writer,
+            }),
         })
     }
 
@@ -156,7 +163,9 @@ impl TraceRecorder {
     /// # Errors
     /// Flushing or renaming the file failed.
     pub fn finish(self) -> Result<(TimeSeries, Option<PathBuf>)> {
-        let Some(CsvFile { tmp, path, writer }) = self.file else { return Ok((self.series, None)) };
+        let Some(CsvFile { tmp, path, writer, .. }) = self.file else {
+            return Ok((self.series, None));
+        };
         let done = (|| {
             let buf = writer.into_inner().map_err(|e| serialise(&e.into_error().into()))?;
             let file = buf
@@ -189,7 +198,14 @@ impl Recorder for TraceRecorder {
     fn record(&mut self, _k: usize, sample: &SampleRecord) -> Result<()> {
         let row = sample.row();
         if let Some(f) = &mut self.file {
-            f.writer.write_record(csv_cells(&row)).map_err(|e| serialise(&e))?;
+            // One reused buffer per cell (no allocation per value); the same text as
+            // `TimeSeries::to_csv`, Rust's shortest round-trip `Display` of an f64.
+            for x in row {
+                f.cell.clear();
+                let _ = write!(f.cell, "{x}");
+                f.writer.write_field(f.cell.as_bytes()).map_err(|e| serialise(&e))?;
+            }
+            f.writer.write_record(None::<&[u8]>).map_err(|e| serialise(&e))?;
         }
         if self.recorded % self.stride == 0 {
             self.series.push(&row)?;

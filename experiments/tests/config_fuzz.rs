@@ -1,0 +1,249 @@
+//! Hostile configs (issue 15): random mutations of the example config and of every registered
+//! scenario's TOML. Each mutated file is either refused with a typed error or accepted, and
+//! an accepted one runs (over a few samples) to a result — ok, diverged or failed — with
+//! nothing written outside the output folder. No case may panic.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
+
+use std::path::{Path, PathBuf};
+
+use experiments::identify::{IdentificationKind, needed};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, FileFailurePersistence, RngAlgorithm, RngSeed, TestRunner};
+
+fn bases() -> Vec<String> {
+    let mut out: Vec<String> = experiments::registry::all()
+        .iter()
+        .map(|s| experiments::config::to_toml(s).unwrap())
+        .collect();
+    out.push(
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/example.toml"))
+            .unwrap(),
+    );
+    out
+}
+
+const HOSTILE_NUMBERS: [&str; 12] = [
+    "0",
+    "-1",
+    "1e308",
+    "-1e308",
+    "nan",
+    "inf",
+    "-inf",
+    "1e-300",
+    "4294967296",
+    "-0.0",
+    "1e12",
+    "3",
+];
+const HOSTILE_STRINGS: [&str; 8] =
+    ["\"../../escaped\"", "\"/tmp/abs\"", "\"\"", "\"none\"", "\"x\"", "\"lugre\"", "1", "[]"];
+
+#[derive(Debug, Clone)]
+enum Mutation {
+    /// Replace the value of line `line % n` by a hostile number or string.
+    Value { line: usize, with: usize, string: bool },
+    /// Delete a line.
+    Delete { line: usize },
+    /// Duplicate a line.
+    Duplicate { line: usize },
+    /// Insert an unknown key after a line.
+    Insert { line: usize },
+    /// Cut the text at a byte.
+    Truncate { at: usize },
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        4 => (any::<usize>(), 0..HOSTILE_NUMBERS.len(), any::<bool>())
+            .prop_map(|(line, with, string)| Mutation::Value { line, with, string }),
+        1 => any::<usize>().prop_map(|line| Mutation::Delete { line }),
+        1 => any::<usize>().prop_map(|line| Mutation::Duplicate { line }),
+        1 => any::<usize>().prop_map(|line| Mutation::Insert { line }),
+        1 => any::<usize>().prop_map(|at| Mutation::Truncate { at }),
+    ]
+}
+
+fn apply(text: &str, mutations: &[Mutation]) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    for m in mutations {
+        let n = lines.len().max(1);
+        match *m {
+            Mutation::Value { line, with, string } => {
+                if let Some(l) = lines.get_mut(line % n) {
+                    if let Some((key, _)) = l.split_once('=') {
+                        let v = if string {
+                            HOSTILE_STRINGS[with % HOSTILE_STRINGS.len()]
+                        } else {
+                            HOSTILE_NUMBERS[with]
+                        };
+                        *l = format!("{key}= {v}");
+                    }
+                }
+            }
+            Mutation::Delete { line } => {
+                if !lines.is_empty() {
+                    lines.remove(line % n);
+                }
+            }
+            Mutation::Duplicate { line } => {
+                if let Some(l) = lines.get(line % n).cloned() {
+                    lines.insert(line % n, l);
+                }
+            }
+            Mutation::Insert { line } => lines.insert(line % n, "frobnicate = 1".into()),
+            Mutation::Truncate { at } => {
+                let joined = lines.join("\n");
+                let mut cut = at % (joined.len() + 1);
+                while !joined.is_char_boundary(cut) {
+                    cut -= 1;
+                }
+                lines = joined[..cut].lines().map(str::to_owned).collect();
+            }
+        }
+    }
+    lines.join("\n")
+}
+
+fn listing(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn mutated_configs_are_refused_or_run_never_panic() {
+    let bases = bases();
+    let root = std::env::temp_dir().join(format!("furuta-fuzz-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let before = listing(&root);
+    let mut runner = TestRunner::new(Config {
+        cases: 3000,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(2004),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Off)),
+        ..Config::default()
+    });
+    let (accepted, ran) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    let strategy = (0..bases.len(), prop::collection::vec(mutation(), 1..4));
+    runner
+        .run(&strategy, |(b, mutations)| {
+            let text = apply(&bases[b], &mutations);
+            let parsed = std::panic::catch_unwind(|| {
+                experiments::config::parse(&text, Path::new("fuzz.toml"))
+            });
+            let Ok(parsed) = parsed else {
+                return Err(TestCaseError::fail(format!("parse panicked on:\n{text}")));
+            };
+            let Ok(mut spec) = parsed else { return Ok(()) };
+            accepted.set(accepted.get() + 1);
+            // Run the accepted ones over a few samples (the staged LuGre identification has
+            // its own, fixed experiments: parse and validation only for those).
+            if needed(&spec) == Some(IdentificationKind::LuGre) || ran.get() >= 400 {
+                return Ok(());
+            }
+            spec.horizon = 5.0 * spec.sample_period;
+            spec.identification_horizon = spec.horizon;
+            let out = root.join("out");
+            let result = std::panic::catch_unwind(|| {
+                let staged = experiments::outdir::OutputDir::prepare(&out)?;
+                let r = experiments::runs::run_specs_into(
+                    std::slice::from_ref(&spec),
+                    false,
+                    &|| {},
+                    staged.path(),
+                )?;
+                staged.commit()?;
+                Ok::<_, experiments::ExperimentError>(r)
+            });
+            ran.set(ran.get() + 1);
+            match result {
+                Err(_) => Err(TestCaseError::fail(format!("run panicked on:\n{text}"))),
+                Ok(Err(e)) => Err(TestCaseError::fail(format!("run set error {e} on:\n{text}"))),
+                Ok(Ok(r)) => {
+                    prop_assert_eq!(r.len(), 1);
+                    for f in listing(&out) {
+                        prop_assert!(f.starts_with(&out));
+                    }
+                    Ok(())
+                }
+            }
+        })
+        .unwrap();
+    // Only the output folder appeared beside the nothing that was there.
+    let after: Vec<PathBuf> = listing(&root).into_iter().filter(|p| !before.contains(p)).collect();
+    assert!(after.iter().all(|p| p.ends_with("out")), "{after:?}");
+    eprintln!("{} accepted, {} ran", accepted.get(), ran.get());
+    assert!(
+        accepted.get() > 100 && ran.get() > 100,
+        "{} accepted, {} ran",
+        accepted.get(),
+        ran.get()
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn streamed_traces_have_the_in_memory_bytes() {
+    let spec = experiments::registry::find("sim-static-rls-pos").unwrap();
+    let memory = experiments::scenario::run(&spec).unwrap();
+    let dir = std::env::temp_dir().join(format!("furuta-stream-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let streamed =
+        experiments::runs::run_specs_into(std::slice::from_ref(&spec), false, &|| {}, &dir)
+            .unwrap();
+    assert_eq!(
+        std::fs::read(dir.join("sim-static-rls-pos.csv")).unwrap(),
+        memory.trace.to_csv().unwrap()
+    );
+    assert_eq!(
+        std::fs::read(dir.join("sim-static-rls-pos-identification.csv")).unwrap(),
+        memory.identification_trace.unwrap().to_csv().unwrap()
+    );
+    // 2001 rows: below the thinning threshold (compared as CSV: the trace holds NaN).
+    assert!(streamed[0].trace.to_csv().unwrap() == memory.trace.to_csv().unwrap());
+    assert_eq!(streamed[0].summary.deterministic(), memory.summary.deterministic());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn long_runs_stream_with_bounded_memory() {
+    // A 20 000 s run: 2e6 trace rows streamed to CSV; the thinned copy in memory stays small.
+    let mut spec = experiments::registry::find("sim-nofric-pos").unwrap();
+    spec.id = "long".into();
+    spec.sample_period = 0.01;
+    spec.horizon = 20_000.0;
+    spec.substeps = Some(1);
+    let dir = std::env::temp_dir().join(format!("furuta-long-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let before = rss_kib();
+    let r = experiments::runs::run_specs_into(std::slice::from_ref(&spec), false, &|| {}, &dir)
+        .unwrap();
+    let peak = peak_rss_kib();
+    assert!(r[0].trace.len() <= 2 * experiments::trace::FIGURE_ROWS, "{}", r[0].trace.len());
+    let bytes = std::fs::metadata(dir.join("long.csv")).unwrap().len();
+    assert!(bytes > 2_000_000 * 50, "{bytes}");
+    // The in-memory library path refuses the same run before allocating.
+    assert!(experiments::scenario::run(&spec).is_err());
+    if let (Some(before), Some(peak)) = (before, peak) {
+        assert!(peak.saturating_sub(before) < 100 * 1024, "RSS grew {} KiB", peak - before);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn status_kib(field: &str) -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with(field))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+fn rss_kib() -> Option<u64> {
+    status_kib("VmRSS:")
+}
+
+fn peak_rss_kib() -> Option<u64> {
+    status_kib("VmHWM:")
+}
