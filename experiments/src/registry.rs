@@ -73,10 +73,11 @@ fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec
         ),
         (
             "sim-static-rls",
-            "filtered static friction, static map identified by RLS",
+            "filtered static friction, static map identified by RLS (one pair per direction)",
             SIM_STATIC,
             CompensatorSpec::StaticMap {
-                parameters: StaticSource::Identified { per_direction: false },
+                // SPEC §4.2: a separate fit for each direction of motion.
+                parameters: StaticSource::Identified { per_direction: true },
                 dead_zone: 0.01,
             },
         ),

@@ -367,10 +367,21 @@ pub fn write_golden(dir: &Path) -> Result<String> {
     .write(dir, "golden-presliding")
     .map_err(err)?;
     let max_disp = p.displacement.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let max_speed = p.velocity.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let c = golden::PreslidingConfig::default();
     let _ = writeln!(
         md,
-        "- Presliding: force ramped to 1.425 N and back; peak displacement {:.3} µm (no gross sliding). ![](golden-presliding.png)",
-        max_disp * 1e6
+        "- Presliding: a unit mass at rest with the 1995 paper's LuGre friction; the applied \
+         force follows the piecewise-linear profile 0 → {p} N → −{p} N → {p} N → 0, each ramp \
+         between 0 and ±{p} N taking {r} s ({total} s in all, below fs = 1.5 N throughout), \
+         integrated with steps of {step:e} s. Peak displacement {:.3} µm and peak speed \
+         {:.2e} m/s: a spring-like hysteresis loop, no gross sliding. ![](golden-presliding.png)",
+        max_disp * 1e6,
+        max_speed,
+        p = c.peak_force,
+        r = c.ramp_time,
+        total = 6.0 * c.ramp_time,
+        step = c.step,
     );
     // 2. Frictional lag.
     let loops = golden::frictional_lag(&[1.0, 10.0, 25.0]);
@@ -518,7 +529,11 @@ pub fn report_markdown(
     );
     let _ = writeln!(
         md,
-        "| scenario | J (pos) | J (vel) | identified (pos) |\n| --- | --- | --- | --- |"
+        "`J = J_state + J_control` (SPEC §6): the state part `(1/T) Σ h xᵀQx` and the control part `(1/T) Σ h R u²`. Where the control part dominates, a compensator that supplies the friction torque pays for it in `R u²` whatever it does to the state: this is why the perfect-knowledge oracle can lose to PI on `J` while holding the state closer.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| scenario | J (pos) | J_state / J_control (pos) | J (vel) | J_state / J_control (vel) | identified (pos) |\n| --- | --- | --- | --- | --- | --- |"
     );
     let stems: Vec<String> = results
         .iter()
@@ -531,13 +546,28 @@ pub fn report_markdown(
         md,
         "\n## Virtual lab (SPEC §5.2)\n\nThe lab is calibrated on `lab-none-pos` only (see `experiments::lab`).\n"
     );
+    let _ = writeln!(md, "{}", lab_assumptions());
     let _ = writeln!(
         md,
-        "| scenario | thesis J (pos) | J (pos) | J (vel) | identified (pos) |\n| --- | --- | --- | --- | --- |"
+        "Single runs (noise seed {}); the lab's position-mode J moves by about ±2 % with rounding-level changes and between noise seeds, so differences of a few percent are not significant (the study below reports means with standard errors over seeds).\n",
+        crate::lab::SEED
+    );
+    let _ = writeln!(
+        md,
+        "| scenario | thesis J (pos) | J (pos) | deviation (pos) | J_state / J_control (pos) | J (vel) | identified (pos) |\n| --- | --- | --- | --- | --- | --- | --- |"
     );
     for stem in stems.iter().filter(|s| s.starts_with("lab-")) {
         row(&mut md, results, stem, &TableKind::Lab(thesis_lab_j(stem)));
     }
+    let _ = writeln!(md);
+    for sentence in lab_comparison(results) {
+        let _ = writeln!(md, "- {sentence}");
+    }
+    let _ = writeln!(
+        md,
+        "\nThe lab's identified friction (figure 14, the `identified` column) is in units of the *commanded* torque: the §4.1 estimator and the RLS fit see the command `u`, not the torque the motor delivers (`{} u`, the actuator gain the estimator cannot know), so identified levels are the plant's divided by that gain.",
+        crate::lab::ACTUATOR_GAIN
+    );
     let others: Vec<&ScenarioResult> = results
         .iter()
         .filter(|r| !r.summary.id.ends_with("-pos") && !r.summary.id.ends_with("-vel"))
@@ -572,6 +602,19 @@ enum TableKind {
     Lab(Option<f64>),
 }
 
+fn split(r: Option<&ScenarioResult>) -> String {
+    match r.map(|r| (r.summary.j_state, r.summary.j_control)) {
+        Some((Some(x), Some(u))) => format!("{x:.4} / {u:.4}"),
+        _ => "-".to_owned(),
+    }
+}
+
+/// `ours − thesis` as `+0.012 (+1.0 %)`.
+pub fn deviation(ours: f64, thesis: f64) -> String {
+    let d = ours - thesis;
+    format!("{d:+.3} ({:+.1} %)", 100.0 * d / thesis)
+}
+
 fn row(md: &mut String, results: &[ScenarioResult], stem: &str, table: &TableKind) {
     let pos = find(results, &format!("{stem}-pos"));
     let vel = find(results, &format!("{stem}-vel"));
@@ -588,13 +631,110 @@ fn row(md: &mut String, results: &[ScenarioResult], stem: &str, table: &TableKin
         .unwrap_or_default();
     match table {
         TableKind::Simulation => {
-            let _ = writeln!(md, "| {stem} | {} | {} | {ident} |", j(pos), j(vel));
+            let _ = writeln!(
+                md,
+                "| {stem} | {} | {} | {} | {} | {ident} |",
+                j(pos),
+                split(pos),
+                j(vel),
+                split(vel)
+            );
         }
         TableKind::Lab(t) => {
+            let dev = match (t, pos.and_then(|r| r.summary.j)) {
+                (Some(t), Some(ours)) => deviation(ours, *t),
+                _ => "-".to_owned(),
+            };
             let t = t.map_or("-".to_owned(), |t| format!("{t:.3}"));
-            let _ = writeln!(md, "| {stem} | {t} | {} | {} | {ident} |", j(pos), j(vel));
+            let _ = writeln!(
+                md,
+                "| {stem} | {t} | {} | {dev} | {} | {} | {ident} |",
+                j(pos),
+                split(pos),
+                j(vel)
+            );
         }
     }
+}
+
+/// The lab's assumed parameters as a Markdown table (the effects [`crate::lab`] models).
+fn lab_assumptions() -> String {
+    let spec = crate::registry::find("lab-none-pos").ok();
+    let mut md = String::from("| lab parameter | value |\n| --- | --- |\n");
+    let mut row = |k: &str, v: String| {
+        let _ = writeln!(md, "| {k} | {v} |");
+    };
+    if let Some(s) = spec {
+        row("sample period h", format!("{} s, ZOH + DARE design", s.sample_period));
+        row("state-feedback factor", format!("{}", s.design.factor));
+        row("actuator gain", format!("{}", s.actuator.gain));
+        row(
+            "encoders",
+            s.sensors
+                .encoder_counts_per_rev
+                .map_or_else(|| "exact angles".to_owned(), |c| format!("{c} counts/rev")),
+        );
+        row("sensor noise std (θ, θ̇, φ, φ̇)", format!("{:?}", s.sensors.noise_std));
+        row(
+            "bent pendulum (measured θ offset)",
+            format!("{} rad", s.sensors.pendulum_angle_offset),
+        );
+        row(
+            "plant friction",
+            format!("`{}`", serde_json::to_string(&s.friction).unwrap_or_default()),
+        );
+        row("noise seed", format!("{}", s.seed));
+    }
+    md
+}
+
+/// One plain sentence per lab method comparing its position-mode `J` with the thesis's, and
+/// one on the ordering of the methods (how many of the pairs are in the thesis's order, and
+/// which are not).
+pub fn lab_comparison(results: &[ScenarioResult]) -> Vec<String> {
+    let ours: Vec<(&str, f64, f64)> = crate::lab::THESIS_J
+        .iter()
+        .filter_map(|(stem, t)| {
+            find(results, &format!("{stem}-pos")).and_then(|r| r.summary.j).map(|j| (*stem, *t, j))
+        })
+        .collect();
+    comparison_sentences(&ours)
+}
+
+/// The sentences of [`lab_comparison`] for `(stem, thesis J, our J)` triples.
+pub fn comparison_sentences(ours: &[(&str, f64, f64)]) -> Vec<String> {
+    let mut out = Vec::new();
+    for &(stem, t, j) in ours {
+        let rel = (j - t) / t;
+        let verdict = if rel.abs() <= 0.2 { "within" } else { "outside" };
+        out.push(format!(
+            "`{stem}-pos`: J = {j:.3} against the thesis's {t:.3}, {} by {:.0} %, {verdict} a ±20 % band.",
+            if j > t { "higher" } else { "lower" },
+            100.0 * rel.abs()
+        ));
+    }
+    let mut pairs = 0;
+    let mut inverted = Vec::new();
+    for (i, a) in ours.iter().enumerate() {
+        for b in ours.iter().skip(i + 1) {
+            pairs += 1;
+            if (a.1 - b.1).signum() != (a.2 - b.2).signum() {
+                inverted.push(format!("{} vs {}", a.0, b.0));
+            }
+        }
+    }
+    if pairs > 0 {
+        let agree = pairs - inverted.len();
+        out.push(if inverted.is_empty() {
+            format!("All {pairs} pair(s) of methods are in the thesis's order.")
+        } else {
+            format!(
+                "{agree} of the {pairs} pair(s) of methods are in the thesis's order; inverted: {}.",
+                inverted.join(", ")
+            )
+        });
+    }
+    out
 }
 
 /// `cargo xtask run-all`: every registered scenario (in parallel unless `serial`), with a
@@ -636,4 +776,22 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
     write_atomic(&dir.join("report.md"), md.as_bytes())?;
     staged.commit()?;
     Ok(results)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn comparison_sentences_follow_the_numbers() {
+        let s = comparison_sentences(&[("a", 1.0, 1.1), ("b", 0.5, 0.2)]);
+        assert!(s[0].contains("higher by 10 %") && s[0].contains("within"), "{}", s[0]);
+        assert!(s[1].contains("lower by 60 %") && s[1].contains("outside"), "{}", s[1]);
+        assert!(s[2].starts_with("All 1 pair"), "{}", s[2]);
+        // Swap our numbers: the pair is inverted and named.
+        let s = comparison_sentences(&[("a", 1.0, 0.2), ("b", 0.5, 0.55)]);
+        assert!(s[2].starts_with("0 of the 1 pair") && s[2].contains("a vs b"), "{}", s[2]);
+        assert_eq!(deviation(1.267, 1.255), "+0.012 (+1.0 %)");
+        assert_eq!(deviation(0.351, 0.934), "-0.583 (-62.4 %)");
+    }
 }

@@ -61,6 +61,9 @@ fn identification_recovers_the_simulated_friction() {
     let id = &r.summary.identified;
     assert!((id["coulomb_positive"] - 0.1).abs() < 0.005, "{id:?}");
     assert!((id["viscous_positive"] - 0.04).abs() < 0.004, "{id:?}");
+    // One fit per direction (SPEC §4.2): the symmetric plant gives both the same levels.
+    assert!((id["coulomb_negative"] - 0.1).abs() < 0.005, "{id:?}");
+    assert!((id["viscous_negative"] - 0.04).abs() < 0.004, "{id:?}");
     let r = scenario::run(&registry::find("sim-dahl-observer-pos").unwrap()).unwrap();
     let id = &r.summary.identified;
     assert!((id["coulomb"] - 0.1).abs() < 0.005, "{id:?}");
