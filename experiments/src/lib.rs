@@ -97,3 +97,8 @@ pub mod runs;
 pub mod study;
 
 pub use error::{ExperimentError, Result};
+
+// The README's examples are compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
