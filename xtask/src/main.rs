@@ -7,6 +7,8 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 
+mod downstream;
+
 #[derive(Debug, Parser)]
 #[command(name = "xtask", about = "Workspace automation")]
 struct Cli {
@@ -25,6 +27,13 @@ enum Command {
         #[arg(long)]
         serial: bool,
     },
+    /// Build and run a scratch crate against each library crate alone, with another
+    /// nalgebra version than the workspace's (the crates' re-exports must make that work).
+    DownstreamCheck {
+        /// Scratch folder (default: target/downstream-check in the workspace).
+        #[arg(long)]
+        dir: Option<PathBuf>,
+    },
 }
 
 fn main() {
@@ -37,6 +46,22 @@ fn main() {
         }
     };
     match cli.command {
+        Command::DownstreamCheck { dir } => {
+            let dir = dir.unwrap_or_else(|| {
+                downstream::workspace_root().join("target").join("downstream-check")
+            });
+            match downstream::check(&downstream::workspace_root(), &dir) {
+                Ok(lines) => {
+                    for l in lines {
+                        println!("{l}");
+                    }
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    std::process::exit(1);
+                }
+            }
+        }
         Command::RunAll { out, serial } => {
             let dir = out.unwrap_or_else(experiments::report::run_all_dir);
             let start = Instant::now();
