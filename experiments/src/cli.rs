@@ -5,6 +5,7 @@
 //! furuta run ID… [--out DIR] [--no-figures]
 //! furuta run --config FILE.toml [--out DIR]
 //! furuta design --mode position|velocity [--omega0 W] [--sample H] [--json]
+//! furuta sweep plan FILE | run FILE [--shard K/N] [--out DIR] | merge DIR… --out DIR
 //! ```
 
 use std::path::PathBuf;
@@ -62,6 +63,12 @@ pub enum Command {
         /// Print one JSON object {"S", "L", "poles"}.
         #[arg(long)]
         json: bool,
+    },
+    /// Declarative sweeps: plan, run a shard (resumable), merge shards.
+    Sweep {
+        /// What to do with the sweep.
+        #[command(subcommand)]
+        command: crate::sweep::cli::SweepCommand,
     },
 }
 
@@ -209,6 +216,7 @@ pub fn run_cli(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Sweep { command } => crate::sweep::cli::run(command),
         Command::Run { ids, config, out, no_figures } => {
             let mut specs: Vec<ScenarioSpec> =
                 ids.iter().map(|id| crate::registry::find(id)).collect::<Result<_>>()?;

@@ -76,6 +76,9 @@ pub enum ExperimentError {
         /// The backend's message.
         reason: String,
     },
+    /// A sweep file, shard, sweep output folder or merge is invalid ([`crate::sweep`]).
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::SweepError),
 }
 
 /// Result alias of the crate.

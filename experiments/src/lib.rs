@@ -70,5 +70,6 @@ pub mod scenario;
 pub mod sim;
 pub mod spec;
 pub mod study;
+pub mod sweep;
 
 pub use error::{ExperimentError, Result};
