@@ -332,8 +332,9 @@ impl Sweep {
         }
         let template_span = raw.template.span();
         let template_at = line_column(text, template_span.start);
-        let template = resolve_template(raw.template.into_inner())
-            .map_err(|reason| err(Some(template_span.clone()), reason))?;
+        let template = resolve_template(raw.template.into_inner()).map_err(|reason| {
+            err(Some(scenario_key(text, template_span.clone()).unwrap_or(template_span)), reason)
+        })?;
         let seeds = match &raw.sweep.seeds {
             None => vec![match template.get("seed") {
                 Some(Value::Integer(s)) => u64::try_from(*s).unwrap_or(0),
@@ -723,6 +724,27 @@ impl Sweep {
             reason: e.to_string(),
         })
     }
+}
+
+/// The span of the `scenario = …` value of the template table starting at `span`, if it is
+/// written there.
+fn scenario_key(text: &str, span: std::ops::Range<usize>) -> Option<std::ops::Range<usize>> {
+    let body = text.get(span.start..)?;
+    let mut offset = span.start;
+    for (n, line) in body.split_inclusive('\n').enumerate() {
+        let trimmed = line.trim_start();
+        if n > 0 && trimmed.starts_with('[') {
+            break;
+        }
+        if let Some(rest) = trimmed.strip_prefix("scenario") {
+            if let Some(value) = rest.trim_start().strip_prefix('=') {
+                let start = offset + line.len() - value.trim_start().len();
+                return Some(start..start + 1);
+            }
+        }
+        offset += line.len();
+    }
+    None
 }
 
 fn resolve_template(mut t: Table) -> core::result::Result<Table, String> {

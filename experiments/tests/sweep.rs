@@ -1,0 +1,433 @@
+//! Declarative sweeps (issue 17): plan order, sharding, merge (byte-identical to the unsharded
+//! run), refusals of overlaps, gaps and mismatched sweeps, resume, file errors with positions.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use experiments::ExperimentError;
+use experiments::sweep::{RunOptions, Shard, Sweep, SweepError, merge::merge, run_shard};
+
+fn sweeps_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps")
+}
+
+fn smoke() -> Sweep {
+    Sweep::load(&sweeps_dir().join("smoke.toml")).unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("furuta-sweep-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&d);
+    fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(sweep: &Sweep, shard: &str, out: &Path) -> experiments::sweep::RunReport {
+    run_shard(sweep, &RunOptions::new(shard.parse().unwrap(), out)).unwrap()
+}
+
+fn read(p: impl AsRef<Path>) -> Vec<u8> {
+    let p = p.as_ref();
+    fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn sweep_error(e: ExperimentError) -> SweepError {
+    match e {
+        ExperimentError::Sweep(s) => s,
+        other => panic!("not a sweep error: {other}"),
+    }
+}
+
+#[test]
+fn cells_are_the_factorial_product_in_file_order_seed_innermost() {
+    let s = smoke();
+    assert_eq!(s.len(), 18);
+    let c = s.cell(4).unwrap();
+    assert_eq!(c.id, "smoke-cell0004");
+    assert_eq!(s.key_fields(&c), ["4", "none", "0.01", "2004"]);
+    let c = s.cell(18).unwrap();
+    assert_eq!(s.key_fields(&c), ["18", "dahl-observer", "0.01", "2006"]);
+    assert!(s.cell(0).is_none() && s.cell(19).is_none());
+    let spec = s.cell_spec(&s.cell(8).unwrap()).unwrap();
+    assert_eq!(spec.id, "smoke-cell0008");
+    assert_eq!(spec.seed, 2005);
+    assert_eq!(spec.sample_period, 0.005);
+    assert_eq!(spec.horizon, 1.0);
+    assert_eq!(spec.identification_horizon, 1.0);
+    assert_eq!(
+        s.columns(),
+        ["cell", "method", "h", "seed", "status", "J", "samples", "identified.sigma0"]
+    );
+    let plan = String::from_utf8(s.plan_csv().unwrap()).unwrap();
+    assert_eq!(plan.lines().count(), 19);
+    assert_eq!(plan.lines().nth(1), Some("1,smoke-cell0001,none,0.005,2004"));
+}
+
+#[test]
+fn every_sweep_file_in_the_repository_is_valid() {
+    let mut n = 0;
+    for entry in fs::read_dir(sweeps_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let s = Sweep::load(&path).unwrap();
+            s.validate().unwrap();
+            let expected = match s.name.as_str() {
+                "smoke" => 18,
+                "lab-methods" => 40,
+                "observer-study" => 5 * 3 * 2 * 56 * 4,
+                "observer-study-factor2" => 3 * 2 * 5 * 4,
+                other => panic!("unexpected sweep {other}"),
+            };
+            assert_eq!(s.len(), expected, "{}", path.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 4, "{n} sweep files");
+    // The lab-methods sweep's first cell of each method is the registry scenario.
+    let s = Sweep::load(&sweeps_dir().join("lab-methods.toml")).unwrap();
+    for (i, id) in [(1, "lab-none-pos"), (17, "lab-pi-pos"), (33, "lab-dahl-observer-pos")] {
+        let mut spec = s.cell_spec(&s.cell(i).unwrap()).unwrap();
+        spec.id = id.to_owned();
+        let mut registry = experiments::registry::find(id).unwrap();
+        registry.description.clone_from(&spec.description);
+        assert_eq!(spec, registry, "cell {i}");
+    }
+}
+
+#[test]
+fn three_shards_merge_to_the_unsharded_bytes() {
+    let s = smoke();
+    let root = tmp("merge");
+    let full = root.join("full");
+    let r = run(&s, "1/1", &full);
+    assert!(r.complete);
+    assert_eq!((r.ran, r.skipped, r.shard_cells), (18, 0, 18));
+    let shards: Vec<PathBuf> = (1..=3).map(|k| root.join(format!("shard-{k}"))).collect();
+    for (k, dir) in shards.iter().enumerate() {
+        let r = run(&s, &format!("{}/3", k + 1), dir);
+        assert_eq!(r.shard_cells, 6);
+    }
+    let text = String::from_utf8(read(shards[1].join("cells.csv"))).unwrap();
+    let cells: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(cells, ["2", "5", "8", "11", "14", "17"]);
+    // Shards given in any order.
+    let merged = root.join("merged");
+    let order = [shards[2].clone(), shards[0].clone(), shards[1].clone()];
+    let m = merge(&order, &merged).unwrap();
+    assert_eq!((m.shards, m.cells), (3, 18));
+    assert_eq!(read(merged.join("cells.csv")), read(full.join("cells.csv")));
+    assert_eq!(read(merged.join("manifest.json")), read(full.join("manifest.json")));
+    // The CSV: header, 18 rows, every run finished, numbers round-trip.
+    let text = String::from_utf8(read(full.join("cells.csv"))).unwrap();
+    assert_eq!(text.lines().count(), 19);
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[4], "ok", "{line}");
+        let j: f64 = f[5].parse().unwrap();
+        assert!(j > 0.0 && j.is_finite());
+        assert_eq!(j.to_string(), f[5]);
+        assert_eq!(f[7].is_empty(), f[1] != "dahl-observer", "{line}");
+    }
+    fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn thread_count_does_not_change_the_bytes() {
+    let s = smoke();
+    let root = tmp("threads");
+    for t in [1, 2] {
+        let options = RunOptions {
+            threads: Some(t),
+            ..RunOptions::new(Shard::ALL, root.join(t.to_string()))
+        };
+        run_shard(&s, &options).unwrap();
+    }
+    assert_eq!(read(root.join("1/cells.csv")), read(root.join("2/cells.csv")));
+    fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn merge_refuses_overlaps_gaps_and_other_sweeps() {
+    let s = smoke();
+    let root = tmp("refuse");
+    let a = root.join("a");
+    let b = root.join("b");
+    run(&s, "1/2", &a);
+    run(&s, "2/2", &b);
+    let out = root.join("out");
+    // Gap: one shard of two.
+    match sweep_error(merge(std::slice::from_ref(&a), &out).unwrap_err()) {
+        SweepError::Gap { missing, total, first_missing } => {
+            assert_eq!((missing, total), (9, 18));
+            assert_eq!(first_missing[..3], [2, 4, 6]);
+        }
+        other => panic!("{other}"),
+    }
+    // Overlap: a shard twice, and the whole sweep with a shard.
+    let full = root.join("full");
+    run(&s, "1/1", &full);
+    match sweep_error(merge(&[a.clone(), b.clone(), full.clone()], &out).unwrap_err()) {
+        SweepError::Overlap { cell, first, second } => {
+            assert_eq!(cell, 1);
+            assert_eq!((first, second), (a.clone(), full.clone()));
+        }
+        other => panic!("{other}"),
+    }
+    // Another sweep file (one seed fewer): refused by its hash.
+    let text = fs::read_to_string(sweeps_dir().join("smoke.toml"))
+        .unwrap()
+        .replace("seeds = [2004, 2005, 2006]", "seeds = [2004, 2005]");
+    let other_file = root.join("smoke.toml");
+    fs::write(&other_file, text).unwrap();
+    let other = Sweep::load(&other_file).unwrap();
+    assert_ne!(other.hash(), s.hash());
+    let c = root.join("c");
+    run(&other, "2/2", &c);
+    let e = sweep_error(merge(&[a.clone(), c.clone()], &out).unwrap_err());
+    match &e {
+        SweepError::Mismatch { field, dir, .. } => {
+            assert_eq!(*field, "sweep_hash");
+            assert_eq!(dir, &c);
+        }
+        other => panic!("{other}"),
+    }
+    assert!(e.to_string().contains("not of the same sweep"), "{e}");
+    // A damaged shard: a row removed from cells.csv but still listed in the manifest.
+    let csv = fs::read_to_string(b.join("cells.csv")).unwrap();
+    let cut: String = csv.lines().take(3).flat_map(|l| [l, "\n"]).collect();
+    fs::write(b.join("cells.csv"), cut).unwrap();
+    let e = sweep_error(merge(&[a.clone(), b.clone()], &out).unwrap_err());
+    assert!(matches!(e, SweepError::Output { .. }), "{e}");
+    assert!(!out.exists(), "nothing written on refusal");
+    // A rerun repairs it (resume from the CSV), then the merge succeeds.
+    let r = run(&s, "2/2", &b);
+    assert_eq!((r.skipped, r.ran), (2, 7));
+    merge(&[a, b], &out).unwrap();
+    assert_eq!(read(out.join("cells.csv")), read(full.join("cells.csv")));
+    fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn an_interrupted_shard_resumes_and_a_changed_sweep_is_refused() {
+    let s = smoke();
+    let root = tmp("resume");
+    let dir = root.join("shard");
+    let options =
+        RunOptions { max_cells: Some(4), ..RunOptions::new("1/2".parse().unwrap(), &dir) };
+    let r = run_shard(&s, &options).unwrap();
+    assert_eq!((r.ran, r.skipped, r.complete), (4, 0, false));
+    let m = experiments::sweep::read_manifest(&dir).unwrap().unwrap();
+    assert_eq!(m.done, [1, 3, 5, 7]);
+    assert_eq!((m.shard.as_str(), m.shard_cells, m.total_cells), ("1/2", 9, 18));
+    // Incomplete shards do not merge.
+    let full_b = root.join("b");
+    run(&s, "2/2", &full_b);
+    let e = sweep_error(merge(&[dir.clone(), full_b.clone()], &root.join("m")).unwrap_err());
+    assert!(matches!(e, SweepError::Gap { missing: 5, .. }), "{e}");
+    // The rerun skips the four cells done.
+    let r = run(&s, "1/2", &dir);
+    assert_eq!((r.ran, r.skipped, r.complete), (5, 4, true));
+    let again = run(&s, "1/2", &dir);
+    assert_eq!((again.ran, again.skipped), (0, 9));
+    let fresh = root.join("fresh");
+    run(&s, "1/2", &fresh);
+    assert_eq!(read(dir.join("cells.csv")), read(fresh.join("cells.csv")));
+    assert_eq!(read(dir.join("manifest.json")), read(fresh.join("manifest.json")));
+    // Another shard or another sweep file into the same folder is refused.
+    let e = sweep_error(run_shard(&s, &RunOptions::new("2/2".parse().unwrap(), &dir)).unwrap_err());
+    assert!(e.to_string().contains("holds shard 1/2"), "{e}");
+    let text = fs::read_to_string(sweeps_dir().join("smoke.toml"))
+        .unwrap()
+        .replace("levels = [0.005, 0.01]", "levels = [0.005, 0.02]");
+    let changed = root.join("smoke.toml");
+    fs::write(&changed, text).unwrap();
+    let changed = Sweep::load(&changed).unwrap();
+    let e = sweep_error(
+        run_shard(&changed, &RunOptions::new("1/2".parse().unwrap(), &dir)).unwrap_err(),
+    );
+    assert!(e.to_string().contains("the sweep file changed"), "{e}");
+    // Comments and layout do not change the hash.
+    let text = fs::read_to_string(sweeps_dir().join("smoke.toml")).unwrap();
+    let relaid = format!("# a comment\n{}", text.replace("horizon = 1.0", "horizon   =   1.0 # s"));
+    assert_eq!(Sweep::parse(&relaid, Path::new("smoke.toml")).unwrap().hash(), s.hash());
+    fs::remove_dir_all(&root).unwrap();
+}
+
+fn parse_err(text: &str) -> String {
+    Sweep::parse(text, Path::new("bad.toml")).unwrap_err().to_string()
+}
+
+const HEAD: &str =
+    "[sweep]\nname = \"t\"\nhorizon = 1.0\n\n[template]\nscenario = \"lab-none-pos\"\n";
+
+#[test]
+fn file_errors_name_the_line_and_column() {
+    let e = parse_err(&HEAD.replace("horizon", "horizn"));
+    assert!(e.starts_with("bad.toml:3:1:") && e.contains("unknown field `horizn`"), "{e}");
+    let e = parse_err(&format!(
+        "{HEAD}\n[[factor]]\nname = \"h\"\npath = \"sample_period\"\nlevels = [0.01, -1.0]\n"
+    ));
+    assert!(e.starts_with("bad.toml:11:17:"), "{e}");
+    assert!(e.contains("factor `h` level `-1`"), "{e}");
+    let e = parse_err(&format!(
+        "{HEAD}\n[[factor]]\nname = \"x\"\npath = \"sensors.nois_std\"\nlevels = [1.0]\n"
+    ));
+    assert!(e.starts_with("bad.toml:11:11:") && e.contains("unknown field `nois_std`"), "{e}");
+    let e =
+        parse_err(&format!("{HEAD}\n[[factor]]\nname = \"x\"\npath = \"seed\"\nlevels = [1]\n"));
+    assert!(e.starts_with("bad.toml:10:8:") && e.contains("set by the sweep"), "{e}");
+    let e = parse_err(&HEAD.replace("horizon = 1.0", "outputs = [\"J\", \"wall_time_s\"]"));
+    assert!(e.starts_with("bad.toml:3:17:") && e.contains("unknown output"), "{e}");
+    let e = parse_err(&HEAD.replace("lab-none-pos", "lab-nope"));
+    assert!(e.starts_with("bad.toml:6:12:") && e.contains("unknown scenario id"), "{e}");
+    let e = parse_err(&HEAD.replace("horizon = 1.0", "seeds = { first = 1, cont = 2 }"));
+    assert!(e.starts_with("bad.toml:3:9:") && e.contains("cont"), "{e}");
+    let e = parse_err(&format!(
+        "{HEAD}\n[[factor]]\nname = \"h\"\npath = \"sample_period\"\nlevels = [0.01, 0.02]\n\
+         labels = [\"a\"]\n"
+    ));
+    assert!(e.starts_with("bad.toml:12:10:") && e.contains("1 labels for 2 levels"), "{e}");
+    let levels: Vec<String> = (1..=1000).map(|i| format!("{i}.0")).collect();
+    let big = format!(
+        "{}\n[[factor]]\nname = \"g\"\npath = \"actuator.gain\"\nlevels = [{}]\n",
+        HEAD.replace("horizon = 1.0", "seeds = { first = 0, count = 101 }"),
+        levels.join(", ")
+    );
+    let e = Sweep::parse(&big, Path::new("big.toml")).unwrap_err();
+    assert!(matches!(sweep_error(e), SweepError::TooLarge { cells: 101_000, limit: 100_000, .. }));
+}
+
+#[test]
+fn an_inline_template_works_like_a_config_file() {
+    let config = fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").join("example.toml"),
+    )
+    .unwrap();
+    let table: toml::Table = toml::from_str(&config).unwrap();
+    let mut text = String::from("[sweep]\nname = \"inline\"\nhorizon = 0.5\nseeds = [1, 2]\n\n");
+    text.push_str(
+        &toml::to_string(&toml::Table::from_iter([(
+            "template".to_owned(),
+            toml::Value::Table(table),
+        )]))
+        .unwrap(),
+    );
+    text.push_str(
+        "\n[[factor]]\nname = \"theta0\"\npath = \"initial_theta\"\nlevels = [0.05, 0.1]\n",
+    );
+    let s = Sweep::parse(&text, Path::new("inline.toml")).unwrap();
+    assert_eq!(s.len(), 4);
+    let spec = s.cell_spec(&s.cell(3).unwrap()).unwrap();
+    assert_eq!((spec.initial_theta, spec.seed, spec.horizon), (0.1, 1, 0.5));
+    assert_eq!(spec.id, "inline-cell0003");
+}
+
+fn furuta(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_furuta")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_cli_plans_runs_and_merges() {
+    let file = sweeps_dir().join("smoke.toml");
+    let file = file.to_str().unwrap();
+    let (code, out, err) = furuta(&["sweep", "plan", file]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 19);
+    assert!(err.contains("= 18 cells; sha256:"), "{err}");
+    let root = tmp("cli");
+    let dirs: Vec<String> =
+        (1..=2).map(|k| root.join(format!("s{k}")).to_str().unwrap().to_owned()).collect();
+    for (k, d) in dirs.iter().enumerate() {
+        let shard = format!("{}/2", k + 1);
+        let (code, out, err) = furuta(&["sweep", "run", file, "--shard", &shard, "--out", d]);
+        assert_eq!(code, 0, "{err}");
+        assert!(out.contains("9 of 9 cells done"), "{out}");
+        // Plain progress lines when stderr is not a terminal, ending with the time left.
+        assert!(err.contains(&format!("shard {shard}: 9/9 cells")) && err.contains("ETA"), "{err}");
+    }
+    let merged = root.join("m");
+    let mut args = vec!["sweep", "merge"];
+    args.extend(dirs.iter().map(String::as_str));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    let (code, out, err) = furuta(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("merged 2 shard(s), 18 cells"), "{out}");
+    let (code, _, err) = furuta(&["sweep", "run", file, "--shard", "3/2"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("1 ≤ K ≤ N"), "{err}");
+    let (code, _, err) = furuta(&["sweep", "merge", &dirs[0], "--out", merged.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("9 of 18 cells are in no shard"), "{err}");
+    fs::remove_dir_all(&root).unwrap();
+}
+
+/// The observer-study sweep's cells are the study's scenarios (`study::cell_spec`,
+/// `study::observer_spec`), up to the id, the description and the last bits of `k`.
+#[test]
+fn observer_study_cells_are_the_studys_scenarios() {
+    use experiments::spec::{CompensatorSpec, ScenarioSpec};
+    use experiments::study::{self, Method, ParameterError, PlantFriction};
+    let s = Sweep::load(&sweeps_dir().join("observer-study.toml")).unwrap();
+    let find = |h: &str, noise: &str, plant: &str, method: &str, seed: u64| -> ScenarioSpec {
+        let cell = s
+            .cells()
+            .find(|c| s.key_fields(c)[1..] == [h, noise, plant, method, &seed.to_string()])
+            .unwrap_or_else(|| panic!("no cell {h} {noise} {plant} {method} {seed}"));
+        s.cell_spec(&cell).unwrap()
+    };
+    let same = |mut a: ScenarioSpec, mut b: ScenarioSpec| {
+        if let (
+            CompensatorSpec::DahlObserver { k: ka, .. },
+            CompensatorSpec::DahlObserver { k: kb, .. },
+        ) = (&mut a.compensator, &mut b.compensator)
+        {
+            assert!((*ka - *kb).abs() <= 1e-12 * kb.abs(), "k {ka} vs {kb}");
+            *ka = *kb;
+        }
+        a.id.clone_from(&b.id);
+        a.description.clone_from(&b.description);
+        assert_eq!(a, b);
+    };
+    let lab_rate = 1.5 * 1.9575498994390725;
+    let cell = |h, noise, plant, parameters, gain| study::Cell {
+        sample_period: h,
+        noise,
+        plant,
+        parameters,
+        gain,
+    };
+    let c = cell(0.005, 2.0, PlantFriction::Dahl, ParameterError::Identified, 1.0);
+    same(
+        find("0.005", "2", "dahl", "none", 2005),
+        study::cell_spec(&c, Method::None, 1, 20.0).unwrap(),
+    );
+    same(
+        find("0.005", "2", "dahl", "ffb", 2007),
+        study::cell_spec(&c, Method::FrictionFeedback, 3, 20.0).unwrap(),
+    );
+    for (e, label) in [(-0.3, "-30%"), (0.15, "+15%")] {
+        let c = cell(0.01, 1.0, PlantFriction::Lugre, ParameterError::Relative { error: e }, 9.0);
+        let model = study::observer_model(&c, None).unwrap().unwrap();
+        same(
+            find("0.01", "1", "lugre", &format!("observer e={label} rate 3^2"), 2004),
+            study::observer_spec(&c, 0, 20.0, model, lab_rate).unwrap(),
+        );
+    }
+    // Identified cells: the study's identification scenario, k = 3^j x the lab's k.
+    let c = cell(0.002, 0.0, PlantFriction::Lugre, ParameterError::Identified, 1.0);
+    let mut spec = study::cell_spec(&c, Method::Observer, 2, 20.0).unwrap();
+    same(find("0.002", "0", "lugre", "observer identified rate 3^0", 2006), spec.clone());
+    spec.compensator = CompensatorSpec::DahlObserver {
+        parameters: experiments::spec::DahlSource::Identified,
+        k: 1.5 / 27.0,
+    };
+    same(find("0.002", "0", "lugre", "observer identified rate 3^-3", 2006), spec);
+}
