@@ -322,6 +322,15 @@ fn an_inline_template_works_like_a_config_file() {
     let spec = s.cell_spec(&s.cell(3).unwrap()).unwrap();
     assert_eq!((spec.initial_theta, spec.seed, spec.horizon), (0.1, 1, 0.5));
     assert_eq!(spec.id, "inline-cell0003");
+    // A registry template with top-level fields replaced whole.
+    let text = "[sweep]\nname = \"o\"\n\n[template]\nscenario = \"lab-pi-pos\"\nhorizon = 3.0\n\
+                actuator = { gain = 0.5 }\n";
+    let s = Sweep::parse(text, Path::new("o.toml")).unwrap();
+    let spec = s.cell_spec(&s.cell(1).unwrap()).unwrap();
+    let lab = experiments::registry::find("lab-pi-pos").unwrap();
+    assert_eq!((spec.horizon, spec.actuator.gain, spec.actuator.saturation), (3.0, 0.5, None));
+    assert_eq!((spec.seed, spec.compensator), (lab.seed, lab.compensator));
+    assert_eq!(s.columns(), ["cell", "seed", "status", "J"]);
 }
 
 fn furuta(args: &[&str]) -> (i32, String, String) {

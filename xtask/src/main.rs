@@ -25,6 +25,16 @@ enum Command {
         #[arg(long)]
         serial: bool,
     },
+    /// Opt-in (needs root, slurm-wlm and munge): start a single-node Slurm on localhost, run
+    /// a sweep as a job array plus its merge job, compare with the unsharded run, stop Slurm
+    /// (slurm/check.sh).
+    SlurmCheck {
+        /// The sweep file (default: experiments/sweeps/smoke.toml).
+        sweep: Option<PathBuf>,
+        /// Number of shards (array tasks).
+        #[arg(long, default_value_t = 3)]
+        shards: usize,
+    },
 }
 
 fn main() {
@@ -37,6 +47,21 @@ fn main() {
         }
     };
     match cli.command {
+        Command::SlurmCheck { sweep, shards } => {
+            let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+            let root = manifest.parent().map_or_else(|| manifest.clone(), PathBuf::from);
+            let mut check = std::process::Command::new("bash");
+            check.arg(root.join("slurm").join("check.sh"));
+            check.arg(sweep.unwrap_or_else(|| root.join("experiments/sweeps/smoke.toml")));
+            let status = check.arg(shards.to_string()).status();
+            std::process::exit(status.map_or_else(
+                |e| {
+                    eprintln!("error: cannot run slurm/check.sh: {e}");
+                    1
+                },
+                |s| s.code().unwrap_or(1),
+            ));
+        }
         Command::RunAll { out, serial } => {
             let dir = out.unwrap_or_else(experiments::report::run_all_dir);
             let start = Instant::now();

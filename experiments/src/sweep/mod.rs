@@ -50,7 +50,10 @@
 //! resolved sweep: the template expanded from the registry, the factors, seeds, horizons and
 //! outputs; not comments, layout or the description), the tool version, the shard, the
 //! total and the cell indices done. Both are written atomically and checkpointed while the
-//! shard runs, so a killed shard resumes where it stopped.
+//! shard runs (`cells.csv` first), so a killed shard resumes where it stopped: a rerun
+//! takes the rows of `cells.csv` as done (after checking them against the plan) and runs the
+//! rest. A folder of another sweep (a changed file: another hash), another shard or another
+//! tool version is refused.
 
 pub mod cli;
 pub mod error;
