@@ -1,6 +1,8 @@
 //! Declarative sweeps (issue 17): a TOML file names a scenario template, factors with their
 //! levels, seeds and the outputs to collect; `furuta sweep plan | run | merge` expands it into
-//! cells, runs any shard `K/N` of them (resumable), and joins the shards. The distributed
+//! cells, runs any shard `K/N` of them (resumable), and joins the shards. The library part
+//! needs no feature; `parallel` runs a shard's cells on rayon's threads (the bytes do not
+//! depend on it), `cli` adds the subcommand and a progress bar on terminals. The distributed
 //! engine is the batch scheduler: `slurm/sweep.sbatch` runs one shard per array task,
 //! `slurm/submit.sh` adds the dependent merge job (experiments README, "Sweeps on a
 //! cluster").
@@ -55,6 +57,7 @@
 //! rest. A folder of another sweep (a changed file: another hash), another shard or another
 //! tool version is refused.
 
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod error;
 pub mod merge;

@@ -2,6 +2,7 @@
 //! progress and an estimate of the time left on stderr.
 
 use std::fmt;
+#[cfg(feature = "cli")]
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -9,6 +10,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
 use super::output::{self, Manifest, Rows};
@@ -74,7 +76,8 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Stop after running this many cells (the rest is left for a rerun to resume).
     pub max_cells: Option<usize>,
-    /// Worker threads (default: rayon's, i.e. the available cores).
+    /// Worker threads (default: rayon's, i.e. the available cores; one without the
+    /// `parallel` feature).
     pub threads: Option<usize>,
     /// Write `cells.csv` and the manifest at least this often while running.
     pub checkpoint_every: Duration,
@@ -163,9 +166,11 @@ pub fn run_cell(sweep: &Sweep, cell: &Cell) -> Result<Vec<String>> {
     Ok(row)
 }
 
-/// Progress on stderr: a bar on a terminal, else a line every few seconds.
+/// Progress on stderr: a bar on a terminal (with the `cli` feature), else a line every few
+/// seconds.
 struct Progress {
     label: String,
+    #[cfg(feature = "cli")]
     bar: Option<indicatif::ProgressBar>,
     total: usize,
     start_done: usize,
@@ -177,6 +182,7 @@ struct Progress {
 
 impl Progress {
     fn new(label: String, total: usize, done: usize, enabled: bool) -> Self {
+        #[cfg(feature = "cli")]
         let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
             let bar = indicatif::ProgressBar::with_draw_target(
                 Some(total as u64),
@@ -195,6 +201,7 @@ impl Progress {
         let now = Instant::now();
         Self {
             label,
+            #[cfg(feature = "cli")]
             bar,
             total,
             start_done: done,
@@ -221,6 +228,7 @@ impl Progress {
         if !self.enabled {
             return;
         }
+        #[cfg(feature = "cli")]
         if let Some(bar) = &self.bar {
             bar.inc(1);
             return;
@@ -233,6 +241,7 @@ impl Progress {
     }
 
     fn finish(&self, message: &str) {
+        #[cfg(feature = "cli")]
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
@@ -326,29 +335,35 @@ pub fn run_shard(sweep: &Sweep, options: &RunOptions) -> Result<RunReport> {
         .collect();
     let label = format!("sweep {} shard {shard}", sweep.name);
     let progress = Progress::new(label, shard_cells, skipped, options.progress);
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = options.threads {
-        builder = builder.num_threads(t.max(1));
-    }
-    let pool = builder.build().map_err(|_| ExperimentError::InvalidParameter {
-        name: "threads",
-        value: options.threads.unwrap_or(0) as f64,
-        reason: "cannot start a thread pool of this size",
-    })?;
+    let one = |c: &Cell| {
+        let r = run_cell(sweep, c);
+        progress.tick();
+        r
+    };
+    #[cfg(feature = "parallel")]
+    let pool = {
+        let mut builder = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = options.threads {
+            builder = builder.num_threads(t.max(1));
+        }
+        builder.build().map_err(|_| ExperimentError::InvalidParameter {
+            name: "threads",
+            value: options.threads.unwrap_or(0) as f64,
+            reason: "cannot start a thread pool of this size",
+        })?
+    };
+    #[cfg(feature = "parallel")]
     let batch = pool.current_num_threads().max(1) * 4;
+    #[cfg(not(feature = "parallel"))]
+    let batch = 4;
     let mut last_checkpoint = Instant::now();
     let mut failure = None;
     for chunk in pending.chunks(batch) {
-        let results: Vec<Result<Vec<String>>> = pool.install(|| {
-            chunk
-                .par_iter()
-                .map(|c| {
-                    let r = run_cell(sweep, c);
-                    progress.tick();
-                    r
-                })
-                .collect()
-        });
+        #[cfg(feature = "parallel")]
+        let results: Vec<Result<Vec<String>>> =
+            pool.install(|| chunk.par_iter().map(one).collect());
+        #[cfg(not(feature = "parallel"))]
+        let results: Vec<Result<Vec<String>>> = chunk.iter().map(one).collect();
         for (cell, r) in chunk.iter().zip(results) {
             match r {
                 Ok(row) => {
