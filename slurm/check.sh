@@ -29,8 +29,8 @@ case $n in
 esac
 if [ -z "${FURUTA:-}" ]; then
   # Release, like `cargo xtask` itself (its build already holds experiments' release code).
-  say "building furuta (cargo build --release -p experiments --bin furuta)"
-  (cd "$root" && cargo build -q --release -p experiments --bin furuta)
+  say "building furuta (cargo build --release -p experiments --features cli --bin furuta)"
+  (cd "$root" && cargo build -q --release -p experiments --features cli --bin furuta)
   FURUTA=${CARGO_TARGET_DIR:-$root/target}/release/furuta
 fi
 furuta=$(realpath "$FURUTA")

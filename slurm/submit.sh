@@ -24,7 +24,7 @@ case $n in
 esac
 furuta=${FURUTA:-$(command -v furuta || true)}
 if [ -z "$furuta" ] || [ ! -x "$furuta" ]; then
-  echo "set FURUTA to the furuta binary (cargo build --release -p experiments --bin furuta)" >&2
+  echo "set FURUTA to the furuta binary (cargo build --release -p experiments --features cli --bin furuta)" >&2
   exit 2
 fi
 export FURUTA=$(realpath "$furuta")
