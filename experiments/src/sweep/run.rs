@@ -137,7 +137,8 @@ fn output_field(summary: &serde_json::Value, name: &str) -> Option<String> {
 /// Runs one cell and renders its CSV row.
 ///
 /// # Errors
-/// [`SweepError::CellFailed`] if the scenario errs, [`SweepError::Output`]-free otherwise.
+/// [`SweepError::Cell`] if the cell's scenario is invalid, [`SweepError::CellFailed`] if its
+/// run errs (a divergence is a result, not an error).
 pub fn run_cell(sweep: &Sweep, cell: &Cell) -> Result<Vec<String>> {
     let failed = |e: ExperimentError| -> ExperimentError {
         SweepError::CellFailed { index: cell.index, id: cell.id.clone(), source: Box::new(e) }
