@@ -5,6 +5,7 @@
 //! furuta run ID… [--config FILE.toml]… [--out DIR] [--no-figures]
 //! furuta spec ID                                  # the scenario as TOML for --config
 //! furuta design --mode position|velocity [--omega0 W] [--sample H] [--json]
+//! furuta sweep plan FILE | run FILE [--shard K/N] [--out DIR] | merge DIR… --out DIR
 //! ```
 //!
 //! Exit codes: 0 success; 1 an error (one line on stderr: a config's `file:line:column:
@@ -73,6 +74,12 @@ pub enum Command {
         /// Print one JSON object {"S", "L", "poles"}.
         #[arg(long)]
         json: bool,
+    },
+    /// Declarative sweeps: plan, run a shard (resumable), merge shards.
+    Sweep {
+        /// What to do with the sweep.
+        #[command(subcommand)]
+        command: crate::sweep::cli::SweepCommand,
     },
 }
 
@@ -271,6 +278,10 @@ pub fn run_cli_to<W: std::io::Write>(cli: Cli, w: W) -> Result<Outcome> {
             } else {
                 print_design(&mut out, &d)?;
             }
+            Outcome::Done
+        }
+        Command::Sweep { command } => {
+            crate::sweep::cli::run(command)?;
             Outcome::Done
         }
         Command::Run { ids, config, out: dir, no_figures } => {

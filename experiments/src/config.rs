@@ -146,7 +146,8 @@ pub fn parse(text: &str, file: &Path) -> Result<ScenarioSpec> {
     }
     let at_key = |key: &str| paths.iter().find(|(p, _)| p == key).map(|(_, at)| *at);
     crate::spec::check_id(&spec.id).map_err(|e| err(at_key("id"), e.to_string()))?;
-    crate::scenario::validate_in_context(&spec).map_err(|(context, e)| {
+    crate::scenario::validate_in_context(&spec).map_err(|boxed| {
+        let (context, e) = *boxed;
         let at = parameter_name(&e)
             .and_then(|name| locate(&paths, context, &name))
             .or_else(|| paths.iter().find(|(p, _)| p == context))

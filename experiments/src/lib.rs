@@ -95,6 +95,7 @@ pub mod progress;
 pub mod report;
 pub mod runs;
 pub mod study;
+pub mod sweep;
 
 pub use error::{ExperimentError, Result};
 

@@ -289,7 +289,7 @@ pub const MAX_SUBSTEPS_PER_RUN: f64 = 1e10;
 /// # Errors
 /// The first invalid parameter, as the component reports it.
 pub fn validate(spec: &ScenarioSpec) -> Result<()> {
-    validate_in_context(spec).map_err(|(_, e)| e)
+    validate_in_context(spec).map_err(|e| e.1)
 }
 
 /// [`validate`], with the spec table the failing check belongs to (`friction`, `sensors`,
@@ -299,8 +299,8 @@ pub fn validate(spec: &ScenarioSpec) -> Result<()> {
 /// The table and the first invalid parameter.
 pub fn validate_in_context(
     spec: &ScenarioSpec,
-) -> std::result::Result<(), (&'static str, ExperimentError)> {
-    let at = |context: &'static str| move |e: ExperimentError| (context, e);
+) -> std::result::Result<(), Box<(&'static str, ExperimentError)>> {
+    let at = |context: &'static str| move |e: ExperimentError| Box::new((context, e));
     check_spec(spec).map_err(at(""))?;
     build::plant_params(&spec.plant).map_err(at("plant"))?;
     build::friction(&spec.friction).map_err(at("friction"))?;
@@ -312,14 +312,14 @@ pub fn validate_in_context(
     let work =
         samples.max((spec.identification_horizon / h).round() as usize) as f64 * substeps as f64;
     if work > MAX_SUBSTEPS_PER_RUN {
-        return Err((
+        return Err(Box::new((
             "",
             ExperimentError::InvalidParameter {
                 name: "horizon",
                 value: spec.horizon,
                 reason: "the run would take more than 1e10 plant sub-steps (horizon / sample_period x substeps)",
             },
-        ));
+        )));
     }
     build::sensors(spec).map_err(at("sensors"))?;
     build::actuator(spec).map_err(at("actuator"))?;
