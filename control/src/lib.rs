@@ -96,4 +96,16 @@ pub mod lq;
 pub mod riccati;
 pub mod weights;
 
+/// The linear-algebra crate of the dense reference solvers ([`riccati`]: `MatRef` in, `Mat`
+/// out), re-exported so that users name the same version (`control::faer::Mat`).
+pub use faer;
+/// The linear-algebra crate of the design layer ([`lq`], [`weights`], [`controller`]),
+/// re-exported so that users name the same version (`control::nalgebra::Matrix4`).
+pub use nalgebra;
+
 pub use error::{ControlError, Equation, NoSolutionReason};
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -63,6 +63,16 @@ pub mod nls;
 pub mod rls;
 pub mod static_id;
 
+/// The friction-models crate this one builds on, re-exported so that a user depending on
+/// `estimation` alone names the same models.
+pub use friction_models;
+/// The plant crate this one builds on, re-exported so that a user depending on `estimation`
+/// alone names the same simulator.
+pub use furuta_dynamics;
+/// The linear-algebra crate of the public API (regressors, measurement vectors), re-exported
+/// so that users name the same version (`estimation::nalgebra::Vector2`).
+pub use nalgebra;
+
 pub use dahl_id::{
     DahlEstimate, DahlIdentification, DahlIdentifier, DahlRegression, DahlRegressionEstimate,
     ViscousRecovery,
@@ -73,3 +83,8 @@ pub use lugre_id::{IdentificationPlan, LuGreEstimate, LuGreIdentification, Speed
 pub use nls::{FitReport, StribeckFit, fit_lugre_dynamics, fit_presliding_stiffness, fit_stribeck};
 pub use rls::{RecursiveEstimator, Rls, RlsParams};
 pub use static_id::{CoulombViscousEstimate, StaticEstimate, StaticIdentifier};
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -16,6 +16,17 @@ pub enum DynamicsError {
         /// Why it was rejected.
         reason: &'static str,
     },
+    /// A parameter asks for something the crate was built without (e.g. random sensor noise
+    /// without the `noise` feature).
+    #[error("parameter `{name}` = {value} needs the crate feature `{feature}`")]
+    FeatureRequired {
+        /// The Cargo feature to enable.
+        feature: &'static str,
+        /// The parameter's field name.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
     /// The inertia matrix would not be positive definite: `Jp·Ja ≤ γ²`.
     #[error(
         "inertia matrix not positive definite: jp·ja = {jp_ja} must exceed gamma² = {gamma_squared}"

@@ -103,6 +103,13 @@ pub mod sensors;
 pub mod sim;
 pub mod state;
 
+/// The friction-models crate this one builds on, re-exported so that a user depending on
+/// `furuta-dynamics` alone names the same models (`furuta_dynamics::friction_models::DahlParams`).
+pub use friction_models;
+/// The linear-algebra crate of the public API (state vectors, linearisations), re-exported so
+/// that users name the same version (`furuta_dynamics::nalgebra::Vector4`).
+pub use nalgebra;
+
 pub use dopri::{DoPriOptions, DoPriStats};
 pub use error::DynamicsError;
 pub use linear::{LinearModel, linearize_position, linearize_velocity};
@@ -111,3 +118,8 @@ pub use params::{FurutaParams, LumpedParams, PhysicalParams, PointMassParams};
 pub use sensors::{Actuator, ActuatorParams, Measurement, SensorParams, Sensors};
 pub use sim::SampledPlant;
 pub use state::FurutaState;
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -1,10 +1,15 @@
 //! Sensor and actuator models of the virtual lab (SPEC §5.2).
 
 use nalgebra::Vector4;
+#[cfg(feature = "noise")]
 use rand::SeedableRng;
+#[cfg(feature = "noise")]
 use rand_chacha::ChaCha8Rng;
+#[cfg(feature = "noise")]
 use rand_distr::{Distribution, StandardNormal};
 
+#[cfg(not(feature = "noise"))]
+use crate::error::DynamicsError;
 use crate::error::{Result, finite, non_negative, positive};
 use crate::state::FurutaState;
 
@@ -33,12 +38,13 @@ impl Measurement {
 pub struct SensorParams {
     /// Encoder resolution: θ and φ are rounded to multiples of `2π / counts`. `None`: exact.
     pub encoder_counts_per_rev: Option<u32>,
-    /// Standard deviations of additive Gaussian noise on `(θ, θ̇, φ, φ̇)`, each ≥ 0.
+    /// Standard deviations of additive Gaussian noise on `(θ, θ̇, φ, φ̇)`, each ≥ 0. A
+    /// non-zero entry needs the crate feature `noise` (on by default).
     pub noise_std: [f64; 4],
     /// Bent pendulum: the measured angle is `θ + offset` (rad), so the controller's "upright"
     /// is off the true upright.
     pub pendulum_angle_offset: f64,
-    /// Seed of the noise generator (ChaCha8).
+    /// Seed of the noise generator (ChaCha8; unused without the `noise` feature).
     pub seed: u64,
 }
 
@@ -57,7 +63,8 @@ impl SensorParams {
     ///
     /// # Errors
     /// [`crate::DynamicsError::InvalidParameter`] for zero encoder counts, a negative or non-finite
-    /// noise level, or a non-finite offset.
+    /// noise level, or a non-finite offset; [`crate::DynamicsError::FeatureRequired`] for a
+    /// non-zero noise level when the crate is built without its `noise` feature.
     pub fn check(self) -> Result<Sensors> {
         const NAMES: [&str; 4] =
             ["noise_std[theta]", "noise_std[theta_dot]", "noise_std[phi]", "noise_std[phi_dot]"];
@@ -70,13 +77,25 @@ impl SensorParams {
         };
         for (name, &s) in NAMES.iter().zip(self.noise_std.iter()) {
             non_negative(name, s)?;
+            #[cfg(not(feature = "noise"))]
+            if s != 0.0 {
+                return Err(DynamicsError::FeatureRequired { feature: "noise", name, value: s });
+            }
         }
         finite("pendulum_angle_offset", self.pendulum_angle_offset)?;
-        Ok(Sensors { params: self, quantum, rng: ChaCha8Rng::seed_from_u64(self.seed) })
+        Ok(Sensors {
+            params: self,
+            quantum,
+            #[cfg(feature = "noise")]
+            rng: ChaCha8Rng::seed_from_u64(self.seed),
+        })
     }
 }
 
 /// Seeded sensors: `measure` = quantise(true angle + offset) + noise.
+///
+/// The noise needs the crate feature `noise` (default); without it the sensors quantise and
+/// offset only, and [`SensorParams::check`] rejects a non-zero `noise_std`.
 ///
 /// Order of effects: the offset is part of the physical reading (the encoder sees the bent
 /// pendulum), then the encoder quantises angles, then the electronics add noise to all four
@@ -85,13 +104,19 @@ impl SensorParams {
 pub struct Sensors {
     params: SensorParams,
     quantum: Option<f64>,
+    #[cfg(feature = "noise")]
     rng: ChaCha8Rng,
 }
 
 impl Sensors {
     /// Exact measurements: no quantisation, noise or offset.
     pub fn ideal() -> Self {
-        Self { params: SensorParams::ideal(), quantum: None, rng: ChaCha8Rng::seed_from_u64(0) }
+        Self {
+            params: SensorParams::ideal(),
+            quantum: None,
+            #[cfg(feature = "noise")]
+            rng: ChaCha8Rng::seed_from_u64(0),
+        }
     }
 
     /// The parameters.
@@ -112,7 +137,10 @@ impl Sensors {
         };
         let theta = quantise(state.theta + self.params.pendulum_angle_offset);
         let phi = quantise(state.phi);
+        #[cfg_attr(not(feature = "noise"), allow(unused_mut))]
         let mut out = [theta, state.theta_dot, phi, state.phi_dot];
+        // Without the `noise` feature every level is 0 (checked), so there is nothing to add.
+        #[cfg(feature = "noise")]
         for (x, &std) in out.iter_mut().zip(self.params.noise_std.iter()) {
             if std > 0.0 {
                 let n: f64 = StandardNormal.sample(&mut self.rng);

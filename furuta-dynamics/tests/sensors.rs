@@ -49,6 +49,7 @@ fn offset_shifts_pendulum_angle_only() {
     assert_eq!(m.phi, state().phi);
 }
 
+#[cfg(feature = "noise")]
 #[test]
 fn noise_statistics_and_determinism() {
     let params =
@@ -79,6 +80,51 @@ fn noise_statistics_and_determinism() {
     }
     let mut c = SensorParams { seed: 43, ..params }.check().unwrap();
     assert_ne!(c.measure(&x), params.check().unwrap().measure(&x));
+}
+
+/// The seeded noise stream is pinned bit for bit: the `noise` feature only moved it behind a
+/// feature gate, scenarios that use it must keep their numbers.
+#[cfg(feature = "noise")]
+#[test]
+fn seeded_noise_is_bit_identical() {
+    let mut s =
+        SensorParams { noise_std: [1e-3, 2e-2, 0.0, 5e-2], seed: 42, ..SensorParams::ideal() }
+            .check()
+            .unwrap();
+    let x = state();
+    let got: Vec<[u64; 4]> = (0..3)
+        .map(|_| {
+            let m = s.measure(&x);
+            [m.theta.to_bits(), m.theta_dot.to_bits(), m.phi.to_bits(), m.phi_dot.to_bits()]
+        })
+        .collect();
+    let expected: Vec<[u64; 4]> = PINNED_NOISE.to_vec();
+    assert_eq!(got, expected, "{got:x?}");
+}
+
+#[cfg(feature = "noise")]
+const PINNED_NOISE: [[u64; 4]; 3] = [
+    [0x3fbfba232c4823bb, 0xbfde4ada0bcae128, 0x3ff00068db8bac71, 0x3fcea6841a49d2d6],
+    [0x3fbfba07c0f44c07, 0xbfe053e6a32f9083, 0x3ff00068db8bac71, 0x3fca05c50b9e1177],
+    [0x3fbf591ede6fa8d6, 0xbfded3a0aff35807, 0x3ff00068db8bac71, 0x3fd6c9fedf79f4d1],
+];
+
+/// Without the `noise` feature a noise level is a typed error, not silently ignored.
+#[cfg(not(feature = "noise"))]
+#[test]
+fn noise_needs_the_feature() {
+    let bad = SensorParams { noise_std: [0.0, 0.0, 0.0, 1e-3], ..SensorParams::ideal() }.check();
+    assert!(matches!(
+        bad,
+        Err(DynamicsError::FeatureRequired { feature: "noise", name: "noise_std[phi_dot]", .. })
+    ));
+    // Quantisation and offset still work.
+    let mut s = SensorParams { encoder_counts_per_rev: Some(1000), ..SensorParams::ideal() }
+        .check()
+        .unwrap();
+    let q = core::f64::consts::TAU / 1000.0;
+    let m = s.measure(&state());
+    assert!((m.phi / q - (m.phi / q).round()).abs() < 1e-9);
 }
 
 #[test]

@@ -74,6 +74,13 @@ pub mod lq;
 pub mod lugre;
 pub mod traits;
 
+/// The friction-models crate this one builds on, re-exported so that a user depending on
+/// `observers` alone names the same models (`observers::friction_models::DahlParams`).
+pub use friction_models;
+/// The linear-algebra crate of the public API ([`lq`]), re-exported so that users name the
+/// same version (`observers::nalgebra::Vector4`).
+pub use nalgebra;
+
 pub use adaptive::{AdaptiveLuGreObserver, AdaptiveLuGreObserverParams};
 pub use dahl::{DahlObserver, DahlObserverParams};
 pub use disturbance::{DisturbanceObserver, DisturbanceObserverParams};
@@ -81,3 +88,8 @@ pub use error::ObserverError;
 pub use gain::Gain;
 pub use lugre::{LuGreObserver, LuGreObserverParams};
 pub use traits::{FrictionObserver, ObserverInput};
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
