@@ -20,9 +20,60 @@ pub struct CompensatorInput {
 }
 
 /// `u = v + (compensation)`.
+///
+/// Implement [`Compensator::compensate`] and [`Compensator::reset`]; the checked
+/// [`Compensator::try_compensate`] comes for free.
+///
+/// ```
+/// use control::compensator::{Compensator, CompensatorInput};
+///
+/// /// A constant torque offset on the command, e.g. a known load.
+/// struct Offset(f64);
+///
+/// impl Compensator for Offset {
+///     fn compensate(&mut self, v: f64, _input: &CompensatorInput) -> f64 {
+///         v + self.0
+///     }
+///     fn reset(&mut self) {}
+/// }
+///
+/// let mut c = Offset(0.05);
+/// let input = CompensatorInput { h: 1e-3, ..CompensatorInput::default() };
+/// assert_eq!(c.compensate(0.1, &input), 0.1 + 0.05);
+/// assert!(c.try_compensate(0.1, &CompensatorInput { h: -1.0, ..input }).is_err());
+/// ```
 pub trait Compensator {
     /// The applied torque `u_k` for the state-feedback output `v_k`.
     fn compensate(&mut self, v: f64, input: &CompensatorInput) -> f64;
+
+    /// [`Compensator::compensate`] with its inputs and output checked.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSamplePeriod`] for a negative or non-finite `input.h`,
+    /// [`ControlError::NonFiniteSignal`] for a non-finite `v`, `input.t`, `input.velocity`
+    /// or `input.friction_estimate` (the compensator is not called), or for a non-finite
+    /// torque.
+    fn try_compensate(&mut self, v: f64, input: &CompensatorInput) -> Result<f64, ControlError> {
+        if !(input.h.is_finite() && input.h >= 0.0) {
+            return Err(ControlError::InvalidSamplePeriod { value: input.h });
+        }
+        for (name, value) in [
+            ("v", v),
+            ("t", input.t),
+            ("velocity", input.velocity),
+            ("friction_estimate", input.friction_estimate),
+        ] {
+            if !value.is_finite() {
+                return Err(ControlError::NonFiniteSignal { name, value });
+            }
+        }
+        let u = self.compensate(v, input);
+        if u.is_finite() {
+            Ok(u)
+        } else {
+            Err(ControlError::NonFiniteSignal { name: "u", value: u })
+        }
+    }
     /// Forgets all internal state.
     fn reset(&mut self);
 }
@@ -84,8 +135,19 @@ impl LowPass {
         self.state
     }
 
-    /// Advances one sample of period `h` with input `x` and returns the new output.
-    pub fn update(&mut self, x: f64, h: f64) -> f64 {
+    /// Advances one sample of period `h ≥ 0` with input `x` and returns the new output.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSamplePeriod`] for a negative or non-finite `h` (a negative `h`
+    /// would make the filter unstable, `e^{−h/τ} > 1`), [`ControlError::NonFiniteSignal`] for a
+    /// non-finite `x`. The state is left unchanged.
+    pub fn update(&mut self, x: f64, h: f64) -> Result<f64, ControlError> {
+        if !(h.is_finite() && h >= 0.0) {
+            return Err(ControlError::InvalidSamplePeriod { value: h });
+        }
+        if !x.is_finite() {
+            return Err(ControlError::NonFiniteSignal { name: "x", value: x });
+        }
         // e^{−h/τ} is cached: the period is constant in every scenario.
         let a = match self.pole {
             Some((h0, a)) if h0 == h => a,
@@ -96,7 +158,7 @@ impl LowPass {
             }
         };
         self.state = a * self.state + (1.0 - a) * x;
-        self.state
+        Ok(self.state)
     }
 
     /// Back to rest.
@@ -323,9 +385,15 @@ impl FrictionFeedback {
 }
 
 impl Compensator for FrictionFeedback {
+    /// `v` plus the filtered, saturated estimate. An invalid sample period or a non-finite
+    /// estimate gives a NaN torque (the filter state is kept) for the loop to stop on;
+    /// [`Compensator::try_compensate`] returns the typed error instead.
     fn compensate(&mut self, v: f64, input: &CompensatorInput) -> f64 {
         let limited = self.saturation.apply(input.friction_estimate);
-        v + self.low_pass.update(limited, input.h)
+        match self.low_pass.update(limited, input.h) {
+            Ok(y) => v + y,
+            Err(_) => f64::NAN,
+        }
     }
 
     fn reset(&mut self) {

@@ -155,6 +155,20 @@ pub enum ControlError {
         /// What the valid range is.
         reason: &'static str,
     },
+    /// A sample period is negative or not finite.
+    #[error("sample period h = {value} is invalid: must be finite and non-negative")]
+    InvalidSamplePeriod {
+        /// The rejected sample period.
+        value: f64,
+    },
+    /// A signal given to a filter or compensator is not finite; its state was left unchanged.
+    #[error("signal `{name}` = {value} is not finite")]
+    NonFiniteSignal {
+        /// The signal.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
     /// A controller received a non-finite measurement.
     #[error("measurement component {index} is not finite at t = {t}")]
     NonFiniteMeasurement {

@@ -1,6 +1,7 @@
 //! Compensator blocks against closed forms (SPEC §3.2).
 #![allow(clippy::unwrap_used)]
 
+use control::ControlError;
 use control::compensator::{
     Compensator, CompensatorInput, DeadZone, FrictionFeedback, LowPass, NoCompensation,
     ObserverCompensation, PiParams, Saturation, StaticMapCompensation,
@@ -16,13 +17,49 @@ fn low_pass_step_response_is_exact() {
     let (tau, h) = (0.05, 0.01);
     let mut lp = LowPass::new(tau).unwrap();
     for k in 1..=50 {
-        let y = lp.update(1.0, h);
+        let y = lp.update(1.0, h).unwrap();
         let exact = 1.0 - (-f64::from(k) * h / tau).exp();
         assert!((y - exact).abs() < 1e-14, "k = {k}");
     }
     lp.reset();
     assert_eq!(lp.output(), 0.0);
     assert!(LowPass::new(0.0).is_err() && LowPass::new(f64::NAN).is_err());
+}
+
+/// Issue 15: a NaN or negative step gave NaN or −2.7e43; now a typed error, state kept.
+#[test]
+fn low_pass_rejects_bad_steps_and_inputs() {
+    let mut lp = LowPass::new(0.01).unwrap();
+    let y = lp.update(1.0, 1e-3).unwrap();
+    for h in [f64::NAN, -1.0, -1e-3, f64::INFINITY, f64::NEG_INFINITY] {
+        assert!(
+            matches!(lp.update(1.0, h), Err(ControlError::InvalidSamplePeriod { value }) if value.to_bits() == h.to_bits()),
+            "h = {h}"
+        );
+        assert_eq!(lp.output(), y, "state kept for h = {h}");
+    }
+    assert!(matches!(
+        lp.update(f64::NAN, 1e-3),
+        Err(ControlError::NonFiniteSignal { name: "x", .. })
+    ));
+    assert_eq!(lp.output(), y);
+    // h = 0 is a valid (empty) sample: the output stays.
+    assert_eq!(lp.update(5.0, 0.0).unwrap(), y);
+
+    // Friction feedback: the checked call gives the error, the plain one a NaN torque and
+    // keeps the filter state.
+    let mut ffb =
+        FrictionFeedback::new(Saturation::symmetric(0.2).unwrap(), LowPass::new(0.05).unwrap());
+    let bad = input(0.0, -1e-3, 0.0, 0.1);
+    assert!(matches!(ffb.try_compensate(0.0, &bad), Err(ControlError::InvalidSamplePeriod { .. })));
+    assert!(ffb.compensate(0.0, &bad).is_nan());
+    assert_eq!(ffb.compensation(), 0.0);
+    let good = input(0.0, 1e-3, 0.0, 0.1);
+    assert!(ffb.try_compensate(0.0, &good).unwrap() > 0.0);
+    assert!(matches!(
+        ffb.try_compensate(f64::NAN, &good),
+        Err(ControlError::NonFiniteSignal { name: "v", .. })
+    ));
 }
 
 #[test]
@@ -106,7 +143,7 @@ proptest! {
         let mut lp = LowPass::new(tau).unwrap();
         let (lo, hi) = inputs.iter().fold((0.0f64, 0.0f64), |(l, u), &x| (l.min(x), u.max(x)));
         for &x in &inputs {
-            let y = lp.update(x, h);
+            let y = lp.update(x, h).unwrap();
             prop_assert!(y >= lo - 1e-12 && y <= hi + 1e-12);
         }
     }

@@ -395,7 +395,7 @@ pub fn write_golden(dir: &Path) -> Result<String> {
         max_disp * 1e6
     );
     // 2. Frictional lag.
-    let loops = golden::frictional_lag(&[1.0, 10.0, 25.0]);
+    let loops = golden::frictional_lag(&[1.0, 10.0, 25.0])?;
     let mut series = Vec::new();
     for l in &loops {
         let mut ts = TimeSeries::new(&["t", "velocity", "friction"], l.time.len());

@@ -252,9 +252,12 @@ pub struct LagLoop {
 }
 
 /// Frictional lag (SPEC §2.1, experiment 2) with [`LuGre::canudas_1995`], default config.
-pub fn frictional_lag(omegas: &[f64]) -> Vec<LagLoop> {
-    let config = LagConfig::default();
-    omegas.iter().map(|&w| run_lag(&LuGre::canudas_1995(), w, &config)).collect()
+///
+/// # Errors
+/// [`FrictionError::InvalidParameter`] (`name: "omega"`) for an `ω` that is not positive and
+/// finite: at `ω = 0` the loop has no period (the area came out NaN).
+pub fn frictional_lag(omegas: &[f64]) -> Result<Vec<LagLoop>> {
+    frictional_lag_with(&LuGre::canudas_1995(), omegas, &LagConfig::default())
 }
 
 /// Frictional lag with any model. The bristle starts at the steady state of `v(0)` and is

@@ -46,7 +46,7 @@ fn presliding_is_a_small_hysteretic_spring() {
 
 #[test]
 fn frictional_lag_loops_widen_with_frequency() {
-    let loops = golden::frictional_lag(&[1.0, 10.0, 25.0]);
+    let loops = golden::frictional_lag(&[1.0, 10.0, 25.0]).unwrap();
     assert_eq!(loops.len(), 3);
     for l in &loops {
         assert!(l.loop_area > 0.0, "ω = {}: friction must lag", l.omega);
@@ -173,4 +173,21 @@ fn invalid_configurations_are_errors() {
     assert!(golden::presliding_with(&m, &bad).is_err());
     assert!(golden::breakaway_with(&m, &[-1.0], &BreakawayConfig::default()).is_err());
     assert!(golden::breakaway(&[f64::NAN])[0].breakaway_force.is_none());
+}
+
+/// Issue 15: `frictional_lag(&[0.0])` gave a NaN loop area; a frequency that is not positive
+/// and finite is now a typed error naming it.
+#[test]
+fn frictional_lag_rejects_bad_frequencies() {
+    for w in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(
+            matches!(
+                golden::frictional_lag(&[1.0, w]),
+                Err(friction_models::FrictionError::InvalidParameter { name: "omega", .. })
+            ),
+            "omega = {w}"
+        );
+    }
+    let loops = golden::frictional_lag(&[1.0]).unwrap();
+    assert!(loops[0].loop_area.is_finite() && loops[0].loop_area > 0.0);
 }
