@@ -69,5 +69,4 @@ impl<M: StaticFriction> FrictionModel for Karnopp<M> {
             self.map.static_force(velocity)
         }
     }
-    crate::traits::stateless_methods!();
 }

@@ -100,7 +100,7 @@ pub use karnopp::{Karnopp, KarnoppParams};
 pub use lugre::{LuGre, LuGreParams, MicroDamping};
 pub use regularised::{Regularisation, Regularised, RegularisedParams};
 pub use static_map::{CoulombViscous, CoulombViscousParams, Stribeck, StribeckParams};
-pub use traits::{FrictionModel, NoFriction, StaticFriction};
+pub use traits::{BristleModel, FrictionModel, NoFriction, StaticFriction};
 
 /// The README's example, compiled and run as a doctest.
 #[cfg(doctest)]
