@@ -111,8 +111,16 @@ impl AdaptiveLuGreObserver {
     }
 
     /// Sets the bristle estimate `ẑ`.
-    pub fn set_state(&mut self, z: f64) {
+    ///
+    /// # Errors
+    /// [`crate::ObserverError::NonFiniteState`] for a non-finite `z`; the state is left
+    /// unchanged.
+    pub fn set_state(&mut self, z: f64) -> Result<()> {
+        if !z.is_finite() {
+            return Err(crate::ObserverError::NonFiniteState { observer: NAME, value: z });
+        }
         self.z = z;
+        Ok(())
     }
 
     /// `(K, ĥ, g(v))` for this input.
@@ -140,9 +148,13 @@ impl FrictionObserver for AdaptiveLuGreObserver {
         let step = -self.p.adaptation_gain * input.passive_output * dynamic * h;
         // A non-finite step (overflow of huge inputs) saturates at the bound it points to.
         let next = if step.is_nan() { self.level } else { self.level + step };
-        self.level = next.clamp(self.p.min_level, self.p.max_level);
         let sigma0 = self.model.params().sigma0;
-        self.z = advance_exact_with_correction(input.velocity, self.z, h, sigma0, g, k);
+        let z = advance_exact_with_correction(input.velocity, self.z, h, sigma0, g, k);
+        if !z.is_finite() {
+            return Err(crate::ObserverError::NonFiniteState { observer: NAME, value: z });
+        }
+        self.level = next.clamp(self.p.min_level, self.p.max_level);
+        self.z = z;
         Ok(())
     }
 

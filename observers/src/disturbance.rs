@@ -73,8 +73,21 @@ impl DisturbanceObserver {
     }
 
     /// Sets `(ω̂, d̂)`, e.g. `ω̂` to the first measured speed to avoid a start-up transient.
-    pub fn set_state(&mut self, velocity: f64, disturbance: f64) {
+    ///
+    /// # Errors
+    /// [`crate::ObserverError::NonFiniteState`] for a non-finite value; the state is left
+    /// unchanged.
+    pub fn set_state(&mut self, velocity: f64, disturbance: f64) -> Result<()> {
+        for value in [velocity, disturbance] {
+            if !value.is_finite() {
+                return Err(crate::ObserverError::NonFiniteState {
+                    observer: "DisturbanceObserver",
+                    value,
+                });
+            }
+        }
         self.state = Vector2::new(velocity, disturbance);
+        Ok(())
     }
 }
 
@@ -107,7 +120,14 @@ impl FrictionObserver for DisturbanceObserver {
             input.applied / j + 2.0 * w0 * input.velocity,
             -j * w0 * w0 * input.velocity,
         );
-        self.state = phi * self.state + gamma * forcing;
+        let next = phi * self.state + gamma * forcing;
+        if let Some(&value) = next.iter().find(|x| !x.is_finite()) {
+            return Err(crate::ObserverError::NonFiniteState {
+                observer: "DisturbanceObserver",
+                value,
+            });
+        }
+        self.state = next;
         Ok(())
     }
 

@@ -32,6 +32,15 @@ pub enum ObserverError {
         /// The rejected value.
         value: f64,
     },
+    /// An observer state is not finite: set to NaN/∞, or an update whose finite but huge
+    /// inputs overflowed it. The state was left unchanged.
+    #[error("{observer}: state {value} is not finite")]
+    NonFiniteState {
+        /// The observer.
+        observer: &'static str,
+        /// The rejected state.
+        value: f64,
+    },
     /// The friction model parameters were rejected.
     #[error(transparent)]
     Friction(#[from] FrictionError),

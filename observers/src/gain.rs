@@ -1,5 +1,7 @@
 //! The correction term `K` of the model-based observers (thesis §3.1–3.2).
 
+use friction_models::BristleModel;
+
 use crate::error::{Result, positive};
 use crate::traits::ObserverInput;
 
@@ -38,7 +40,12 @@ pub enum Gain {
 }
 
 impl Gain {
-    pub(crate) fn check(self, observer: &'static str) -> Result<Self> {
+    /// Validates the gain (`ρ > 0`, `k > 0`, finite); `observer` names the observer in the
+    /// error.
+    ///
+    /// # Errors
+    /// [`crate::ObserverError::InvalidParameter`] for a non-positive or non-finite `ρ` or `k`.
+    pub fn check(self, observer: &'static str) -> Result<Self> {
         match self {
             Gain::None => {}
             Gain::PassiveOutput { rho } => {
@@ -51,13 +58,44 @@ impl Gain {
         Ok(self)
     }
 
-    /// The correction `K`; `factor` is `1 − σ1|v|/g` (1 for Dahl).
+    /// The gain correction factor of Theorems 3.1/3.2 for a bristle model at velocity `v`
+    /// with level `level = g(v)`: `1 − σ1(v)|v|/g(v)` (exactly 1 for Dahl, `σ1 = 0`).
+    ///
+    /// The thesis prints `1 + σ1|v|/g`, which is not dimensionless; the derivation in
+    /// [`crate::lq`] gives this one.
     #[inline]
-    pub(crate) fn correction(self, input: &ObserverInput, sigma0: f64, factor: f64) -> f64 {
+    pub fn factor<M: BristleModel + ?Sized>(model: &M, velocity: f64, level: f64) -> f64 {
+        let sigma1 = model.micro_damping(velocity);
+        if sigma1 == 0.0 { 1.0 } else { 1.0 - sigma1 * (velocity.abs() / level) }
+    }
+
+    /// The correction `K` of Theorem 3.1 (`−(σ0/ρ) factor · y`) or 3.2
+    /// (`k · factor · u`), or 0; `factor` is [`Gain::factor`] (`1 − σ1|v|/g`, 1 for Dahl).
+    ///
+    /// ```
+    /// use observers::{Gain, ObserverInput};
+    ///
+    /// let input = ObserverInput { control: 0.02, passive_output: -0.5, ..ObserverInput::default() };
+    /// assert_eq!(Gain::Control { k: 15.0 }.correction(&input, 2.0, 1.0), 15.0 * 0.02);
+    /// assert_eq!(Gain::PassiveOutput { rho: 4.0 }.correction(&input, 2.0, 1.0), 0.25);
+    /// assert_eq!(Gain::None.correction(&input, 2.0, 1.0), 0.0);
+    /// ```
+    #[inline]
+    pub fn correction(self, input: &ObserverInput, sigma0: f64, factor: f64) -> f64 {
         match self {
             Gain::None => 0.0,
             Gain::PassiveOutput { rho } => -(sigma0 / rho) * factor * input.passive_output,
             Gain::Control { k } => k * factor * input.control,
         }
+    }
+
+    /// The correction `K` for a bristle model at `input.velocity`: [`Gain::correction`] with
+    /// `σ0` and [`Gain::factor`] of `model`.
+    #[inline]
+    pub fn correction_for<M: BristleModel + ?Sized>(self, model: &M, input: &ObserverInput) -> f64 {
+        let v = input.velocity;
+        let factor =
+            if matches!(self, Gain::None) { 1.0 } else { Gain::factor(model, v, model.level(v)) };
+        self.correction(input, model.stiffness(), factor)
     }
 }

@@ -15,8 +15,9 @@
 //!
 //! | observer | model | reads |
 //! | --- | --- | --- |
-//! | [`DahlObserver`] | thesis eq. 12–13 | velocity, and `y` or `v` per [`Gain`] |
-//! | [`LuGreObserver`] | thesis eq. 10–11 | velocity, and `y` or `v` per [`Gain`] |
+//! | [`BristleObserver<M>`] | any [`friction_models::BristleModel`] `M` | velocity, and `y` or `v` per [`Gain`] |
+//! | [`DahlObserver`] = `BristleObserver<Dahl>` | thesis eq. 12–13 | velocity, and `y` or `v` per [`Gain`] |
+//! | [`LuGreObserver`] = `BristleObserver<LuGre>` | thesis eq. 10–11 | velocity, and `y` or `v` per [`Gain`] |
 //! | [`DisturbanceObserver`] | `J ω̇ = u − d` | velocity, applied torque |
 //! | [`AdaptiveLuGreObserver`] | `F = θ(σ0z + σ1ż) + σ2v` | velocity, `y` |
 //!
@@ -66,6 +67,7 @@
 #![deny(missing_docs)]
 
 pub mod adaptive;
+pub mod bristle;
 pub mod dahl;
 pub mod disturbance;
 pub mod error;
@@ -82,6 +84,7 @@ pub use friction_models;
 pub use nalgebra;
 
 pub use adaptive::{AdaptiveLuGreObserver, AdaptiveLuGreObserverParams};
+pub use bristle::BristleObserver;
 pub use dahl::{DahlObserver, DahlObserverParams};
 pub use disturbance::{DisturbanceObserver, DisturbanceObserverParams};
 pub use error::ObserverError;

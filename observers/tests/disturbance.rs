@@ -22,7 +22,7 @@ proptest! {
     ) {
         let (inertia, w0, h) = (10f64.powf(lj), 10f64.powf(lw), 10f64.powf(lh));
         let mut obs = DisturbanceObserverParams { inertia, bandwidth: w0 }.check().unwrap();
-        obs.set_state(omega, 0.0);
+        obs.set_state(omega, 0.0).unwrap();
         let input = ObserverInput { velocity: omega, applied: d, ..ObserverInput::default() };
         for k in 1..=n {
             obs.update(&input, h).unwrap();

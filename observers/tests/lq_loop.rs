@@ -43,7 +43,7 @@ proptest! {
         let plant = InertiaDahl { inertia, model: friction.check().unwrap() };
         let mut obs = DahlObserverParams { friction, gain: Gain::Control { k } }.check().unwrap();
         let zs = fc / friction.sigma0;
-        obs.set_state(zhat0 * zs);
+        obs.set_state(zhat0 * zs).unwrap();
         let mut st = [phi0, dphi0, z0 * zs];
         let storage = |st: &[f64; 3], zhat: f64| {
             let x = Vector2::new(st[0], st[1]);
@@ -97,8 +97,8 @@ proptest! {
         };
         let mut a = DahlObserverParams { friction, gain: Gain::PassiveOutput { rho } }.check().unwrap();
         let mut c = DahlObserverParams { friction, gain: Gain::Control { k } }.check().unwrap();
-        a.set_state(zhat * 0.05);
-        c.set_state(zhat * 0.05);
+        a.set_state(zhat * 0.05).unwrap();
+        c.set_state(zhat * 0.05).unwrap();
         let (ka, kc) = (a.correction(&input), c.correction(&input));
         prop_assert!((ka - kc).abs() <= 1e-9 * (ka.abs() + 1e-12));
         a.update(&input, H).unwrap();
@@ -109,8 +109,8 @@ proptest! {
         let lugre = LuGreParams { sigma0: friction.sigma0, ..LuGreParams::canudas_1995() };
         let mut a = LuGreObserverParams { friction: lugre, gain: Gain::PassiveOutput { rho } }.check().unwrap();
         let mut c = LuGreObserverParams { friction: lugre, gain: Gain::Control { k } }.check().unwrap();
-        a.set_state(zhat * 1e-3);
-        c.set_state(zhat * 1e-3);
+        a.set_state(zhat * 1e-3).unwrap();
+        c.set_state(zhat * 1e-3).unwrap();
         let (ka, kc) = (a.correction(&input), c.correction(&input));
         prop_assert!((ka - kc).abs() <= 1e-9 * (ka.abs() + 1e-12));
         let (fa, fc) = (a.estimate(&input), c.estimate(&input));

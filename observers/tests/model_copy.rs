@@ -55,7 +55,7 @@ proptest! {
         let mut obs = DahlObserverParams { friction, gain: Gain::None }.check().unwrap();
         let (s0, h) = (friction.sigma0, 10f64.powf(lh));
         let (mut z, scale) = (z0 * fc / s0, fc / s0);
-        obs.set_state(zhat0 * fc / s0);
+        obs.set_state(zhat0 * fc / s0).unwrap();
         let e0 = z - obs.state();
         let mut log_decay = 0.0;
         for &v in &vs {
@@ -87,7 +87,7 @@ proptest! {
         let (s0, h) = (friction.sigma0, 10f64.powf(lh));
         let scale = friction.stiction / s0;
         let mut z = z0 * scale;
-        obs.set_state(zhat0 * scale);
+        obs.set_state(zhat0 * scale).unwrap();
         let e0 = z - obs.state();
         let mut log_decay = 0.0;
         for &v in &vs {
@@ -118,7 +118,7 @@ proptest! {
         let plant = friction.check().unwrap();
         let mut obs = LuGreObserverParams { friction, gain: Gain::None }.check().unwrap();
         let scale = friction.stiction / friction.sigma0;
-        obs.set_state(zhat0 * scale);
+        obs.set_state(zhat0 * scale).unwrap();
         let mut z = 0.0;
         for &v in &vs {
             let e = z - obs.state();
@@ -137,7 +137,7 @@ proptest! {
 fn dahl_known_answer() {
     let friction = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
     let mut obs = DahlObserverParams { friction, gain: Gain::None }.check().unwrap();
-    obs.set_state(0.01);
+    obs.set_state(0.01).unwrap();
     let still = ObserverInput::default();
     obs.update(&still, 1.0).unwrap();
     assert_eq!(obs.state(), 0.01);

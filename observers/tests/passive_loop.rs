@@ -43,7 +43,7 @@ fn run(
     let plant = MassLuGre { mass: M, model: friction.check().unwrap(), level: 1.0 };
     let mut obs: LuGreObserver =
         LuGreObserverParams { friction, gain: Gain::PassiveOutput { rho } }.check().unwrap();
-    obs.set_state(zhat0);
+    obs.set_state(zhat0).unwrap();
     let mut s = s0;
     let n = (seconds / H).round() as usize;
     let mut out = Run { storage: Vec::with_capacity(n + 1) };
@@ -129,7 +129,7 @@ fn correction_makes_storage_monotone_where_model_copy_is_not() {
     // Same loop, model copy: run by hand with K = 0.
     let plant = MassLuGre { mass: M, model: friction.check().unwrap(), level: 1.0 };
     let mut copy = LuGreObserverParams { friction, gain: Gain::None }.check().unwrap();
-    copy.set_state(zhat0);
+    copy.set_state(zhat0).unwrap();
     let mut s = s0;
     let mut w = vec![storage(&s, copy.state(), 0.5, rho)];
     for _ in 0..5000 {

@@ -150,7 +150,7 @@ fn invalid_parameters_name_the_field() {
 fn invalid_inputs_are_errors_and_leave_the_state() {
     let friction = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
     let mut obs = DahlObserverParams { friction, gain: Gain::Control { k: 1.0 } }.check().unwrap();
-    obs.set_state(0.01);
+    obs.set_state(0.01).unwrap();
     let ok = ObserverInput { velocity: 0.1, ..ObserverInput::default() };
     assert_eq!(obs.update(&ok, -1e-3), Err(ObserverError::InvalidSamplePeriod { value: -1e-3 }));
     assert!(matches!(obs.update(&ok, f64::NAN), Err(ObserverError::InvalidSamplePeriod { .. })));
