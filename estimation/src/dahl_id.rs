@@ -28,19 +28,27 @@ use nalgebra::Vector4;
 use crate::error::{EstimationError, Result, finite_data};
 use crate::rls::{RecursiveEstimator, Rls, RlsParams};
 
-/// Physical Dahl parameters recovered from data.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DahlEstimate {
-    /// Bristle stiffness `σ0`.
-    pub sigma0: f64,
-    /// Coulomb level `fc`.
-    pub coulomb: f64,
-    /// Viscous coefficient `fv`.
-    pub viscous: f64,
-}
+/// Physical Dahl parameters recovered from data: the model's own parameter type
+/// ([`friction_models::DahlParams`], fields `sigma0`, `coulomb`, `viscous`), so an estimate
+/// is a model after [`DahlParams::check`](friction_models::DahlParams::check) and goes
+/// straight into a plant or an observer.
+///
+/// ```
+/// use estimation::DahlEstimate;
+/// use estimation::friction_models::{DahlParams, FrictionModel};
+///
+/// let estimate: DahlEstimate = DahlEstimate { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
+/// let params: DahlParams = estimate; // the same type
+/// let model = params.check()?;
+/// assert_eq!(model.steady_state(1.0), 0.05);
+/// # Ok::<(), estimation::EstimationError>(())
+/// ```
+pub type DahlEstimate = friction_models::DahlParams;
 
 /// How the viscous coefficient is recovered from the regression (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub enum ViscousRecovery {
     /// `fv = −δ'/α` (well conditioned; the default).
     #[default]
@@ -51,6 +59,8 @@ pub enum ViscousRecovery {
 
 /// The parameters `(α, β, γ', δ')` of the Dahl regression (SPEC §4.3).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct DahlRegression {
     /// `α = −σ0 h/fc`, multiplies `|v_{t−1}| F_{t−1}`.
     pub alpha: f64,

@@ -20,7 +20,7 @@
 //! Each experiment is generic over the plant's friction model, so the same plan can be run on
 //! a plant whose friction is not LuGre (to see how the method copes with model mismatch).
 
-use friction_models::{FrictionModel, LuGreParams, MicroDamping};
+use friction_models::{FrictionModel, LuGre, LuGreParams, MicroDamping};
 use furuta_dynamics::{Furuta, FurutaParams, FurutaState, SensorParams, Sensors};
 
 use crate::error::{EstimationError, Result};
@@ -32,6 +32,8 @@ use crate::nls::{
 
 /// PI speed loop on the arm velocity, `u = kp e + ki ∫e`, `e = φ̇_ref − φ̇`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SpeedLoop {
     /// Proportional gain (N·m·s/rad). It must dominate the negative slope of the Stribeck
     /// curve, `max|g'| ≈ 0.86 (fs − fc)/vs`, or the loop stick-slips at low speed.
@@ -42,6 +44,8 @@ pub struct SpeedLoop {
 
 /// The experiments of a staged LuGre identification.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct IdentificationPlan {
     /// Sample period of controller and measurements (s).
     pub h: f64,
@@ -350,7 +354,27 @@ pub struct LuGreErrors {
     pub stribeck_velocity: f64,
 }
 
+impl From<&LuGreEstimate> for LuGreParams {
+    fn from(estimate: &LuGreEstimate) -> Self {
+        estimate.params
+    }
+}
+
+impl From<LuGreEstimate> for LuGreParams {
+    fn from(estimate: LuGreEstimate) -> Self {
+        estimate.params
+    }
+}
+
 impl LuGreEstimate {
+    /// The identified model, checked.
+    ///
+    /// # Errors
+    /// [`EstimationError::Friction`] when the fits gave a non-physical parameter.
+    pub fn model(&self) -> Result<LuGre> {
+        Ok(self.params.check()?)
+    }
+
     /// Relative errors against the true parameters (for simulated plants).
     pub fn relative_errors(&self, truth: &LuGreParams) -> LuGreErrors {
         let r = |a: f64, b: f64| a / b - 1.0;

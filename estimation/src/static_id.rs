@@ -7,6 +7,7 @@
 //! estimate is dominated by the bristle/low-pass transient, and the measured velocity is least
 //! reliable.
 
+use friction_models::{CoulombViscous, CoulombViscousParams, Directional};
 use nalgebra::Vector2;
 
 use crate::error::{EstimationError, Result, finite_data};
@@ -17,6 +18,8 @@ pub const DEFAULT_DEAD_BAND: f64 = 0.01;
 
 /// Coulomb level and viscous coefficient of one direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct CoulombViscousEstimate {
     /// Coulomb level `fc` (a magnitude: for negative velocities the force is `−fc + fv φ̇`).
     pub coulomb: f64,
@@ -26,8 +29,32 @@ pub struct CoulombViscousEstimate {
     pub samples: usize,
 }
 
+impl CoulombViscousEstimate {
+    /// The estimate as the model's parameters (the sample count dropped).
+    pub fn params(&self) -> CoulombViscousParams {
+        CoulombViscousParams { coulomb: self.coulomb, viscous: self.viscous }
+    }
+
+    /// The estimate as a checked model `fc sgn(v) + fv v`.
+    ///
+    /// # Errors
+    /// [`EstimationError::Friction`] when the data gave a non-physical (negative or
+    /// non-finite) level or coefficient.
+    pub fn model(&self) -> Result<CoulombViscous> {
+        Ok(self.params().check()?)
+    }
+}
+
+impl From<CoulombViscousEstimate> for CoulombViscousParams {
+    fn from(estimate: CoulombViscousEstimate) -> Self {
+        estimate.params()
+    }
+}
+
 /// The result of [`StaticIdentifier`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct StaticEstimate {
     /// Fit on `φ̇ > dead band`.
     pub positive: CoulombViscousEstimate,
@@ -38,6 +65,39 @@ pub struct StaticEstimate {
 }
 
 impl StaticEstimate {
+    /// The four-parameter map as a model: a [`Directional`] pair of Coulomb + viscous maps
+    /// (the `lab-static` compensator's map, without the dead band).
+    ///
+    /// ```
+    /// use estimation::friction_models::StaticFriction;
+    /// use estimation::{CoulombViscousEstimate, StaticEstimate};
+    ///
+    /// let side = |coulomb, viscous| CoulombViscousEstimate { coulomb, viscous, samples: 100 };
+    /// let estimate = StaticEstimate {
+    ///     positive: side(0.1, 0.04),
+    ///     negative: side(0.12, 0.05),
+    ///     symmetric: side(0.11, 0.045),
+    /// };
+    /// let model = estimate.model()?;
+    /// assert_eq!(model.static_force(0.5), estimate.force(0.5, 0.01));
+    /// assert_eq!(model.static_force(-0.5), estimate.force(-0.5, 0.01));
+    /// # Ok::<(), estimation::EstimationError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`EstimationError::Friction`] for a non-physical estimate.
+    pub fn model(&self) -> Result<Directional<CoulombViscous>> {
+        Ok(Directional::new(self.positive.model()?, self.negative.model()?))
+    }
+
+    /// The symmetric fit as a model.
+    ///
+    /// # Errors
+    /// [`EstimationError::Friction`] for a non-physical estimate.
+    pub fn symmetric_model(&self) -> Result<CoulombViscous> {
+        self.symmetric.model()
+    }
+
     /// The friction the four-parameter map predicts at `velocity` (0 inside `dead_band`, the
     /// compensator convention of SPEC §3.2).
     pub fn force(&self, velocity: f64, dead_band: f64) -> f64 {
