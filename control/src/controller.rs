@@ -17,6 +17,42 @@ use crate::riccati::RiccatiOptions;
 use crate::weights::Weights;
 
 /// A sampled controller: a measurement in, the state-feedback output `v` out.
+///
+/// ```
+/// use control::ControlError;
+/// use control::controller::Controller;
+///
+/// /// A PD law on a scalar position, `v = −kp y − kd ẏ` with `ẏ` by backward difference.
+/// struct Pd {
+///     kp: f64,
+///     kd: f64,
+///     last: Option<(f64, f64)>,
+/// }
+///
+/// impl Controller for Pd {
+///     type Measurement = f64;
+///     fn control(&mut self, t: f64, y: &f64) -> Result<f64, ControlError> {
+///         if !y.is_finite() {
+///             return Err(ControlError::NonFiniteMeasurement { t, index: 0 });
+///         }
+///         let rate = match self.last {
+///             Some((t0, y0)) if t > t0 => (y - y0) / (t - t0),
+///             _ => 0.0,
+///         };
+///         self.last = Some((t, *y));
+///         Ok(-self.kp * y - self.kd * rate)
+///     }
+///     fn reset(&mut self) {
+///         self.last = None;
+///     }
+/// }
+///
+/// let mut c = Pd { kp: 2.0, kd: 0.5, last: None };
+/// assert_eq!(c.control(0.0, &1.0)?, -2.0);
+/// assert!((c.control(0.1, &0.9)? - (-2.0 * 0.9 + 0.5)).abs() < 1e-12);
+/// assert!(c.control(0.2, &f64::NAN).is_err());
+/// # Ok::<(), ControlError>(())
+/// ```
 pub trait Controller {
     /// What the controller measures at each sample.
     type Measurement;

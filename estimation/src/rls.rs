@@ -24,6 +24,44 @@ use nalgebra::{SMatrix, SVector};
 use crate::error::{EstimationError, Result, finite_data};
 
 /// A recursive estimator fed one scalar observation with its regressor at a time.
+///
+/// ```
+/// use estimation::{EstimationError, RecursiveEstimator};
+///
+/// /// The running mean of `y / x` (a one-parameter gain, e.g. a viscous coefficient).
+/// #[derive(Default)]
+/// struct MeanRatio {
+///     sum: f64,
+///     n: usize,
+/// }
+///
+/// impl RecursiveEstimator for MeanRatio {
+///     type Regressor = f64;
+///     type Param = f64;
+///     fn update(&mut self, x: &f64, y: f64) -> Result<(), EstimationError> {
+///         let ratio = y / x;
+///         if !ratio.is_finite() {
+///             return Err(EstimationError::NonFiniteData { what: "y / x", value: ratio });
+///         }
+///         self.sum += ratio;
+///         self.n += 1;
+///         Ok(())
+///     }
+///     fn estimate(&self) -> f64 {
+///         if self.n == 0 { 0.0 } else { self.sum / self.n as f64 }
+///     }
+/// }
+///
+/// // Generic code runs it like the crate's own identifiers.
+/// fn feed<E: RecursiveEstimator<Regressor = f64>>(e: &mut E, data: &[(f64, f64)]) -> Result<(), EstimationError> {
+///     data.iter().try_for_each(|(x, y)| e.update(x, *y))
+/// }
+/// let mut e = MeanRatio::default();
+/// feed(&mut e, &[(1.0, 0.04), (2.0, 0.08), (0.5, 0.02)])?;
+/// assert!((e.estimate() - 0.04).abs() < 1e-15);
+/// assert!(e.update(&0.0, 1.0).is_err());
+/// # Ok::<(), EstimationError>(())
+/// ```
 pub trait RecursiveEstimator {
     /// What the estimator is fed besides the observation.
     type Regressor;
@@ -43,6 +81,8 @@ pub trait RecursiveEstimator {
 
 /// Unchecked RLS settings; [`RlsParams::check`] turns them into an [`Rls`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct RlsParams<const N: usize> {
     /// Forgetting factor `λ ∈ (0, 1]`; 1 gives ordinary least squares.
     pub forgetting: f64,

@@ -88,6 +88,45 @@ use crate::model::{AccelTerms, Furuta};
 use crate::state::FurutaState;
 
 /// A plant simulated one sample at a time with the input held (zero-order hold).
+///
+/// [`Furuta`] implements it; a user's plant (here a mass with viscous friction, advanced
+/// exactly) implements it in a few lines, and code generic over `SampledPlant` runs it:
+///
+/// ```
+/// use furuta_dynamics::{DynamicsError, SampledPlant};
+///
+/// /// `m v̇ = u − b v`, state `(x, v)`.
+/// struct Cart {
+///     mass: f64,
+///     damping: f64,
+/// }
+///
+/// impl SampledPlant for Cart {
+///     type State = (f64, f64);
+///     fn step_sample(&self, state: &mut (f64, f64), input: f64, h: f64) -> Result<(), DynamicsError> {
+///         if !(h.is_finite() && h > 0.0) || !input.is_finite() {
+///             return Err(DynamicsError::InvalidStep { h, substeps: 1 });
+///         }
+///         let a = self.damping / self.mass;
+///         let v_ss = input / self.damping;
+///         let decay = (-a * h).exp();
+///         let (x, v) = *state;
+///         *state = (x + v_ss * h + (v - v_ss) * (1.0 - decay) / a, v_ss + (v - v_ss) * decay);
+///         Ok(())
+///     }
+/// }
+///
+/// fn run<P: SampledPlant>(plant: &P, state: &mut P::State, u: f64, n: usize) -> Result<(), DynamicsError> {
+///     (0..n).try_for_each(|_| plant.step_sample(state, u, 1e-3))
+/// }
+///
+/// let cart = Cart { mass: 2.0, damping: 0.5 };
+/// let mut state = (0.0, 0.0);
+/// run(&cart, &mut state, 1.0, 100_000)?; // 100 s, 25 time constants
+/// assert!((state.1 - 2.0).abs() < 1e-9); // v → u/b
+/// assert!(cart.step_sample(&mut state, 1.0, -1.0).is_err());
+/// # Ok::<(), DynamicsError>(())
+/// ```
 pub trait SampledPlant {
     /// The plant's state.
     type State;

@@ -58,6 +58,55 @@ impl ObserverInput {
 ///    and any stiffness `σ0`.
 ///
 /// The trait is object safe: a scenario may hold a `Box<dyn FrictionObserver>`.
+///
+/// # Implementing it
+///
+/// ```
+/// use observers::{FrictionObserver, ObserverError, ObserverInput};
+///
+/// /// A static-map "observer": `F̂ = fc sgn(v) + fv v`, low-pass filtered with time constant τ.
+/// struct FilteredMap {
+///     coulomb: f64,
+///     viscous: f64,
+///     tau: f64,
+///     state: f64,
+/// }
+///
+/// impl FrictionObserver for FilteredMap {
+///     fn estimate(&self, _input: &ObserverInput) -> f64 {
+///         self.state
+///     }
+///     fn update(&mut self, input: &ObserverInput, h: f64) -> Result<(), ObserverError> {
+///         if !(h.is_finite() && h >= 0.0) {
+///             return Err(ObserverError::InvalidSamplePeriod { value: h });
+///         }
+///         let v = input.velocity;
+///         if !v.is_finite() {
+///             return Err(ObserverError::NonFiniteInput { name: "velocity", value: v });
+///         }
+///         let target = if v == 0.0 { 0.0 } else { self.coulomb * v.signum() } + self.viscous * v;
+///         self.state = target + (self.state - target) * (-h / self.tau).exp();
+///         Ok(())
+///     }
+///     fn reset(&mut self) {
+///         self.state = 0.0;
+///     }
+///     fn state(&self) -> f64 {
+///         self.state
+///     }
+/// }
+///
+/// // Used like the crate's observers, also behind `dyn`.
+/// let mut obs: Box<dyn FrictionObserver> =
+///     Box::new(FilteredMap { coulomb: 0.1, viscous: 0.04, tau: 0.01, state: 0.0 });
+/// let input = ObserverInput { velocity: 0.5, ..ObserverInput::default() };
+/// for _ in 0..200 {
+///     let _f_hat = obs.estimate(&input); // u_k = v_k + F̂_k
+///     obs.update(&input, 1e-3)?;
+/// }
+/// assert!((obs.estimate(&input) - 0.12).abs() < 1e-9);
+/// # Ok::<(), ObserverError>(())
+/// ```
 pub trait FrictionObserver {
     /// The friction estimate `F̂_k` at the sampling instant, from the current state.
     ///
