@@ -252,6 +252,8 @@ impl Compensator for NoCompensation {
 
 /// Parameters of [`Pi`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct PiParams {
     /// Integral gain `Ki ≥ 0` of `G(s) = 1 + Ki/s`.
     pub ki: f64,

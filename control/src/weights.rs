@@ -4,6 +4,8 @@ use nalgebra::{SMatrix, SVector};
 
 /// LQ weights `J = ∫ xᵀQx + r u²` for an `N`-state, single-input design.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Weights<const N: usize> {
     /// State weight `Q` (symmetric positive semidefinite).
     pub q: SMatrix<f64, N, N>,

@@ -14,6 +14,8 @@ use crate::traits::FrictionModel;
 /// when the velocity reverses; the Stribeck curve (`fc`, `fs`, `vs`, exponent) and the viscous
 /// term (`σ2`, the Stribeck map's `viscous` field) are given per direction, as positive levels.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct AsymmetricLuGreParams {
     /// Bristle stiffness `σ0`, > 0.
     pub sigma0: f64,

@@ -6,6 +6,8 @@ use crate::traits::FrictionModel;
 
 /// Unchecked Dahl parameters; [`DahlParams::check`] turns them into a [`Dahl`] model.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct DahlParams {
     /// Bristle stiffness `σ0` (N/m, or N·m/rad for a rotary joint), > 0.
     pub sigma0: f64,

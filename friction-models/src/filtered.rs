@@ -6,6 +6,8 @@ use crate::traits::{FrictionModel, StaticFriction};
 
 /// Unchecked parameters of [`Filtered`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct FilteredParams<M> {
     /// The static map `M(v)` that is filtered.
     pub map: M,

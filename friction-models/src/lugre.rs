@@ -7,6 +7,8 @@ use crate::traits::FrictionModel;
 
 /// How the micro-damping `σ1` depends on velocity.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub enum MicroDamping {
     /// Constant `σ1`.
     Constant,
@@ -35,6 +37,8 @@ impl MicroDamping {
 
 /// Unchecked LuGre parameters; [`LuGreParams::check`] turns them into a [`LuGre`] model.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct LuGreParams {
     /// Bristle stiffness `σ0`, > 0.
     pub sigma0: f64,

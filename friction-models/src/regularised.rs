@@ -6,6 +6,8 @@ use crate::traits::StaticFriction;
 
 /// The smooth function that replaces `sgn(v)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub enum Regularisation {
     /// `tanh(v/ε)`.
     Tanh,
@@ -26,6 +28,8 @@ impl Regularisation {
 
 /// Unchecked parameters of [`Regularised`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct RegularisedParams<M> {
     /// The static map whose `sgn(v)` is smoothed.
     pub map: M,

@@ -7,6 +7,8 @@ use crate::traits::StaticFriction;
 
 /// Unchecked Coulomb + viscous parameters, `F = fc sgn(v) + fv v`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct CoulombViscousParams {
     /// Coulomb level `fc`, ≥ 0 (0 gives pure viscous friction).
     pub coulomb: f64,
@@ -54,6 +56,8 @@ crate::traits::memoryless_friction_model!(CoulombViscous);
 /// Unchecked Stribeck parameters,
 /// `F = g(v) sgn(v) + fv v`, `g(v) = fc + (fs − fc) exp(−|v/vs|^δ)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct StribeckParams {
     /// Coulomb level `fc`, > 0.
     pub coulomb: f64,

@@ -11,6 +11,8 @@ use crate::state::FurutaState;
 
 /// Tolerances and limits of [`integrate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct DoPriOptions {
     /// Relative tolerance per component.
     pub rtol: f64,

@@ -4,6 +4,8 @@ use crate::error::{DynamicsError, Result, finite, non_negative, positive};
 
 /// Unchecked lumped parameters (SPEC §1.1); [`LumpedParams::check`] validates them.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct LumpedParams {
     /// Pendulum inertia about its pivot `Jp` (thesis `a`), kg·m².
     pub jp: f64,
@@ -38,6 +40,11 @@ impl LumpedParams {
 
 /// Checked lumped parameters of a Furuta pendulum.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "LumpedParams", into = "LumpedParams")
+)]
 pub struct FurutaParams {
     p: LumpedParams,
 }
@@ -88,6 +95,8 @@ impl FurutaParams {
 /// Physical parameters of a Furuta pendulum built like the Lund one (SPEC §1.2): a rod with a
 /// tip mass on an arm whose inertia was measured as a physical pendulum.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct PhysicalParams {
     /// Pendulum length `lp` (m).
     pub pendulum_length: f64,
@@ -157,6 +166,8 @@ impl PhysicalParams {
 /// The point-mass Furuta pendulum of the thesis: arm mass `m1` and pendulum mass `m2`
 /// concentrated at the arm tip (distance `l1`) and at the pendulum tip (distance `l2`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct PointMassParams {
     /// Arm tip mass `m1` (kg).
     pub m1: f64,
@@ -183,5 +194,20 @@ impl PointMassParams {
             gamma: self.m2 * self.l1 * self.l2,
             delta: self.g * self.m2 * self.l2,
         }
+    }
+}
+
+impl TryFrom<LumpedParams> for FurutaParams {
+    type Error = DynamicsError;
+
+    /// [`LumpedParams::check`].
+    fn try_from(p: LumpedParams) -> Result<Self> {
+        p.check()
+    }
+}
+
+impl From<FurutaParams> for LumpedParams {
+    fn from(p: FurutaParams) -> Self {
+        p.p
     }
 }

@@ -15,6 +15,8 @@ use crate::state::FurutaState;
 
 /// One measurement of the mechanical state.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Measurement {
     /// Measured pendulum angle (rad).
     pub theta: f64,
@@ -35,6 +37,8 @@ impl Measurement {
 
 /// Unchecked sensor parameters; [`SensorParams::check`] builds the [`Sensors`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SensorParams {
     /// Encoder resolution: θ and φ are rounded to multiples of `2π / counts`. `None`: exact.
     pub encoder_counts_per_rev: Option<u32>,
@@ -160,6 +164,8 @@ impl Default for Sensors {
 
 /// Unchecked actuator parameters; [`ActuatorParams::check`] builds the [`Actuator`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ActuatorParams {
     /// Torque delivered per unit command (the lab's unexplained factor, SPEC §5.2), finite.
     pub gain: f64,

@@ -8,6 +8,8 @@ use nalgebra::Vector4;
 /// `friction_state` the friction model's internal state (the bristle deflection `z` of Dahl and
 /// LuGre; 0 and unused for static maps).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct FurutaState {
     /// Pendulum angle θ from upright (rad).
     pub theta: f64,

@@ -40,6 +40,8 @@ const NAME: &str = "AdaptiveLuGreObserver";
 
 /// Unchecked parameters of an [`AdaptiveLuGreObserver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct AdaptiveLuGreObserverParams {
     /// The nominal friction model (`θ = 1`).
     pub friction: LuGreParams,

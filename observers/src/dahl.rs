@@ -9,6 +9,8 @@ use crate::gain::Gain;
 
 /// Unchecked parameters of a [`DahlObserver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct DahlObserverParams {
     /// The friction model the observer copies (exact or identified parameters).
     pub friction: DahlParams,

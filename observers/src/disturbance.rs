@@ -32,6 +32,8 @@ use crate::traits::{FrictionObserver, ObserverInput};
 
 /// Unchecked parameters of a [`DisturbanceObserver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct DisturbanceObserverParams {
     /// The inertia `J` of the model `J ω̇ = u − d` (kg·m²), > 0.
     pub inertia: f64,

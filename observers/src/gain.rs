@@ -13,6 +13,8 @@ use crate::traits::ObserverInput;
 /// [`crate::lq`]). For the LuGre observer both carry the factor `1 − σ1(v)|v|/g(v)`, which
 /// is 1 for Dahl (`σ1 = 0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub enum Gain {
     /// `K = 0`: the observer is a copy of the model. With exact parameters its error obeys
     /// `ė = −(σ0|v|/g(v)) e` (SPEC §3.3): it decays only while the contact slides.
