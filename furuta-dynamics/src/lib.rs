@@ -3,6 +3,12 @@
 //! simulator that is stable for stiff friction, an adaptive Dormand–Prince integrator for
 //! cross-checks, and seeded sensor/actuator models for the virtual lab.
 //!
+//! Features: `noise` (default) — seeded Gaussian measurement noise in [`Sensors`] (pulls
+//! `rand`, `rand_chacha`, `rand_distr`; without it the sensors quantise and offset only and a
+//! non-zero noise level is [`DynamicsError::FeatureRequired`]); `serde` — `Serialize` /
+//! `Deserialize` with unknown fields rejected on the parameter types, [`FurutaParams`]
+//! through [`LumpedParams::check`].
+//!
 //! Input convention: `u` is the motor torque; the friction `F` of a
 //! [`friction_models::FrictionModel`] acts against it, the arm sees `τ = u − F`.
 //!

@@ -52,6 +52,14 @@ pub struct SensorParams {
     pub seed: u64,
 }
 
+impl Default for SensorParams {
+    /// [`SensorParams::ideal`]: exact measurements, so that specs can write
+    /// `SensorParams { noise_std: [..], ..SensorParams::default() }` as fields grow.
+    fn default() -> Self {
+        Self::ideal()
+    }
+}
+
 impl SensorParams {
     /// Exact measurements.
     pub fn ideal() -> Self {
@@ -171,6 +179,13 @@ pub struct ActuatorParams {
     pub gain: f64,
     /// Command saturation `|u| ≤ saturation` applied before the gain; `None`: unlimited.
     pub saturation: Option<f64>,
+}
+
+impl Default for ActuatorParams {
+    /// Unit gain, no saturation (the [`Actuator::ideal`] parameters).
+    fn default() -> Self {
+        Self { gain: 1.0, saturation: None }
+    }
 }
 
 impl ActuatorParams {

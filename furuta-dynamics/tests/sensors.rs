@@ -144,6 +144,13 @@ fn sensor_validation() {
 }
 
 #[test]
+fn defaults_are_the_ideal_devices() {
+    assert_eq!(SensorParams::default(), SensorParams::ideal());
+    let a = ActuatorParams::default().check().unwrap();
+    assert_eq!(a, furuta_dynamics::Actuator::ideal());
+}
+
+#[test]
 fn actuator_gain_and_saturation() {
     let a = ActuatorParams { gain: 2.0, saturation: Some(0.5) }.check().unwrap();
     assert_eq!(a.apply(0.1), 0.2);
