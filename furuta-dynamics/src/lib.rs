@@ -3,6 +3,12 @@
 //! simulator that is stable for stiff friction, an adaptive Dormand–Prince integrator for
 //! cross-checks, and seeded sensor/actuator models for the virtual lab.
 //!
+//! Features: `noise` (default) — seeded Gaussian measurement noise in [`Sensors`] (pulls
+//! `rand`, `rand_chacha`, `rand_distr`; without it the sensors quantise and offset only and a
+//! non-zero noise level is [`DynamicsError::FeatureRequired`]); `serde` — `Serialize` /
+//! `Deserialize` with unknown fields rejected on the parameter types, [`FurutaParams`]
+//! through [`LumpedParams::check`].
+//!
 //! Input convention: `u` is the motor torque; the friction `F` of a
 //! [`friction_models::FrictionModel`] acts against it, the arm sees `τ = u − F`.
 //!
@@ -103,6 +109,13 @@ pub mod sensors;
 pub mod sim;
 pub mod state;
 
+/// The friction-models crate this one builds on, re-exported so that a user depending on
+/// `furuta-dynamics` alone names the same models (`furuta_dynamics::friction_models::DahlParams`).
+pub use friction_models;
+/// The linear-algebra crate of the public API (state vectors, linearisations), re-exported so
+/// that users name the same version (`furuta_dynamics::nalgebra::Vector4`).
+pub use nalgebra;
+
 pub use dopri::{DoPriOptions, DoPriStats};
 pub use error::DynamicsError;
 pub use linear::{LinearModel, linearize_position, linearize_velocity};
@@ -111,3 +124,8 @@ pub use params::{FurutaParams, LumpedParams, PhysicalParams, PointMassParams};
 pub use sensors::{Actuator, ActuatorParams, Measurement, SensorParams, Sensors};
 pub use sim::SampledPlant;
 pub use state::FurutaState;
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -15,8 +15,9 @@
 //!
 //! | observer | model | reads |
 //! | --- | --- | --- |
-//! | [`DahlObserver`] | thesis eq. 12–13 | velocity, and `y` or `v` per [`Gain`] |
-//! | [`LuGreObserver`] | thesis eq. 10–11 | velocity, and `y` or `v` per [`Gain`] |
+//! | [`BristleObserver<M>`] | any [`friction_models::BristleModel`] `M` | velocity, and `y` or `v` per [`Gain`] |
+//! | [`DahlObserver`] = `BristleObserver<Dahl>` | thesis eq. 12–13 | velocity, and `y` or `v` per [`Gain`] |
+//! | [`LuGreObserver`] = `BristleObserver<LuGre>` | thesis eq. 10–11 | velocity, and `y` or `v` per [`Gain`] |
 //! | [`DisturbanceObserver`] | `J ω̇ = u − d` | velocity, applied torque |
 //! | [`AdaptiveLuGreObserver`] | `F = θ(σ0z + σ1ż) + σ2v` | velocity, `y` |
 //!
@@ -66,6 +67,7 @@
 #![deny(missing_docs)]
 
 pub mod adaptive;
+pub mod bristle;
 pub mod dahl;
 pub mod disturbance;
 pub mod error;
@@ -74,10 +76,23 @@ pub mod lq;
 pub mod lugre;
 pub mod traits;
 
+/// The friction-models crate this one builds on, re-exported so that a user depending on
+/// `observers` alone names the same models (`observers::friction_models::DahlParams`).
+pub use friction_models;
+/// The linear-algebra crate of the public API ([`lq`]), re-exported so that users name the
+/// same version (`observers::nalgebra::Vector4`).
+pub use nalgebra;
+
 pub use adaptive::{AdaptiveLuGreObserver, AdaptiveLuGreObserverParams};
+pub use bristle::BristleObserver;
 pub use dahl::{DahlObserver, DahlObserverParams};
 pub use disturbance::{DisturbanceObserver, DisturbanceObserverParams};
 pub use error::ObserverError;
 pub use gain::Gain;
 pub use lugre::{LuGreObserver, LuGreObserverParams};
 pub use traits::{FrictionObserver, ObserverInput};
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
