@@ -91,6 +91,14 @@ impl FrictionModel for AnyFriction {
     fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
         dispatch!(self, m => m.advance_with_mean_force(velocity, state, dt))
     }
+    #[inline]
+    fn force_and_rate(&self, velocity: f64, state: f64) -> (f64, f64) {
+        dispatch!(self, m => m.force_and_rate(velocity, state))
+    }
+    #[inline]
+    fn linearise(&self, velocity: f64, state: f64) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
+        dispatch!(self, m => m.linearise(velocity, state))
+    }
     fn is_dynamic(&self) -> bool {
         dispatch!(self, m => m.is_dynamic())
     }

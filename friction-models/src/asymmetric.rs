@@ -4,7 +4,7 @@
 use crate::bristle::{advance_exact, sgn};
 use crate::check::{non_negative, positive};
 use crate::error::{FrictionError, Result};
-use crate::lugre::{MicroDamping, dissipative_viscous_threshold};
+use crate::lugre::{MicroDamping, dissipative_viscous_threshold, stribeck_slope};
 use crate::static_map::{Stribeck, StribeckParams};
 use crate::traits::FrictionModel;
 
@@ -135,12 +135,22 @@ impl AsymmetricLuGre {
 impl FrictionModel for AsymmetricLuGre {
     #[inline]
     fn force(&self, velocity: f64, state: f64) -> f64 {
-        let side = self.side(velocity);
-        let g = side.curve(velocity);
-        let zdot = velocity - self.p.sigma0 * velocity.abs() * state / g;
-        self.p.sigma0 * state
-            + self.micro_damping(velocity) * zdot
-            + side.params().viscous * velocity
+        self.force_and_rate(velocity, state).0
+    }
+
+    /// One Stribeck curve for both.
+    #[inline]
+    fn force_and_rate(&self, velocity: f64, state: f64) -> (f64, f64) {
+        self.held(velocity).force_and_rate(velocity, state)
+    }
+
+    /// Closed form from one Stribeck curve, as [`crate::LuGre`]'s.
+    #[inline]
+    fn linearise(&self, velocity: f64, state: f64) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
+        let held = self.held(velocity);
+        let dg = stribeck_slope(self.side(velocity).params(), velocity, held.g);
+        let dsigma1 = self.p.micro_damping.slope(held.sigma1, velocity);
+        held.linearise(velocity, state, dg, dsigma1)
     }
 
     #[inline]

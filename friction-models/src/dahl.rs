@@ -44,10 +44,12 @@ impl Dahl {
 }
 
 impl FrictionModel for Dahl {
+    #[inline]
     fn force(&self, velocity: f64, state: f64) -> f64 {
         self.p.sigma0 * state + self.p.viscous * velocity
     }
 
+    #[inline]
     fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
         velocity - self.p.sigma0 / self.p.coulomb * velocity.abs() * state
     }
@@ -67,6 +69,17 @@ impl FrictionModel for Dahl {
         let x = self.p.sigma0 * velocity.abs() / self.p.coulomb * dt;
         let (next, mean) = crate::bristle::relax_with_mean(state, target, x);
         (next, self.p.sigma0 * mean + self.p.viscous * velocity)
+    }
+
+    /// Closed form: `∂F/∂v = fv`, `∂F/∂z = σ0`, `∂ż/∂v = 1 − σ0 sgn(v) z/fc`,
+    /// `∂ż/∂z = −σ0|v|/fc` (`sgn 0` taken as 1).
+    #[inline]
+    fn linearise(&self, velocity: f64, state: f64) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
+        let k = self.p.sigma0 / self.p.coulomb;
+        let side = if velocity < 0.0 { -1.0 } else { 1.0 };
+        let jacobian =
+            [[self.p.viscous, self.p.sigma0], [1.0 - k * side * state, -k * velocity.abs()]];
+        ((self.force(velocity, state), self.state_derivative(velocity, state)), Some(jacobian))
     }
 
     fn is_dynamic(&self) -> bool {

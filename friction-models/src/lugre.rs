@@ -31,6 +31,30 @@ impl MicroDamping {
             }
         }
     }
+
+    /// `dσ1/dv` given `σ1(v)` ([`MicroDamping::at`]): 0, or `−2 v/vd² σ1(v)`.
+    #[inline]
+    pub(crate) fn slope(self, sigma1_at: f64, velocity: f64) -> f64 {
+        match self {
+            MicroDamping::Constant => 0.0,
+            MicroDamping::VelocityDependent { vd } => -2.0 * velocity / (vd * vd) * sigma1_at,
+        }
+    }
+}
+
+/// `dg/dv` of the Stribeck curve `g(v) = fc + (fs − fc) exp(−|v/vs|^δ)` given `g = g(v)`:
+/// `−δ (g − fc) |v/vs|^δ / v` (the exponential is recovered from `g`, so no second `exp`; its
+/// cancellation only costs accuracy where the slope is negligible anyway). 0 at `v = 0` and
+/// where the curve has saturated to `fc`.
+#[inline]
+pub(crate) fn stribeck_slope(p: &StribeckParams, velocity: f64, g: f64) -> f64 {
+    let excess = g - p.coulomb;
+    if excess == 0.0 || velocity == 0.0 {
+        return 0.0;
+    }
+    let r = velocity.abs() / p.stribeck_velocity;
+    let e = if p.exponent == 2.0 { r * r } else { r.powf(p.exponent) };
+    -p.exponent * excess * e / velocity
 }
 
 /// Unchecked LuGre parameters; [`LuGreParams::check`] turns them into a [`LuGre`] model.
@@ -205,8 +229,22 @@ pub(crate) fn dissipative_viscous_threshold(
 impl FrictionModel for LuGre {
     #[inline]
     fn force(&self, velocity: f64, state: f64) -> f64 {
-        let zdot = self.state_derivative(velocity, state);
-        self.p.sigma0 * state + self.micro_damping(velocity) * zdot + self.p.sigma2 * velocity
+        self.force_and_rate(velocity, state).0
+    }
+
+    /// One Stribeck curve for both.
+    #[inline]
+    fn force_and_rate(&self, velocity: f64, state: f64) -> (f64, f64) {
+        self.held(velocity).force_and_rate(velocity, state)
+    }
+
+    /// Closed form from one Stribeck curve (`dg/dv` from `g`).
+    #[inline]
+    fn linearise(&self, velocity: f64, state: f64) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
+        let held = self.held(velocity);
+        let dg = stribeck_slope(self.stribeck.params(), velocity, held.g);
+        let dsigma1 = self.p.micro_damping.slope(held.sigma1, velocity);
+        held.linearise(velocity, state, dg, dsigma1)
     }
 
     #[inline]
@@ -258,6 +296,35 @@ pub(crate) struct HeldVelocity {
 }
 
 impl HeldVelocity {
+    /// `(F, ż)` at `(v, z)`: `ż = v − σ0|v| z/g`, `F = σ0 z + σ1 ż + σ2 v` (the arithmetic of
+    /// the models' `force` and `state_derivative`).
+    #[inline]
+    pub fn force_and_rate(self, velocity: f64, state: f64) -> (f64, f64) {
+        let zdot = velocity - self.sigma0 * velocity.abs() * state / self.g;
+        (self.sigma0 * state + self.sigma1 * zdot + self.sigma2 * velocity, zdot)
+    }
+
+    /// [`HeldVelocity::force_and_rate`] and its Jacobian in `(v, z)` given `dg/dv` and
+    /// `dσ1/dv`. The model is affine in `z`: `∂ż/∂z = −σ0|v|/g`, `∂F/∂z = σ0 + σ1 ∂ż/∂z`;
+    /// `∂ż/∂v = 1 − σ0 z (sgn v − |v| g'/g)/g`, `∂F/∂v = σ1' ż + σ1 ∂ż/∂v + σ2` (`sgn 0` taken
+    /// as 1: the side of `v > 0`).
+    #[inline]
+    pub fn linearise(
+        self,
+        velocity: f64,
+        state: f64,
+        dg: f64,
+        dsigma1: f64,
+    ) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
+        let (force, zdot) = self.force_and_rate(velocity, state);
+        let side = if velocity < 0.0 { -1.0 } else { 1.0 };
+        let dzdot_dz = -self.sigma0 * velocity.abs() / self.g;
+        let dzdot_dv = 1.0 - self.sigma0 * state * (side - velocity.abs() * dg / self.g) / self.g;
+        let dforce_dv = dsigma1 * zdot + self.sigma1 * dzdot_dv + self.sigma2;
+        let dforce_dz = self.sigma0 + self.sigma1 * dzdot_dz;
+        ((force, zdot), Some([[dforce_dv, dforce_dz], [dzdot_dv, dzdot_dz]]))
+    }
+
     /// The exact bristle update and the force at its end (see
     /// [`FrictionModel::advance_with_force`]).
     #[inline]
