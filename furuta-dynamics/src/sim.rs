@@ -205,8 +205,11 @@ impl<F: FrictionModel> Furuta<F> {
             };
             if let Some(at0) = at0.filter(|l| dt * l.stiffness(b) <= FAST_STIFFNESS) {
                 // A force that depends on the applied torque (Karnopp's stick band) is a
-                // set-valued law: implicit.
-                if self.friction.force_with_applied(v0, z0, applied) == at0.force {
+                // set-valued law: implicit. Dynamic models ignore it by the trait's contract
+                // (`at0.force` is their force at `(v0, z0)`), so they skip the evaluation.
+                if self.friction.is_dynamic()
+                    || self.friction.force_with_applied(v0, z0, applied) == at0.force
+                {
                     if let Some((next, at1)) = self.explicit_substep(x, u, dt, s, c, &start, &at0) {
                         *x = next;
                         return Probe::Known(at1);
@@ -245,18 +248,18 @@ impl<F: FrictionModel> Furuta<F> {
 
         let (td2, v2, z2) = (td0 + h2 * a1t, v0 + h2 * a1p, z0 + h2 * g1);
         let (s2, c2) = rotate(s, c, h2 * td0);
-        let (a2t, a2p) = self.accel_terms(s2, c2, td2, v2).accelerations(u - fr.force(v2, z2));
-        let g2 = fr.state_derivative(v2, z2);
+        let (f2, g2) = fr.force_and_rate(v2, z2);
+        let (a2t, a2p) = self.accel_terms(s2, c2, td2, v2).accelerations(u - f2);
 
         let (td3, v3, z3) = (td0 + h2 * a2t, v0 + h2 * a2p, z0 + h2 * g2);
         let (s3, c3) = rotate(s, c, h2 * td2);
-        let (a3t, a3p) = self.accel_terms(s3, c3, td3, v3).accelerations(u - fr.force(v3, z3));
-        let g3 = fr.state_derivative(v3, z3);
+        let (f3, g3) = fr.force_and_rate(v3, z3);
+        let (a3t, a3p) = self.accel_terms(s3, c3, td3, v3).accelerations(u - f3);
 
         let (td4, v4, z4) = (td0 + dt * a3t, v0 + dt * a3p, z0 + dt * g3);
         let (s4, c4) = rotate(s, c, dt * td3);
-        let (a4t, a4p) = self.accel_terms(s4, c4, td4, v4).accelerations(u - fr.force(v4, z4));
-        let g4 = fr.state_derivative(v4, z4);
+        let (f4, g4) = fr.force_and_rate(v4, z4);
+        let (a4t, a4p) = self.accel_terms(s4, c4, td4, v4).accelerations(u - f4);
 
         let w = dt / 6.0;
         let next = FurutaState {
@@ -548,15 +551,19 @@ impl Local {
     }
 }
 
-/// The friction force, state derivative and their Jacobian at `(v, z)` by one-sided
-/// differences (the velocity probe points away from `v = 0`, so it stays on `v`'s side
-/// of the sign-dependent laws).
+/// The friction force, state derivative and their Jacobian at `(v, z)`: in closed form if the
+/// model gives it ([`FrictionModel::linearise`]: one Stribeck curve for LuGre), otherwise by
+/// one-sided differences (the velocity probe points away from `v = 0`, so it stays on `v`'s
+/// side of the sign-dependent laws).
 #[inline]
 fn local<F: FrictionModel>(fr: &F, v: f64, z: f64) -> Local {
-    let rate = fr.state_derivative(v, z);
-    let zp = z + STATE_PROBE * (1.0 + z.abs());
-    let dgdz = (fr.state_derivative(v, zp) - rate) / (zp - z);
-    local_rest(fr, v, z, rate, zp, dgdz)
+    match fr.linearise(v, z) {
+        ((force, rate), Some(jacobian)) => closed_form(force, rate, jacobian),
+        ((force, rate), None) => {
+            let (zp, force_zp, rate_zp) = state_probe(fr, v, z);
+            local_rest(fr, v, z, force, rate, zp, force_zp, rate_zp)
+        }
+    }
 }
 
 /// [`local`], or `None` without the remaining evaluations when the state's own relaxation
@@ -565,24 +572,54 @@ fn local<F: FrictionModel>(fr: &F, v: f64, z: f64) -> Local {
 /// practice: it sends such sub-steps to the implicit path, which is always valid).
 #[inline]
 fn local_if_soft<F: FrictionModel>(fr: &F, v: f64, z: f64, dt: f64) -> Option<Local> {
-    let rate = fr.state_derivative(v, z);
-    let zp = z + STATE_PROBE * (1.0 + z.abs());
-    let dgdz = (fr.state_derivative(v, zp) - rate) / (zp - z);
-    (dt * dgdz.abs() <= FAST_STIFFNESS).then(|| local_rest(fr, v, z, rate, zp, dgdz))
+    match fr.linearise(v, z) {
+        ((force, rate), Some(jacobian)) => (dt * jacobian[1][1].abs() <= FAST_STIFFNESS)
+            .then(|| closed_form(force, rate, jacobian)),
+        ((force, rate), None) => {
+            let (zp, force_zp, rate_zp) = state_probe(fr, v, z);
+            let dgdz = (rate_zp - rate) / (zp - z);
+            (dt * dgdz.abs() <= FAST_STIFFNESS)
+                .then(|| local_rest(fr, v, z, force, rate, zp, force_zp, rate_zp))
+        }
+    }
 }
 
 #[inline]
-fn local_rest<F: FrictionModel>(fr: &F, v: f64, z: f64, rate: f64, zp: f64, dgdz: f64) -> Local {
-    let force = fr.force(v, z);
+fn closed_form(force: f64, rate: f64, [[dfdv, dfdz], [dgdv, dgdz]]: [[f64; 2]; 2]) -> Local {
+    Local { force, rate, dfdv, dfdz, dgdv, dgdz }
+}
+
+/// The probed state `zp` and `(F, G)` there.
+#[inline]
+fn state_probe<F: FrictionModel>(fr: &F, v: f64, z: f64) -> (f64, f64, f64) {
+    let zp = z + STATE_PROBE * (1.0 + z.abs());
+    let (force_zp, rate_zp) = fr.force_and_rate(v, zp);
+    (zp, force_zp, rate_zp)
+}
+
+/// The differences of [`local`] given `(F, G)` at `(v, z)` and at the state probe.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn local_rest<F: FrictionModel>(
+    fr: &F,
+    v: f64,
+    z: f64,
+    force: f64,
+    rate: f64,
+    zp: f64,
+    force_zp: f64,
+    rate_zp: f64,
+) -> Local {
     let vp = v + (STIFFNESS_PROBE * (1.0 + v.abs())).copysign(v);
     let per_dv = 1.0 / (vp - v);
+    let (force_vp, rate_vp) = fr.force_and_rate(vp, z);
     Local {
         force,
         rate,
-        dfdv: (fr.force(vp, z) - force) * per_dv,
-        dfdz: (fr.force(v, zp) - force) / (zp - z),
-        dgdv: (fr.state_derivative(vp, z) - rate) * per_dv,
-        dgdz,
+        dfdv: (force_vp - force) * per_dv,
+        dfdz: (force_zp - force) / (zp - z),
+        dgdv: (rate_vp - rate) * per_dv,
+        dgdz: (rate_zp - rate) / (zp - z),
     }
 }
 
