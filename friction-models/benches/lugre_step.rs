@@ -1,4 +1,6 @@
-//! One friction step: the exact bristle update over `dt` followed by the force.
+//! One friction step: the exact bristle update over `dt` followed by the force; and the
+//! evaluations an integrator stage and a stiffness probe make (force and state derivative,
+//! with the Jacobian), fused and separately.
 
 use std::hint::black_box;
 
@@ -29,6 +31,17 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("lugre_step_any/1", |b| {
         b.iter(|| step(&any, black_box(1.2e-3), black_box(1.1e-5), dt));
+    });
+    // A velocity in the Stribeck region, so that the curve's `exp` is evaluated.
+    let (v, z) = (black_box(1.2e-3), black_box(1.1e-5));
+    c.bench_function("lugre_force_and_rate/1", |b| {
+        b.iter(|| lugre.force_and_rate(black_box(v), black_box(z)));
+    });
+    c.bench_function("lugre_force_then_rate/1", |b| {
+        b.iter(|| (lugre.force(black_box(v), black_box(z)), lugre.state_derivative(v, z)));
+    });
+    c.bench_function("lugre_linearise/1", |b| {
+        b.iter(|| lugre.linearise(black_box(v), black_box(z)));
     });
     c.bench_function("dahl_step/1", |b| {
         b.iter(|| step(&dahl, black_box(0.3), black_box(0.01), dt));

@@ -318,8 +318,10 @@ impl HeldVelocity {
     ) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
         let (force, zdot) = self.force_and_rate(velocity, state);
         let side = if velocity < 0.0 { -1.0 } else { 1.0 };
-        let dzdot_dz = -self.sigma0 * velocity.abs() / self.g;
-        let dzdot_dv = 1.0 - self.sigma0 * state * (side - velocity.abs() * dg / self.g) / self.g;
+        // One division for the derivatives (their rounding only feeds a stiffness estimate).
+        let inv_g = 1.0 / self.g;
+        let dzdot_dz = -self.sigma0 * velocity.abs() * inv_g;
+        let dzdot_dv = 1.0 - self.sigma0 * state * inv_g * (side - velocity.abs() * dg * inv_g);
         let dforce_dv = dsigma1 * zdot + self.sigma1 * dzdot_dv + self.sigma2;
         let dforce_dz = self.sigma0 + self.sigma1 * dzdot_dz;
         ((force, zdot), Some([[dforce_dv, dforce_dz], [dzdot_dv, dzdot_dz]]))

@@ -121,6 +121,9 @@ fn samples(c: &mut Criterion) {
         let lab = Furuta::new(params, lab);
         let n = lab.substeps_for(1e-2);
         bench_sample_at(c, "sample_10ms_lab_asym_lugre", &lab, n, 1e-2, &L_LAB);
+        // As `experiments` runs it: the model behind `AnyFriction`.
+        let any = Furuta::new(params, friction_models::AnyFriction::from(*lab.friction()));
+        bench_sample_at(c, "sample_10ms_lab_asym_lugre_any", &any, n, 1e-2, &L_LAB);
     }
     for n in [1, 4] {
         bench_sample(c, "sample_1ms_nofriction", &none, n);

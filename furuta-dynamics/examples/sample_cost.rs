@@ -11,8 +11,8 @@
 use std::hint::black_box;
 
 use friction_models::{
-    AsymmetricLuGreParams, DahlParams, FrictionModel, LuGreParams, MicroDamping, NoFriction,
-    StribeckParams,
+    AnyFriction, AsymmetricLuGreParams, DahlParams, FrictionModel, LuGreParams, MicroDamping,
+    NoFriction, StribeckParams,
 };
 use furuta_dynamics::{Furuta, FurutaParams, FurutaState, SampledPlant};
 
@@ -115,6 +115,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if wanted("lab") {
         let name = "lab, 10 ms sample";
         report(name, lab.substeps_for(1e-2), per_sample_at(&lab, runs, 1e-2, &L_LAB));
+        // As `experiments` runs it: the model behind `AnyFriction`.
+        let any = Furuta::new(params, AnyFriction::from(*lab.friction()));
+        let name = "lab via AnyFriction";
+        report(name, any.substeps_for(1e-2), per_sample_at(&any, runs, 1e-2, &L_LAB));
     }
     Ok(())
 }

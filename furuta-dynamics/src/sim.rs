@@ -41,12 +41,14 @@
 //! # Explicit sub-steps for non-stiff friction
 //!
 //! When the friction is smooth and non-stiff over a sub-step, the splitting above is replaced
-//! by classical RK4 on the full ODE `(θ, θ̇, φ, φ̇, z)` ([`FrictionModel::force`] and
-//! [`FrictionModel::state_derivative`] at every stage): fourth order, one friction evaluation
-//! per stage, no solve. The criterion, checked per sub-step:
+//! by classical RK4 on the full ODE `(θ, θ̇, φ, φ̇, z)` ([`FrictionModel::force_and_rate`]
+//! at every stage): fourth order, one friction evaluation per stage (one Stribeck curve for
+//! LuGre), no solve. The criterion, checked per sub-step:
 //!
-//! - the friction loop's Jacobian `[[−b ∂F/∂v, −b ∂F/∂z], [∂ż/∂v, ∂ż/∂z]]` (one-sided
-//!   differences at the sub-step's start and end) has an eigenvalue bound `ρ` with `Δ ρ ≤ 0.5`
+//! - the friction loop's Jacobian `[[−b ∂F/∂v, −b ∂F/∂z], [∂ż/∂v, ∂ż/∂z]]` at the sub-step's
+//!   start and end (in closed form where the model gives it, [`FrictionModel::linearise`]:
+//!   LuGre, asymmetric LuGre, Dahl; one-sided differences otherwise) has an eigenvalue bound
+//!   `ρ` with `Δ ρ ≤ 0.5`
 //!   (for Dahl this bounds the bristle relaxation rate `σ0|v|/fc`, the bristle spring
 //!   `√(b σ0)` and the viscous rate `b fv`; at `Δ ρ = 0.5` RK4 is far inside its stability
 //!   region and matches the fastest mode to `3e-4` per step);
@@ -54,13 +56,15 @@
 //!   at the end: every model's non-smoothness — `sgn(v)`, `|v|`, Coulomb jumps, the
 //!   filtered map's jumping state law — sits at `v = 0`, so reversals and sticking stay on
 //!   the implicit path;
-//! - the force does not depend on the applied torque at the start (Karnopp's stick band);
+//! - the force does not depend on the applied torque at the start (Karnopp's stick band; a
+//!   dynamic model ignores it by the trait's contract, so it is not evaluated);
 //! - the result is finite.
 //!
 //! Otherwise the sub-step is (re)done implicitly from its start. The end probe is carried to
 //! the next sub-step. To keep the test cheap on stiff plants: the state's own relaxation
-//! `Δ |∂ż/∂z| ≤ 0.5` is checked first (2 of the probe's 6 evaluations); a sub-step found stiff
-//! at its start keeps the rest of its sample implicit without probing again; and a plant whose
+//! `Δ |∂ż/∂z| ≤ 0.5` is checked first (2 of the difference probe's 3 evaluations, or the
+//! closed form's one); a sub-step found stiff at its start keeps the rest of its sample
+//! implicit without probing again; and a plant whose
 //! friction fails the test at every state [`Furuta::new`] surveys (with the smallest `b`)
 //! never probes at that sub-step. The implicit path's held force of a dynamic model is
 //! [`FrictionModel::advance_with_mean_force`] (closed forms for LuGre, Dahl and the filtered
