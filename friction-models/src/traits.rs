@@ -44,6 +44,23 @@ pub trait FrictionModel {
         (next, self.force(velocity, next))
     }
 
+    /// `(force(v, z), state_derivative(v, z))`, which an integrator needs together at every
+    /// stage. Models override it to evaluate their Stribeck curve once; an override returns
+    /// exactly the values of the two separate calls.
+    #[inline]
+    fn force_and_rate(&self, velocity: f64, state: f64) -> (f64, f64) {
+        (self.force(velocity, state), self.state_derivative(velocity, state))
+    }
+
+    /// [`FrictionModel::force_and_rate`] at `(v, z)` and, if the model gives it in closed form,
+    /// the Jacobian `[[∂F/∂v, ∂F/∂z], [∂ż/∂v, ∂ż/∂z]]` there (at `v = 0`, where `|v|` has a
+    /// kink, the derivative from the side of `v > 0`). `None` (the default): the caller
+    /// differentiates numerically.
+    #[inline]
+    fn linearise(&self, velocity: f64, state: f64) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
+        (self.force_and_rate(velocity, state), None)
+    }
+
     /// One step and the force averaged over it: `(advance(v, z, dt), (1/dt)∫₀^dt F(v, z(t)) dt)`
     /// along the exact solution `z(t)` with `velocity` held (`F(v, z)` at `dt = 0`).
     ///
@@ -65,23 +82,6 @@ pub trait FrictionModel {
             + self.force(velocity, next))
             / 6.0;
         (next, mean)
-    }
-
-    /// `(force(v, z), state_derivative(v, z))`, which an integrator needs together at every
-    /// stage. Models override it to evaluate their Stribeck curve once; an override returns
-    /// exactly the values of the two separate calls.
-    #[inline]
-    fn force_and_rate(&self, velocity: f64, state: f64) -> (f64, f64) {
-        (self.force(velocity, state), self.state_derivative(velocity, state))
-    }
-
-    /// [`FrictionModel::force_and_rate`] at `(v, z)` and, if the model gives it in closed form,
-    /// the Jacobian `[[∂F/∂v, ∂F/∂z], [∂ż/∂v, ∂ż/∂z]]` there (at `v = 0`, where `|v|` has a
-    /// kink, the derivative from the side of `v > 0`). `None` (the default): the caller
-    /// differentiates numerically.
-    #[inline]
-    fn linearise(&self, velocity: f64, state: f64) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
-        (self.force_and_rate(velocity, state), None)
     }
 
     /// Whether the model has an internal state.
@@ -117,16 +117,16 @@ macro_rules! forward_friction_model {
                 (**self).advance_with_force(velocity, state, dt)
             }
             #[inline]
-            fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
-                (**self).advance_with_mean_force(velocity, state, dt)
-            }
-            #[inline]
             fn force_and_rate(&self, velocity: f64, state: f64) -> (f64, f64) {
                 (**self).force_and_rate(velocity, state)
             }
             #[inline]
             fn linearise(&self, velocity: f64, state: f64) -> ((f64, f64), Option<[[f64; 2]; 2]>) {
                 (**self).linearise(velocity, state)
+            }
+            #[inline]
+            fn advance_with_mean_force(&self, velocity: f64, state: f64, dt: f64) -> (f64, f64) {
+                (**self).advance_with_mean_force(velocity, state, dt)
             }
             fn is_dynamic(&self) -> bool {
                 (**self).is_dynamic()
