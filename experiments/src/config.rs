@@ -10,7 +10,7 @@ use crate::error::{ExperimentError, Result};
 use crate::spec::ScenarioSpec;
 
 /// 1-based (line, column) of byte offset `at` in `text`.
-fn line_column(text: &str, at: usize) -> (usize, usize) {
+pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());
     let before = text.get(..at).unwrap_or(text);
     let line = before.matches('\n').count() + 1;

@@ -75,6 +75,7 @@ pub use error::SweepError;
 pub use output::{Manifest, read_cells, read_manifest};
 pub use run::{RunOptions, RunReport, Shard, run_shard};
 
+use crate::config::line_column;
 use crate::error::{ExperimentError, Result};
 use crate::spec::ScenarioSpec;
 
@@ -208,18 +209,6 @@ struct CanonicalFactor<'a> {
     path: &'a str,
     labels: &'a [String],
     levels: &'a [Value],
-}
-
-/// 1-based (line, column) of byte offset `at` in `text`.
-fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let at = at.min(text.len());
-    let before = text.get(..at).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before
-        .rfind('\n')
-        .map_or(before.chars().count(), |nl| before.get(nl + 1..).map_or(0, |s| s.chars().count()))
-        + 1;
-    (line, column)
 }
 
 fn is_name(s: &str) -> bool {
