@@ -45,6 +45,18 @@ pub enum NoSolutionReason {
         /// eigenvalues.
         spectral_bound: f64,
     },
+    /// `R + BᵀXB` is not positive definite at the candidate solution of a discrete
+    /// equation, so the gain is not defined (the problem is not well posed there).
+    IndefiniteGainMatrix,
+    /// The sign-function iteration did not settle (relative change still `change` at the
+    /// iteration cap) and its best candidate failed the checks: the Hamiltonian
+    /// (symplectic pencil) has eigenvalues on or too near the imaginary axis (unit circle).
+    NotConverging {
+        /// The algorithm stage.
+        stage: &'static str,
+        /// Relative change of the last iteration.
+        change: f64,
+    },
 }
 
 impl fmt::Display for NoSolutionReason {
@@ -60,6 +72,14 @@ impl fmt::Display for NoSolutionReason {
                 f,
                 "closed loop not asymptotically stable (spectral bound {spectral_bound:e})"
             ),
+            Self::NotConverging { stage, change } => write!(
+                f,
+                "{stage} did not settle (last relative change {change:e}): eigenvalues on \
+                 or near the stability boundary"
+            ),
+            Self::IndefiniteGainMatrix => {
+                f.write_str("R + BᵀXB is not positive definite at the candidate solution")
+            }
         }
     }
 }
@@ -154,6 +174,28 @@ pub enum ControlError {
         value: f64,
         /// What the valid range is.
         reason: &'static str,
+    },
+    /// A Riccati problem is too large for the configured workspace bound; refused before
+    /// anything is allocated.
+    #[error(
+        "a Riccati problem with {states} states and {inputs} inputs needs about \
+         {required_bytes} bytes of workspace, more than the limit of {limit_bytes}"
+    )]
+    ProblemTooLarge {
+        /// Number of states n.
+        states: usize,
+        /// Number of inputs m.
+        inputs: usize,
+        /// Estimated workspace in bytes.
+        required_bytes: usize,
+        /// The configured limit (`RiccatiOptions::max_workspace_bytes`).
+        limit_bytes: usize,
+    },
+    /// The descriptor matrix `E` of a generalised Riccati problem is numerically singular.
+    #[error("the descriptor matrix E is numerically singular (reciprocal condition {rcond:e})")]
+    SingularDescriptor {
+        /// Estimated reciprocal 1-norm condition number of `E`.
+        rcond: f64,
     },
     /// A controller received a non-finite measurement.
     #[error("measurement component {index} is not finite at t = {t}")]

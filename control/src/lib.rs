@@ -93,6 +93,7 @@ pub mod controller;
 pub mod discretize;
 pub mod error;
 pub mod lq;
+mod lyapunov;
 pub mod riccati;
 pub mod weights;
 
