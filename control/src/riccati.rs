@@ -76,7 +76,7 @@ impl Default for RiccatiOptions {
             convergence_tolerance: 1e-13,
             max_refinement_steps: 8,
             residual_tolerance: 1e-10,
-            stability_margin: 1e-13,
+            stability_margin: 1e-14,
             max_workspace_bytes: 1 << 30,
             estimate_condition: true,
         }
@@ -849,6 +849,7 @@ fn condition_estimate(
 }
 
 /// Residual of `X` in the original generalised equation: `(relative residual, gain)`.
+#[allow(clippy::cast_precision_loss)]
 fn general_residual(
     equation: Equation,
     p: &RiccatiProblem<'_>,
@@ -884,6 +885,17 @@ fn general_residual(
                     equation,
                     reason: NoSolutionReason::IndefiniteGainMatrix,
                 })?;
+            // Positive definite relative to its own scale, not just by a lucky Cholesky:
+            // a numerically singular R + BᵀXB makes the gain meaningless.
+            let eig = symmetric_eigenvalues("R + BᵀXB", denominator.as_ref())?;
+            let largest = eig.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
+            let smallest = eig.iter().copied().fold(f64::INFINITY, f64::min);
+            if smallest <= 1e3 * (m as f64) * f64::EPSILON * largest {
+                return Err(ControlError::NoStabilisingSolution {
+                    equation,
+                    reason: NoSolutionReason::IndefiniteGainMatrix,
+                });
+            }
             let gain = llt.solve(t.transpose());
             let corr = &t * &gain;
             let res = &atxa - &exe - &corr + p.q;

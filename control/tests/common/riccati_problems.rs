@@ -769,3 +769,43 @@ pub fn generalized() -> Vec<Benchmark> {
     v.push(from_file("generalised DARE 2017 (S)", D, include_str!("../data/gendare_2017.txt")));
     v
 }
+
+/// Deterministic uniform numbers in `[−0.5, 0.5)` (the 32-bit LCG of Numerical Recipes),
+/// reproduced exactly by `benches/scipy_riccati.py`.
+pub struct Lcg(u32);
+
+impl Lcg {
+    /// Starts from `seed`.
+    pub fn new(seed: u32) -> Self {
+        Self(seed)
+    }
+
+    /// The next number.
+    pub fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        f64::from(self.0) / 4_294_967_296.0 - 0.5
+    }
+}
+
+/// The scalable benchmark problem of the speed comparison with SciPy: `n` states,
+/// `m = max(1, n/10)` inputs, `A = c·U/√n` with `U` uniform in `[−0.5, 0.5)` (column-major
+/// from [`Lcg`] seeded 1), `c = 3` (continuous) or `c = 4` (discrete), so that both have
+/// unstable modes, `B` from the same stream, `Q = I`, `R = I`.
+pub fn scalable(n: usize, discrete: bool) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+    let m = (n / 10).max(1);
+    let mut rng = Lcg::new(1);
+    let c = if discrete { 4.0 } else { 3.0 } / (n as f64).sqrt();
+    let mut a = Mat::zeros(n, n);
+    for j in 0..n {
+        for i in 0..n {
+            a[(i, j)] = c * rng.next();
+        }
+    }
+    let mut b = Mat::zeros(n, m);
+    for j in 0..m {
+        for i in 0..n {
+            b[(i, j)] = rng.next();
+        }
+    }
+    (a, b, eye(n), eye(m))
+}
