@@ -3,9 +3,11 @@
 //! of Friction Observer" (Lund 2004). Equation numbers refer to `SPEC.md`.
 //!
 //! - [`riccati`]: reference CARE/DARE solvers on faer (`MatRef` in, `Mat` out), any number
-//!   of states and inputs: the scaled matrix-sign function (continuous) and structure-
-//!   preserving doubling (discrete), refined by Newton–Kleinman / Hewer steps; every answer
-//!   is checked (relative residual ≤ 1e-10, asymptotically stable closed loop) or an error.
+//!   of states and inputs, O(n³): the scaled matrix-sign function (continuous) and structure-
+//!   preserving doubling (discrete), refined by Newton–Kleinman / Hewer steps; generalised
+//!   problems with descriptor `E` and cross term `S` ([`riccati::solve_care`],
+//!   [`riccati::solve_dare`]); every answer is checked (relative residual ≤ 1e-10,
+//!   asymptotically stable closed loop) or an error.
 //! - [`lq`]: the nalgebra layer — [`lq::lqr`] / [`lq::dlqr`] for dynamic sizes and the
 //!   allocation-light static single-input fast path [`lq::lqr_static`] /
 //!   [`lq::dlqr_static`] (doubling on stack matrices, checked with the same residual and a
@@ -72,8 +74,8 @@
 //! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 30.0 ms |
 //! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default, 1 step) | 10.04 ms |
 //!
-//! The reference solvers spend most of their time in the O(n⁶) Kronecker
-//! Lyapunov/Stein refinement, which buys residuals near machine precision.
+//! The reference solvers are O(n³) (see the crate README for figures up to n = 400
+//! against SciPy).
 //!
 //! The 4-state designs meet the 10 µs target. Under load the same code measured 1.6–3x
 //! slower. The controller warm-starts from the quadratic extrapolation in `φ̇0` of the last

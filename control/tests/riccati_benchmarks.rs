@@ -157,3 +157,16 @@ fn carex14_margin_is_scale_invariant() {
         check(&scaled).unwrap_or_else(|e| panic!("scaled, ε = {eps}: {e}"));
     }
 }
+
+/// CAREX 20 (n = 421, the size that made the Kronecker refinement request 251 GB): run
+/// with `cargo test --release -p control --test riccati_benchmarks -- --ignored`; too slow
+/// for the debug CI budget, and benched as `scaling/care/carex20_n=421`.
+#[test]
+#[ignore = "n = 421: release builds only"]
+fn carex20() {
+    let bm = carex().pop().unwrap();
+    assert_eq!(bm.n(), 421);
+    let t = std::time::Instant::now();
+    let summary = check(&bm).unwrap();
+    eprintln!("CAREX 20: {summary} in {:?}", t.elapsed());
+}
