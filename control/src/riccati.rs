@@ -818,11 +818,16 @@ fn refine(
         if cand_rel >= rel || cand_rel.is_nan() {
             break;
         }
+        // Near the rounding floor a step that gains less than 4× is the last worth taking.
+        let stagnating = cand_rel > 0.25 * rel && cand_rel < 1e-12;
         y = candidate;
         res = cand_res;
         rel = cand_rel;
         acl = cand_acl;
         steps += 1;
+        if stagnating {
+            break;
+        }
     }
     if options.estimate_condition && h.is_none() {
         h = solve(acl.as_ref(), &[identity.as_ref()]).and_then(|mut v| v.pop());

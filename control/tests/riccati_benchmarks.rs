@@ -170,3 +170,31 @@ fn carex20() {
     let summary = check(&bm).unwrap();
     eprintln!("CAREX 20: {summary} in {:?}", t.elapsed());
 }
+
+/// The scalable problems of the SciPy comparison: residual, condition estimate and
+/// iterations per size (`cargo test --release -p control --test riccati_benchmarks --
+/// --ignored scalable --nocapture`); n = 50 runs in the normal suite.
+#[test]
+fn scalable_problems_are_solved() {
+    scalable_report(&[4, 10, 50]);
+}
+
+#[test]
+#[ignore = "n up to 400: release builds only"]
+fn scalable_problems_up_to_400() {
+    scalable_report(&[100, 200, 400]);
+}
+
+fn scalable_report(sizes: &[usize]) {
+    for &n in sizes {
+        for discrete in [false, true] {
+            let (a, b, q, r) = riccati_problems::scalable(n, discrete);
+            let mut bm = Benchmark::carex_like(a, b, q, r);
+            if discrete {
+                bm.equation = Equation::Discrete;
+            }
+            let summary = check(&bm).unwrap_or_else(|e| panic!("n = {n}: {e}"));
+            eprintln!("{} n = {n}: {summary}", if discrete { "dare" } else { "care" });
+        }
+    }
+}

@@ -68,6 +68,11 @@ impl Benchmark {
         p
     }
 
+    /// A continuous problem without published solution.
+    pub fn carex_like(a: Mat<f64>, b: Mat<f64>, q: Mat<f64>, r: Mat<f64>) -> Self {
+        Self::new("scalable", Equation::Continuous, a, b, q, r)
+    }
+
     /// Number of states.
     pub fn n(&self) -> usize {
         self.a.nrows()
