@@ -63,16 +63,21 @@
 //! | `dare/4` | `dlqr_static`, same model at h = 10 ms | 3.24 µs |
 //! | `care/10` | `lqr_static`, 10-state chain | 26.4 µs |
 //! | `dare/10` | `dlqr_static`, 10-state chain | 32.1 µs |
-//! | `care_reference/4` | `riccati::care` (faer) | 33.7 µs |
-//! | `dare_reference/4` | `riccati::dare` (faer) | 38.6 µs |
-//! | `care_reference/10` | `riccati::care` (faer) | 258 µs |
-//! | `dare_reference/10` | `riccati::dare` (faer) | 172 µs |
+//! | `care_reference/4` | `riccati::care` (faer) | 166 µs under load† |
+//! | `dare_reference/4` | `riccati::dare` (faer) | 142 µs under load† |
+//! | `care_reference/10` | `riccati::care` (faer) | 450 µs under load† |
+//! | `dare_reference/10` | `riccati::dare` (faer) | 345 µs under load† |
 //! | `velocity_design/3/cold_continuous` | `lqr_static`, velocity model at `φ̇_ref(3.7 s)` | 1.47 µs |
 //! | `velocity_design/3/warm_continuous` | `lqr_warm_static::<3, 6>` from the 1 ms earlier `S` (2 steps) | 0.705 µs |
 //! | `velocity_design/3/cold_discrete` | `dlqr_static`, same at h = 10 ms (ZOH precomputed) | 1.33 µs |
 //! | `velocity_design/3/warm_discrete` | `dlqr_warm_static::<3, 6>` from the 10 ms earlier `S` (2 steps) | 0.687 µs |
 //! | `velocity_run_20s/3/cold` | `VelocityTracking`, 20 s at h = 1 ms, cold designs | 30.0 ms |
 //! | `velocity_run_20s/3/warm` | the same run, warm-started designs (default, 1 step) | 10.04 ms |
+//!
+//! † Re-measured after the O(n³) rewrite at load 8–13 (see the Riccati comparison in the
+//! crate README); the reference path now also estimates the condition number and checks
+//! the residual on the original equation, so at n ≤ 10 it is slower than before, while
+//! the fixed-size rows above are the paths used at these sizes.
 //!
 //! The reference solvers are O(n³) (see the crate README for figures up to n = 400
 //! against SciPy).
