@@ -305,6 +305,7 @@ fn warm_design<const N: usize, const M: usize>(
     options: &RiccatiOptions,
 ) -> Result<LqDesignN<N>, ControlError> {
     const { assert!(M == N * (N + 1) / 2, "M must be N(N+1)/2") };
+    options.validate()?;
     if N > 0
         && quick_valid(a, b, q, r)
         && previous.iter().all(|x| x.is_finite())
@@ -464,6 +465,8 @@ fn static_design<const N: usize>(
     r: f64,
     options: &RiccatiOptions,
 ) -> Result<LqDesignN<N>, ControlError> {
+    // A NaN tolerance would switch the fast path's residual check off.
+    options.validate()?;
     if N > 0 && quick_valid(a, b, q, r) {
         let g = (b * b.transpose()) / r;
         let doubled = match equation {

@@ -395,3 +395,21 @@ fn descriptor_matches_transformed_standard_problem() {
         assert!((&general.gain - &standard.gain).norm_l2() <= 1e-11 * standard.gain.norm_l2());
     }
 }
+
+/// The fixed-size and warm-started nalgebra paths validate the options too (a NaN
+/// residual tolerance must not switch their residual check off).
+#[test]
+fn static_paths_validate_options() {
+    use control::lq::{dlqr_static_with, lqr_static_with, lqr_warm_static};
+    use nalgebra::{Matrix2, Vector2};
+    let a = Matrix2::new(0.0, 1.0, 0.0, 0.0);
+    let b = Vector2::new(0.0, 1.0);
+    let q = Matrix2::identity();
+    let bad = RiccatiOptions { residual_tolerance: f64::NAN, ..RiccatiOptions::default() };
+    let is_invalid = |e: ControlError| {
+        matches!(e, ControlError::InvalidParameter { name: "residual_tolerance", .. })
+    };
+    assert!(is_invalid(lqr_static_with(&a, &b, &q, 1.0, &bad).unwrap_err()));
+    assert!(is_invalid(dlqr_static_with(&a, &b, &q, 1.0, &bad).unwrap_err()));
+    assert!(is_invalid(lqr_warm_static::<2, 3>(&a, &b, &q, 1.0, &q, &bad).unwrap_err()));
+}
