@@ -100,8 +100,11 @@ fn run(collection: &[Benchmark], max_n: usize) -> usize {
     let mut checked = 0;
     for bm in collection.iter().filter(|bm| bm.n() <= max_n) {
         checked += 1;
-        match check(bm) {
-            Ok(s) => eprintln!("{:<28} n = {:>3}: ok, {s}", bm.name, bm.n()),
+        let start = std::time::Instant::now();
+        let outcome = check(bm);
+        let elapsed = start.elapsed();
+        match outcome {
+            Ok(s) => eprintln!("{:<28} n = {:>3}: ok, {s} ({elapsed:.2?})", bm.name, bm.n()),
             Err(e) => {
                 eprintln!("{:<28} n = {:>3}: FAILED, {e}", bm.name, bm.n());
                 failures.push(format!("{}: {e}", bm.name));
