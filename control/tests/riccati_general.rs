@@ -413,3 +413,35 @@ fn static_paths_validate_options() {
     assert!(is_invalid(dlqr_static_with(&a, &b, &q, 1.0, &bad).unwrap_err()));
     assert!(is_invalid(lqr_warm_static::<2, 3>(&a, &b, &q, 1.0, &q, &bad).unwrap_err()));
 }
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// Indefinite `Q = CᵀC + 0.1 I − δI` (and `S`, `E`): a stabilising solution may or may
+    /// not exist; the answer is either a checked solution or a typed "no solution" error.
+    #[test]
+    fn indefinite_q_gives_checked_solution_or_error(
+        (a, b, q, r, s, e) in well_posed(false),
+        delta in 0.0..3.0f64,
+        discrete in any::<bool>(),
+    ) {
+        let n = q.nrows();
+        let q = &q - faer::Scale(delta) * Mat::<f64>::identity(n, n);
+        // For the discrete case rescale A to the unit disc's neighbourhood.
+        let a = if discrete {
+            let rho = a.eigenvalues().unwrap().iter().map(|z| z.norm()).fold(1e-3, f64::max);
+            faer::Scale(1.1 / rho) * &a
+        } else {
+            a
+        };
+        let p = RiccatiProblem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+            .with_cross(s.as_ref())
+            .with_descriptor(e.as_ref());
+        let eq = if discrete { Equation::Discrete } else { Equation::Continuous };
+        match solve(eq, &p) {
+            Ok(sol) => check_solution(eq, &p, &sol)?,
+            Err(ControlError::NoStabilisingSolution { .. } | ControlError::NoConvergence { .. }) => {}
+            Err(e) => prop_assert!(false, "unexpected error kind: {e}"),
+        }
+    }
+}
