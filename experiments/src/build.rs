@@ -8,12 +8,11 @@
 
 use estimation::FrictionEstimator;
 use friction_models::{
-    AnyFriction, AsymmetricLuGreParams, CoulombViscousParams, DahlParams, FilteredParams,
-    FrictionModel, LuGreParams, MicroDamping, NoFriction, StribeckParams,
+    AnyFriction, AsymmetricLuGreParams, CoulombViscousParams, FilteredParams, FrictionModel,
+    LuGreParams, MicroDamping, NoFriction, StribeckParams,
 };
 use furuta_dynamics::{
-    Actuator, ActuatorParams, Furuta, FurutaParams, FurutaState, LumpedParams, SensorParams,
-    Sensors,
+    Actuator, ActuatorParams, Furuta, FurutaParams, FurutaState, SensorParams, Sensors,
 };
 
 use crate::compensation::AnyCompensator;
@@ -35,9 +34,7 @@ pub const MAX_SUBSTEPS: usize = 100_000;
 pub fn plant_params(spec: &PlantSpec) -> Result<FurutaParams> {
     Ok(match *spec {
         PlantSpec::Lund2002 => FurutaParams::lund_2002(),
-        PlantSpec::Lumped { jp, ja, gamma, delta } => {
-            LumpedParams { jp, ja, gamma, delta }.check()?
-        }
+        PlantSpec::Lumped(p) => p.check()?,
     })
 }
 
@@ -62,9 +59,7 @@ pub fn friction(spec: &FrictionSpec) -> Result<AnyFriction> {
             let map = CoulombViscousParams { coulomb, viscous }.check()?;
             AnyFriction::from(FilteredParams { map, time_constant }.check()?)
         }
-        FrictionSpec::Dahl { sigma0, coulomb, viscous } => {
-            AnyFriction::from(DahlParams { sigma0, coulomb, viscous }.check()?)
-        }
+        FrictionSpec::Dahl(p) => AnyFriction::from(p.check()?),
         FrictionSpec::Lugre { sigma0, sigma1, coulomb, stiction, stribeck_velocity, viscous } => {
             AnyFriction::from(
                 LuGreParams {

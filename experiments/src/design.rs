@@ -117,8 +117,8 @@ pub fn design(spec: &ScenarioSpec, identified: Option<&Identified>) -> Result<Lo
         CompensatorSpec::None => with(AnyCompensator::none(), AnyObserver::default()),
         CompensatorSpec::StaticMap { parameters, dead_zone } => {
             let (positive, negative) = match (parameters, identified) {
-                (StaticSource::Given { coulomb, viscous }, _) => {
-                    let l = CoulombViscousLevels { coulomb, viscous };
+                (StaticSource::Given(p), _) => {
+                    let l = CoulombViscousLevels { coulomb: p.coulomb, viscous: p.viscous };
                     (l, l)
                 }
                 (
@@ -138,9 +138,7 @@ pub fn design(spec: &ScenarioSpec, identified: Option<&Identified>) -> Result<Lo
         ),
         CompensatorSpec::DahlObserver { parameters, k } => {
             let friction = match (parameters, identified) {
-                (DahlSource::Given { sigma0, coulomb, viscous }, _) => {
-                    DahlParams { sigma0, coulomb, viscous }
-                }
+                (DahlSource::Given(p), _) => p,
                 (DahlSource::Identified, Some(Identified::Dahl(p))) => *p,
                 (DahlSource::Identified, _) => return Err(missing()),
             };

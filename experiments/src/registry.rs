@@ -1,6 +1,8 @@
 //! The scenario registry: every id of SPEC §5.1 (`sim-*`) and §5.2 (`lab-*`), each in
 //! position (`-pos`) and velocity (`-vel`) mode, built as [`ScenarioSpec`]s.
 
+use friction_models::{CoulombViscousParams, DahlParams};
+
 use crate::error::{ExperimentError, Result};
 use crate::lab;
 use crate::spec::{
@@ -9,7 +11,8 @@ use crate::spec::{
 };
 
 /// The simulation's Dahl friction (SPEC §5.1): `fc = 0.1`, `fv = 0.04`, `σ0 = 2`.
-pub const SIM_DAHL: FrictionSpec = FrictionSpec::Dahl { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
+pub const SIM_DAHL: FrictionSpec =
+    FrictionSpec::Dahl(DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 });
 
 /// The simulation's filtered static friction (SPEC §5.1): `0.1 sgn(φ̇) + 0.04 φ̇` through
 /// `1/(0.01 s + 1)`.
@@ -67,7 +70,10 @@ fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec
             "filtered static friction, static map with the true parameters",
             SIM_STATIC,
             CompensatorSpec::StaticMap {
-                parameters: StaticSource::Given { coulomb: 0.1, viscous: 0.04 },
+                parameters: StaticSource::Given(CoulombViscousParams {
+                    coulomb: 0.1,
+                    viscous: 0.04,
+                }),
                 dead_zone: 0.01,
             },
         ),
@@ -87,7 +93,11 @@ fn sim_table() -> Vec<(&'static str, &'static str, FrictionSpec, CompensatorSpec
             "Dahl friction, Dahl observer with the true parameters and K = 0",
             SIM_DAHL,
             CompensatorSpec::DahlObserver {
-                parameters: DahlSource::Given { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 },
+                parameters: DahlSource::Given(DahlParams {
+                    sigma0: 2.0,
+                    coulomb: 0.1,
+                    viscous: 0.04,
+                }),
                 k: 0.0,
             },
         ),

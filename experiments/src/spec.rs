@@ -2,9 +2,13 @@
 //!
 //! The registry ([`crate::registry`]) builds the thesis's scenarios from these structs, the
 //! CLI reads user scenarios from TOML into them, and [`crate::scenario`] turns a spec into a
-//! closed loop. Unknown keys are rejected everywhere (`deny_unknown_fields`).
+//! closed loop. Unknown keys are rejected everywhere (`deny_unknown_fields`). Where a
+//! lower crate's parameter type has the spec's fields, the spec holds that type (their
+//! `serde` feature), so the parameter sets are declared once: `LumpedParams`, `DahlParams`,
+//! `CoulombViscousParams`.
 
-use friction_models::{LuGreParams, MicroDamping};
+use friction_models::{CoulombViscousParams, DahlParams, LuGreParams, MicroDamping};
+use furuta_dynamics::LumpedParams;
 use observers::Gain;
 use serde::{Deserialize, Serialize};
 
@@ -125,16 +129,8 @@ pub enum PlantSpec {
     #[serde(rename = "lund-2002")]
     Lund2002,
     /// Lumped parameters of SPEC §1.1.
-    Lumped {
-        /// Pendulum inertia about its pivot `Jp`.
-        jp: f64,
-        /// Arm inertia `Ja`.
-        ja: f64,
-        /// Coupling `γ`.
-        gamma: f64,
-        /// Gravity term `δ`.
-        delta: f64,
-    },
+    /// (furuta-dynamics' own parameter type: `jp`, `ja`, `gamma`, `delta`).
+    Lumped(LumpedParams),
 }
 
 /// One direction's Stribeck curve and viscous term (LuGre plant friction).
@@ -167,14 +163,8 @@ pub enum FrictionSpec {
         time_constant: f64,
     },
     /// Dahl, thesis eq. 1–2.
-    Dahl {
-        /// Stiffness `σ0` (N·m/rad).
-        sigma0: f64,
-        /// Coulomb level `fc`.
-        coulomb: f64,
-        /// Viscous coefficient `fv`.
-        viscous: f64,
-    },
+    /// (friction-models' own parameter type: `sigma0`, `coulomb`, `viscous`).
+    Dahl(DahlParams),
     /// Symmetric LuGre with constant `σ1`.
     Lugre {
         /// Stiffness `σ0`.
@@ -270,12 +260,8 @@ impl Default for DesignSpec {
 #[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum StaticSource {
     /// Given values (the oracle scenarios).
-    Given {
-        /// Coulomb level.
-        coulomb: f64,
-        /// Viscous coefficient.
-        viscous: f64,
-    },
+    /// (friction-models' own parameter type: `coulomb`, `viscous`).
+    Given(CoulombViscousParams),
     /// Identified by RLS in an identification run (SPEC §4.2).
     Identified {
         /// Two parameters per direction (4 in all, the lab) instead of one symmetric pair.
@@ -289,14 +275,8 @@ pub enum StaticSource {
 #[serde(tag = "source", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum DahlSource {
     /// Given values (the oracle scenario).
-    Given {
-        /// Stiffness `σ0`.
-        sigma0: f64,
-        /// Coulomb level.
-        coulomb: f64,
-        /// Viscous coefficient.
-        viscous: f64,
-    },
+    /// (friction-models' own parameter type: `sigma0`, `coulomb`, `viscous`).
+    Given(DahlParams),
     /// Identified by the Dahl regression in an identification run (SPEC §4.3).
     Identified,
 }

@@ -436,7 +436,8 @@ pub fn cell_spec(cell: &Cell, method: Method, seed: u64, horizon: f64) -> Result
     spec.seed = crate::lab::SEED + seed;
     spec.sensors.noise_std = crate::lab::NOISE_STD.map(|s| s * cell.noise);
     if cell.plant == PlantFriction::Dahl {
-        spec.friction = FrictionSpec::Dahl { sigma0, coulomb, viscous };
+        spec.friction =
+            FrictionSpec::Dahl(friction_models::DahlParams { sigma0, coulomb, viscous });
     }
     if method == Method::Observer {
         spec.compensator = CompensatorSpec::DahlObserver {
@@ -476,7 +477,7 @@ pub fn observer_spec(
     let mut spec = cell_spec(cell, Method::Observer, seed, horizon)?;
     let (sigma0, coulomb, viscous) = model;
     spec.compensator = CompensatorSpec::DahlObserver {
-        parameters: DahlSource::Given { sigma0, coulomb, viscous },
+        parameters: DahlSource::Given(friction_models::DahlParams { sigma0, coulomb, viscous }),
         k: cell.gain * lab_rate / sigma0,
     };
     Ok(spec)
