@@ -48,6 +48,13 @@ pub enum LineStyle {
     Solid,
     /// A dashed line (the thesis's dotted lines: pendulum angle / reference).
     Dashed,
+    /// Vertical error bars belonging to the series before it (drawn in its colour, no
+    /// legend entry): point pairs `(x[2i], y[2i])`–`(x[2i+1], y[2i+1])`, built by
+    /// [`Series::error_bars`].
+    ErrorBars,
+    /// Values off the panel's scale (e.g. unstable runs): a triangle at the top edge at each
+    /// `x`; the `y` are ignored and do not stretch the axis.
+    OffScale,
 }
 
 /// One curve of a panel.
@@ -61,6 +68,42 @@ pub struct Series {
     pub y: Vec<f64>,
     /// Solid or dashed.
     pub style: LineStyle,
+}
+
+impl Series {
+    /// A solid or dashed line.
+    pub fn line(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>, style: LineStyle) -> Self {
+        Self { label: label.into(), x, y, style }
+    }
+
+    /// Error bars from `lo[i]` to `hi[i]` at `x[i]` (a [`LineStyle::ErrorBars`] series; put it
+    /// right after the line it belongs to). Non-finite bounds leave a bar out.
+    pub fn error_bars(x: &[f64], lo: &[f64], hi: &[f64]) -> Self {
+        let mut xs = Vec::with_capacity(2 * x.len());
+        let mut ys = Vec::with_capacity(2 * x.len());
+        for ((&x, &l), &h) in x.iter().zip(lo).zip(hi) {
+            if x.is_finite() && l.is_finite() && h.is_finite() {
+                xs.extend([x, x]);
+                ys.extend([l, h]);
+            }
+        }
+        Self { label: String::new(), x: xs, y: ys, style: LineStyle::ErrorBars }
+    }
+}
+
+/// A tick label: plotters' pretty printer, except that a value that rounds to zero prints
+/// without a sign (never "-0.0").
+pub fn tick_label(v: f64) -> String {
+    let s = plotters::data::float::FloatPrettyPrinter {
+        allow_scientific: false,
+        min_decimal: 1,
+        max_decimal: 5,
+    }
+    .print(v);
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_owned(),
+        _ => s,
+    }
 }
 
 /// One set of axes.
@@ -175,14 +218,104 @@ fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
     }
 }
 
+/// Where the legend goes: the corner (or top/bottom middle) whose legend box covers the
+/// fewest data points, sampled along the lines (ties: the first of upper right, upper left,
+/// lower right, lower left, upper middle, lower middle). `frac` maps data to the plotting
+/// area's fractions (0..1 from the left and from the top); `box_frac` is the legend's size in
+/// those fractions.
+fn legend_position(
+    points: &[(f64, f64)],
+    box_frac: (f64, f64),
+    margin_frac: (f64, f64),
+) -> SeriesLabelPosition {
+    use SeriesLabelPosition::{
+        LowerLeft, LowerMiddle, LowerRight, UpperLeft, UpperMiddle, UpperRight,
+    };
+    let (w, h) = box_frac;
+    let (mx, my) = margin_frac;
+    let candidates = [
+        (UpperRight, 1.0 - mx - w, my),
+        (UpperLeft, mx, my),
+        (LowerRight, 1.0 - mx - w, 1.0 - my - h),
+        (LowerLeft, mx, 1.0 - my - h),
+        (UpperMiddle, 0.5 - w / 2.0, my),
+        (LowerMiddle, 0.5 - w / 2.0, 1.0 - my - h),
+    ];
+    let mut best = (usize::MAX, UpperRight);
+    for (pos, x0, y0) in candidates {
+        let n = points
+            .iter()
+            .filter(|(x, y)| *x >= x0 && *x <= x0 + w && *y >= y0 && *y <= y0 + h)
+            .count();
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
+/// Points along the drawn lines in plotting-area fractions (for [`legend_position`]).
+fn sampled_fractions(panel: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> Vec<(f64, f64)> {
+    let to = |x: f64, y: f64| ((x - x0) / (x1 - x0), (y1 - y.clamp(y0, y1)) / (y1 - y0));
+    let mut out = Vec::new();
+    for s in &panel.series {
+        let pts: Vec<(f64, f64)> =
+            s.x.iter()
+                .zip(&s.y)
+                .map(|(&x, &y)| if s.style == LineStyle::OffScale { (x, y1) } else { (x, y) })
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .map(|(x, y)| to(x, y))
+                .collect();
+        let step = if s.style == LineStyle::ErrorBars { 2 } else { 1 };
+        for (i, p) in pts.iter().enumerate() {
+            out.push(*p);
+            let joined = match s.style {
+                LineStyle::Solid | LineStyle::Dashed => true,
+                LineStyle::ErrorBars => i % step == 0,
+                LineStyle::OffScale => false,
+            };
+            if let (true, Some(q)) = (joined, pts.get(i + 1)) {
+                let n = 16;
+                for k in 1..n {
+                    let t = f64::from(k) / f64::from(n);
+                    out.push((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The runs of consecutive finite points (a non-finite value breaks the line).
+fn finite_runs(s: &Series) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for (&x, &y) in s.x.iter().zip(&s.y) {
+        if x.is_finite() && y.is_finite() {
+            if let Some(last) = runs.last_mut() {
+                last.push((x, y));
+            }
+        } else if runs.last().is_some_and(|r| !r.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
+}
+
 fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
     area: &DrawingArea<DB, Shift>,
 ) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let xr =
         finite_range(panel.series.iter().flat_map(|s| s.x.iter().copied())).unwrap_or((0.0, 1.0));
-    let yr =
-        finite_range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((-1.0, 1.0));
+    let yr = finite_range(
+        panel
+            .series
+            .iter()
+            .filter(|s| s.style != LineStyle::OffScale)
+            .flat_map(|s| s.y.iter().copied()),
+    )
+    .unwrap_or((-1.0, 1.0));
     let (x0, x1) = if xr.1 > xr.0 { xr } else { padded(xr) };
     let (y0, y1) = padded(yr);
     let mut chart = ChartBuilder::on(area)
@@ -195,34 +328,96 @@ fn draw_panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
         .label_style((FONT_FAMILY, 12).into_font())
         .axis_desc_style((FONT_FAMILY, 13).into_font())
         .light_line_style(RGBColor(235, 235, 235))
         .draw()?;
-    for (i, s) in panel.series.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
-        let points: Vec<(f64, f64)> =
-            s.x.iter()
-                .zip(&s.y)
-                .filter(|(x, y)| x.is_finite() && y.is_finite())
-                .map(|(&x, &y)| (x, y))
-                .collect();
+    let mut color_index = 0usize;
+    let mut labels = Vec::new();
+    for s in &panel.series {
+        if s.style != LineStyle::ErrorBars {
+            color_index += 1;
+        }
+        let color = PALETTE[color_index.saturating_sub(1) % PALETTE.len()];
         let style =
             ShapeStyle::from(color).stroke_width(if s.style == LineStyle::Solid { 2 } else { 1 });
-        let anno = match s.style {
-            LineStyle::Solid => chart.draw_series(LineSeries::new(points, style))?,
-            LineStyle::Dashed => chart.draw_series(DashedLineSeries::new(points, 6, 4, style))?,
-        };
-        anno.label(s.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        match s.style {
+            LineStyle::Solid | LineStyle::Dashed => {
+                let runs = finite_runs(s);
+                for (i, run) in runs.into_iter().enumerate() {
+                    let anno = if s.style == LineStyle::Solid {
+                        chart.draw_series(LineSeries::new(run, style))?
+                    } else {
+                        chart.draw_series(DashedLineSeries::new(run, 6, 4, style))?
+                    };
+                    if i == 0 && !s.label.is_empty() {
+                        labels.push(s.label.clone());
+                        anno.label(s.label.as_str()).legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 18, y)], style)
+                        });
+                    }
+                }
+            }
+            LineStyle::ErrorBars => {
+                let bars: Vec<((f64, f64), (f64, f64))> =
+                    s.x.chunks_exact(2)
+                        .zip(s.y.chunks_exact(2))
+                        .filter_map(|(x, y)| match (x, y) {
+                            ([xa, xb], [ya, yb]) => Some(((*xa, ya.max(y0)), (*xb, yb.min(y1)))),
+                            _ => None,
+                        })
+                        .collect();
+                let dx = 0.008 * (x1 - x0);
+                chart.draw_series(bars.iter().flat_map(|&((x, lo), (_, hi))| {
+                    [
+                        PathElement::new(vec![(x, lo), (x, hi)], style),
+                        PathElement::new(vec![(x - dx, lo), (x + dx, lo)], style),
+                        PathElement::new(vec![(x - dx, hi), (x + dx, hi)], style),
+                    ]
+                }))?;
+            }
+            LineStyle::OffScale => {
+                let top = y1 - 0.03 * (y1 - y0);
+                let filled = style.filled();
+                let anno = chart.draw_series(
+                    s.x.iter()
+                        .filter(|x| x.is_finite())
+                        .map(|&x| TriangleMarker::new((x, top), 6, filled)),
+                )?;
+                if !s.label.is_empty() {
+                    labels.push(s.label.clone());
+                    anno.label(s.label.as_str())
+                        .legend(move |(x, y)| TriangleMarker::new((x + 9, y), 5, filled));
+                }
+            }
+        }
     }
-    if panel.series.iter().any(|s| !s.label.is_empty()) {
+    if !labels.is_empty() {
+        let font: TextStyle = (FONT_FAMILY, 12).into_font().into();
+        let (pw, ph) = chart.plotting_area().dim_in_pixel();
+        let (pw, ph) = (f64::from(pw.max(1)), f64::from(ph.max(1)));
+        let mut tw = 0u32;
+        let mut th = 0u32;
+        for l in &labels {
+            let (w, h) = area.estimate_text_size(l, &font)?;
+            tw = tw.max(w);
+            th = th.max(h);
+        }
+        // plotters' legend: text + 30 px symbol area + 10 px margins, 5 px from the edge.
+        let box_px = (f64::from(tw) + 50.0, labels.len() as f64 * f64::from(th) * 1.25 + 20.0);
+        let pos = legend_position(
+            &sampled_fractions(panel, (x0, x1), (y0, y1)),
+            (box_px.0 / pw, box_px.1 / ph),
+            (5.0 / pw, 5.0 / ph),
+        );
         chart
             .configure_series_labels()
             .label_font((FONT_FAMILY, 12).into_font())
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
+            .position(pos)
             .draw()?;
     }
     Ok(())
@@ -274,6 +469,59 @@ mod tests {
         assert!(a.starts_with("<svg"));
         assert!(a.contains("test figure"));
         assert_eq!(f.size(), (1120, 420));
+    }
+
+    #[test]
+    fn tick_labels_never_print_minus_zero() {
+        assert_eq!(tick_label(-1.3e-17), "0.0");
+        assert_eq!(tick_label(-0.0), "0.0");
+        assert_eq!(tick_label(-0.5), "-0.5");
+        assert_eq!(tick_label(2.0), "2.0");
+    }
+
+    #[test]
+    fn legend_avoids_the_data() {
+        // Data in the upper right corner: the legend goes elsewhere.
+        let pts: Vec<(f64, f64)> =
+            (0..50).map(|i| (0.7 + 0.006 * f64::from(i), 0.02 + 0.003 * f64::from(i))).collect();
+        let pos = legend_position(&pts, (0.3, 0.2), (0.01, 0.01));
+        assert!(!matches!(pos, SeriesLabelPosition::UpperRight));
+        // Data along the top: the legend goes to the bottom.
+        let top: Vec<(f64, f64)> = (0..100).map(|i| (f64::from(i) / 100.0, 0.1)).collect();
+        let pos = legend_position(&top, (0.3, 0.2), (0.01, 0.01));
+        assert!(matches!(
+            pos,
+            SeriesLabelPosition::LowerRight
+                | SeriesLabelPosition::LowerLeft
+                | SeriesLabelPosition::LowerMiddle
+        ));
+    }
+
+    #[test]
+    fn error_bars_and_off_scale_markers_draw() {
+        let f = Figure {
+            title: "bars".into(),
+            columns: 1,
+            panels: vec![Panel {
+                title: "p".into(),
+                x_label: "x".into(),
+                y_label: "y".into(),
+                series: vec![
+                    Series::line(
+                        "m",
+                        vec![1.0, 2.0, 3.0],
+                        vec![1.0, f64::NAN, 2.0],
+                        LineStyle::Solid,
+                    ),
+                    Series::error_bars(&[1.0, 3.0], &[0.8, 1.7], &[1.2, 2.3]),
+                    Series::line("unstable", vec![2.0], vec![f64::NAN], LineStyle::OffScale),
+                ],
+            }],
+        };
+        let svg = f.to_svg("bars").unwrap();
+        assert!(svg.contains("unstable"));
+        let bars = Series::error_bars(&[1.0, 2.0], &[0.0, f64::NAN], &[1.0, 1.0]);
+        assert_eq!(bars.x, vec![1.0, 1.0]);
     }
 
     #[test]

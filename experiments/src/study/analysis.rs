@@ -1,44 +1,40 @@
-//! What the study's numbers say: the gap `J_observer − J_ffb`, the share of it each factor
-//! closes, main effects and interactions of the 2⁵ factorial, and the conclusions paragraph,
-//! generated from these numbers (no sentence of it is written by hand for a given outcome).
+//! What the study's numbers say, on the report seeds: the gap `J_observer − J_ffb` per cell
+//! with its 95 % interval, the main effects and interactions of the 2⁵ factorial with their
+//! standard errors, the gain choice (made on the selection seeds), the parameter comparison,
+//! and the conclusions paragraph generated from these numbers.
 //!
-//! Definitions (all on the gap `G`, mean over seeds of the paired difference):
+//! Definitions (`G_s(c)`: the gap of cell `c` on report seed `s`, both runs stable):
 //!
-//! - `G0` — the gap at the lab baseline (factorial mask 0);
-//! - share closed by factor `f` alone — `(G0 − G(f ideal, others baseline)) / G0`;
-//! - main effect of `f` — the mean, over the 16 pairs of factorial cells that differ only in
-//!   `f`, of `G(f ideal) − G(f baseline)`; as a share of the gap, `−effect / G0`
-//!   (positive: setting `f` to its ideal level closes the gap);
-//! - interaction of `f`, `g` — half the mean over the 8 quadruples of
-//!   `G(f, g ideal) − G(f ideal) − G(g ideal) + G(neither)`;
-//! - pairs with a diverged cell are left out of every mean (and counted).
+//! - gap of a cell — the [`Estimate`] of `G_s(c)` over the seeds (paired by seed);
+//! - main effect of factor `f` on seed `s` — the mean over the 16 pairs of factorial cells
+//!   that differ only in `f` of `G_s(f ideal) − G_s(f baseline)`; its estimate is over seeds,
+//!   so its standard error is that of per-seed effects (paired);
+//! - interaction of `f`, `g` on seed `s` — half the mean over the 8 quadruples of
+//!   `G_s(f, g ideal) − G_s(f ideal) − G_s(g ideal) + G_s(neither)`;
+//! - "alone" — `G_s(f ideal, others baseline) − G_s(baseline)`;
+//! - pairs and quadruples with an unstable or diverged run are left out (counted);
+//! - a number is *significant* only when its 95 % t-interval excludes 0 ([`Estimate`]).
+//!
+//! Every sentence of [`conclusions`] quotes the numbers its words are computed from.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::{Factor, Method, StudyResults};
-
-/// A factor whose main effect closes at least this share of the baseline gap "explains" it.
-pub const EXPLAINS_SHARE: f64 = 0.25;
-/// An interaction at least this share of the gap is mentioned.
-pub const INTERACTION_SHARE: f64 = 0.25;
-/// A gap below this fraction of friction feedback's `J` counts as no gap.
-pub const NO_GAP_FRACTION: f64 = 0.05;
+use super::stats::Estimate;
+use super::{CellResult, Factor, Method, Mode, RunStatus, StudyResults, paired};
 
 /// One factor's effect on the gap.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FactorEffect {
     /// The factor.
     pub factor: Factor,
-    /// Share of `G0` closed by setting this factor alone to its ideal level.
-    pub alone_share: Option<f64>,
-    /// Main effect on the gap (`G(ideal) − G(baseline)`, mean over pairs).
-    pub main_effect: Option<f64>,
-    /// `−main_effect / G0`.
-    pub main_effect_share: Option<f64>,
-    /// Pairs that entered the main effect (of 16).
+    /// Main effect on the gap (`G(ideal) − G(baseline)`), over seeds.
+    pub main_effect: Option<Estimate>,
+    /// Setting this factor alone to its ideal level: `G(f ideal) − G(baseline)`, over seeds.
+    pub alone: Option<Estimate>,
+    /// Pairs that entered the main effect, summed over seeds (of 16 per seed).
     pub pairs: usize,
 }
 
@@ -49,66 +45,103 @@ pub struct Interaction {
     pub a: Factor,
     /// Second factor.
     pub b: Factor,
-    /// The interaction effect on the gap.
-    pub effect: f64,
-    /// `effect / G0` (signed).
-    pub share: f64,
+    /// The interaction effect on the gap, over seeds.
+    pub effect: Estimate,
 }
 
-/// The analysis of a study.
+/// A one-factor level: its gap and how many observer runs left the stability region.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LevelGap {
+    /// The factor moved.
+    pub factor: Factor,
+    /// The level, in words.
+    pub level: String,
+    /// The gap over the seeds where both runs were stable.
+    pub gap: Option<Estimate>,
+    /// Observer runs that were unstable or diverged.
+    pub observer_lost: usize,
+    /// Observer runs.
+    pub runs: usize,
+}
+
+/// One gain level on the report seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GainLevel {
+    /// Multiple of the lab's integral rate.
+    pub gain: f64,
+    /// Observer `J`, position mode (stable seeds).
+    pub position: Option<Estimate>,
+    /// Observer `J`, velocity mode (stable seeds).
+    pub velocity: Option<Estimate>,
+    /// Observer runs unstable or diverged, position mode.
+    pub lost_position: usize,
+    /// The same, velocity mode.
+    pub lost_velocity: usize,
+    /// Seeds.
+    pub runs: usize,
+}
+
+/// The gain choice and its evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GainReport {
+    /// The lab's gain multiple.
+    pub baseline_gain: f64,
+    /// The gain chosen on the selection seeds.
+    pub best_gain: f64,
+    /// The selection: `(gain, mean J_pos, mean J_vel, every run stable)`.
+    pub selection: Vec<(f64, Option<f64>, Option<f64>, bool)>,
+    /// The sweep on the report seeds, ascending gain.
+    pub report: Vec<GainLevel>,
+    /// Friction feedback at the baseline, position and velocity mode (report seeds).
+    pub ffb: (Option<Estimate>, Option<Estimate>),
+}
+
+impl GainReport {
+    /// The report-seed level of a gain.
+    pub fn level(&self, gain: f64) -> Option<&GainLevel> {
+        self.report.iter().find(|l| l.gain == gain)
+    }
+}
+
+/// True against identified observer parameters at the baseline (report seeds).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParameterComparison {
+    /// Observer `J` with the identified parameters.
+    pub identified: Option<Estimate>,
+    /// Observer `J` with the true (Dahl-equivalent) parameters, `e = 0`.
+    pub truth: Option<Estimate>,
+    /// `J(true) − J(identified)`, paired by seed.
+    pub difference: Option<Estimate>,
+}
+
+/// The analysis of a study (report seeds).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Analysis {
-    /// Mean `J` per method at the baseline.
-    pub baseline_j: BTreeMap<Method, Option<f64>>,
-    /// `G0`.
-    pub baseline_gap: Option<f64>,
+    /// Report seeds.
+    pub seeds: usize,
+    /// `J` per method at the baseline.
+    pub baseline_j: BTreeMap<Method, Option<Estimate>>,
+    /// The gap at the baseline.
+    pub baseline_gap: Option<Estimate>,
     /// The gap with every factor ideal.
-    pub all_ideal_gap: Option<f64>,
+    pub all_ideal_gap: Option<Estimate>,
     /// Per factor, in [`Factor::ALL`] order.
     pub effects: Vec<FactorEffect>,
+    /// Every two-factor interaction.
+    pub interactions: Vec<Interaction>,
     /// The largest interaction by magnitude.
     pub largest_interaction: Option<Interaction>,
-    /// The best gain of the `k` sweep and the baseline's.
-    pub best_gain: f64,
-    /// The baseline's gain.
-    pub baseline_gain: f64,
-    /// Cells (of the factorial) with no gap because a run diverged.
-    pub cells_without_gap: usize,
-    /// One factor at a time: `(factor, level, gap)` for every moved level.
-    pub one_factor_gaps: Vec<(Factor, String, Option<f64>)>,
-    /// One factor at a time: `(factor, level, J_observer / J_none, J_ffb / J_none)`, the
-    /// pattern to hold against the rig's (thesis: 1.055/1.255 = 0.84 and 0.512/1.255 = 0.41).
-    pub one_factor_ratios: Vec<(Factor, String, Option<f64>, Option<f64>)>,
-    /// The gain sweep at the baseline: `(gain multiple, mean J_observer)`, ascending.
-    pub gain_sweep: Vec<(f64, Option<f64>)>,
-}
-
-/// The rig's `J_observer / J_none` and `J_ffb / J_none` (thesis §7.4, SPEC §5.2).
-pub const RIG_RATIOS: (f64, f64) = (1.055 / 1.255, 0.512 / 1.255);
-
-impl Analysis {
-    /// Whether the baseline shows a gap worth attributing (observer behind friction feedback
-    /// by more than [`NO_GAP_FRACTION`] of its `J`).
-    pub fn has_gap(&self) -> bool {
-        let ffb = self.baseline_j.get(&Method::FrictionFeedback).copied().flatten();
-        match (self.baseline_gap, ffb) {
-            (Some(g), Some(f)) => g > NO_GAP_FRACTION * f.abs(),
-            _ => false,
-        }
-    }
-
-    /// The one-factor level whose `(J_observer, J_ffb) / J_none` is closest to the rig's
-    /// (Euclidean distance of the two ratios), with that distance.
-    pub fn closest_to_rig(&self) -> Option<(Factor, String, f64, f64)> {
-        self.one_factor_ratios
-            .iter()
-            .filter_map(|(f, l, o, b)| {
-                let (o, b) = ((*o)?, (*b)?);
-                let d = (o - RIG_RATIOS.0).hypot(b - RIG_RATIOS.1);
-                Some((*f, l.clone(), o, d))
-            })
-            .min_by(|a, b| a.3.total_cmp(&b.3))
-    }
+    /// The gain choice.
+    pub gain: GainReport,
+    /// True against identified parameters.
+    pub parameters: ParameterComparison,
+    /// One factor at a time, every moved level.
+    pub one_factor_gaps: Vec<LevelGap>,
+    /// Factorial runs (observer or friction feedback) unstable or diverged.
+    pub excluded_factorial_runs: usize,
+    /// The largest `J / J_none` of a stable run and the smallest of an unstable one, over
+    /// every run of the report seeds: the gap [`super::UNSTABLE_RATIO`] sits in.
+    pub ratio_gap: (Option<f64>, Option<f64>),
 }
 
 /// A level's label in the generated text.
@@ -118,119 +151,232 @@ pub fn level_label(factor: Factor, c: &super::Cell) -> String {
         Factor::Noise => format!("noise × {}", c.noise),
         Factor::PlantFriction => format!("{} plant", c.plant.name()),
         Factor::ParameterError => format!("{} parameters", c.parameters.label()),
-        Factor::Gain => format!("gain × {:.3}", c.gain),
+        Factor::Gain => format!("gain × {}", gain_text(c.gain)),
     }
 }
 
-/// Main effects, alone-shares and the largest interaction from the factorial gaps by mask
-/// (bit `i`: `Factor::ALL[i]` at its ideal level). Missing masks are diverged cells.
-pub fn factorial_effects(gaps: &BTreeMap<u32, f64>) -> (Vec<FactorEffect>, Option<Interaction>) {
-    let g0 = gaps.get(&0).copied();
-    let share = |x: f64| g0.filter(|g| g.abs() > 0.0).map(|g| x / g);
+/// A gain multiple in words: `27`, `0.333`.
+pub fn gain_text(g: f64) -> String {
+    if (g - g.round()).abs() < 1e-9 { format!("{}", g.round()) } else { format!("{g:.3}") }
+}
+
+/// Main effects and interactions from per-seed factorial gaps by mask (bit `i`:
+/// `Factor::ALL[i]` at its ideal level); a missing mask is an excluded cell on that seed.
+pub fn factorial_effects(per_seed: &[BTreeMap<u32, f64>]) -> (Vec<FactorEffect>, Vec<Interaction>) {
+    let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let effects = Factor::ALL
         .iter()
         .enumerate()
         .map(|(i, &factor)| {
             let bit = 1u32 << i;
-            let diffs: Vec<f64> = (0..32u32)
-                .filter(|m| m & bit == 0)
-                .filter_map(|m| Some(gaps.get(&(m | bit))? - gaps.get(&m)?))
-                .collect();
-            let main_effect =
-                (!diffs.is_empty()).then(|| diffs.iter().sum::<f64>() / diffs.len() as f64);
-            let alone = gaps.get(&bit).and_then(|g| g0.map(|g0| g0 - g)).and_then(share);
+            let mut per = Vec::new();
+            let mut alone = Vec::new();
+            let mut pairs = 0;
+            for gaps in per_seed {
+                let d: Vec<f64> = (0..32u32)
+                    .filter(|m| m & bit == 0)
+                    .filter_map(|m| Some(gaps.get(&(m | bit))? - gaps.get(&m)?))
+                    .collect();
+                pairs += d.len();
+                per.extend(mean(&d));
+                if let (Some(a), Some(b)) = (gaps.get(&bit), gaps.get(&0)) {
+                    alone.push(a - b);
+                }
+            }
             FactorEffect {
                 factor,
-                alone_share: alone,
-                main_effect,
-                main_effect_share: main_effect.and_then(|e| share(-e)),
-                pairs: diffs.len(),
+                main_effect: Estimate::of(&per),
+                alone: Estimate::of(&alone),
+                pairs,
             }
         })
         .collect();
-    let mut largest: Option<Interaction> = None;
+    let mut interactions = Vec::new();
     for i in 0..5 {
         for j in (i + 1)..5 {
             let (bi, bj) = (1u32 << i, 1u32 << j);
-            let d: Vec<f64> = (0..32u32)
-                .filter(|m| m & (bi | bj) == 0)
-                .filter_map(|m| {
-                    Some(
-                        gaps.get(&(m | bi | bj))? - gaps.get(&(m | bi))? - gaps.get(&(m | bj))?
-                            + gaps.get(&m)?,
-                    )
+            let per: Vec<f64> = per_seed
+                .iter()
+                .filter_map(|gaps| {
+                    let d: Vec<f64> = (0..32u32)
+                        .filter(|m| m & (bi | bj) == 0)
+                        .filter_map(|m| {
+                            Some(
+                                gaps.get(&(m | bi | bj))?
+                                    - gaps.get(&(m | bi))?
+                                    - gaps.get(&(m | bj))?
+                                    + gaps.get(&m)?,
+                            )
+                        })
+                        .collect();
+                    mean(&d).map(|x| 0.5 * x)
                 })
                 .collect();
-            if d.is_empty() {
-                continue;
-            }
-            let effect = 0.5 * d.iter().sum::<f64>() / d.len() as f64;
-            let Some(s) = share(effect) else { continue };
-            if largest.is_none_or(|l| effect.abs() > l.effect.abs()) {
-                largest =
-                    Some(Interaction { a: Factor::ALL[i], b: Factor::ALL[j], effect, share: s });
+            if let Some(effect) = Estimate::of(&per) {
+                interactions.push(Interaction { a: Factor::ALL[i], b: Factor::ALL[j], effect });
             }
         }
     }
-    (effects, largest)
+    (effects, interactions)
+}
+
+fn per_seed_gaps(results: &StudyResults) -> Vec<BTreeMap<u32, f64>> {
+    let n = results.design.report_seeds.len();
+    (0..n)
+        .map(|s| {
+            results
+                .factorial
+                .iter()
+                .filter_map(|(m, r)| {
+                    let o = r.methods.get(&Method::Observer)?.stable(s)?;
+                    let f = r.methods.get(&Method::FrictionFeedback)?.stable(s)?;
+                    Some((*m, o - f))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn lost(r: &CellResult, m: Method, mode: Mode) -> usize {
+    r.stats(m, mode).map_or(0, |s| s.diverged + s.unstable)
+}
+
+fn ratio_gap(results: &StudyResults) -> (Option<f64>, Option<f64>) {
+    let (mut stable, mut unstable): (Option<f64>, Option<f64>) = (None, None);
+    let cells =
+        results.one_factor.iter().map(|(_, r)| r).chain(results.factorial.iter().map(|(_, r)| r));
+    for r in cells {
+        for map in [&r.methods, &r.velocity] {
+            let Some(none) = map.get(&Method::None) else { continue };
+            for m in [Method::Observer, Method::FrictionFeedback] {
+                let Some(st) = map.get(&m) else { continue };
+                for (i, status) in st.status.iter().enumerate() {
+                    let (Some(Some(j)), Some(Some(n))) = (st.j.get(i), none.j.get(i)) else {
+                        continue;
+                    };
+                    let ratio = j / n;
+                    match status {
+                        RunStatus::Stable => stable = Some(stable.map_or(ratio, |x| x.max(ratio))),
+                        RunStatus::Unstable => {
+                            unstable = Some(unstable.map_or(ratio, |x| x.min(ratio)));
+                        }
+                        RunStatus::Diverged => {}
+                    }
+                }
+            }
+        }
+    }
+    (stable, unstable)
 }
 
 /// Analyses a study's results.
 pub fn analyse(results: &StudyResults) -> Analysis {
-    let baseline = results
+    let base = results.one_factor.iter().find(|(f, _)| f.is_none()).map(|(_, r)| r);
+    let est = |r: Option<&CellResult>, m: Method, mode: Mode| {
+        r.and_then(|r| r.stats(m, mode)).and_then(|s| s.estimate)
+    };
+    let baseline_j = Method::ALL.iter().map(|&m| (m, est(base, m, Mode::Position))).collect();
+    let per_seed = per_seed_gaps(results);
+    let (effects, interactions) = factorial_effects(&per_seed);
+    let largest_interaction = interactions
+        .iter()
+        .copied()
+        .max_by(|a, b| a.effect.mean.abs().total_cmp(&b.effect.mean.abs()));
+    let all_ideal_gap = results.factorial.iter().find(|(m, _)| *m == 31).and_then(|(_, r)| r.gap);
+    let excluded_factorial_runs = results
         .factorial
         .iter()
-        .find(|(m, _)| *m == 0)
-        .map(|(_, r)| r)
-        .or_else(|| results.one_factor.iter().find(|(f, _)| f.is_none()).map(|(_, r)| r));
-    let baseline_j = Method::ALL.iter().map(|&m| (m, baseline.and_then(|r| r.mean(m)))).collect();
-    let gaps: BTreeMap<u32, f64> =
-        results.factorial.iter().filter_map(|(m, r)| r.gap.map(|g| (*m, g))).collect();
-    let (effects, largest_interaction) = factorial_effects(&gaps);
-    Analysis {
-        baseline_j,
-        baseline_gap: baseline.and_then(|r| r.gap),
-        all_ideal_gap: gaps.get(&31).copied(),
-        effects,
-        largest_interaction,
-        best_gain: results.ideal.gain,
+        .map(|(_, r)| {
+            lost(r, Method::Observer, Mode::Position)
+                + lost(r, Method::FrictionFeedback, Mode::Position)
+        })
+        .sum();
+    let mut report: Vec<GainLevel> = results
+        .one_factor
+        .iter()
+        .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
+        .map(|(_, r)| GainLevel {
+            gain: r.cell.gain,
+            position: est(Some(r), Method::Observer, Mode::Position),
+            velocity: est(Some(r), Method::Observer, Mode::Velocity),
+            lost_position: lost(r, Method::Observer, Mode::Position),
+            lost_velocity: lost(r, Method::Observer, Mode::Velocity),
+            runs: r.stats(Method::Observer, Mode::Position).map_or(0, |s| s.j.len()),
+        })
+        .collect();
+    report.sort_by(|a, b| a.gain.total_cmp(&b.gain));
+    let mut selection: Vec<(f64, Option<f64>, Option<f64>, bool)> = results
+        .selection
+        .cells
+        .iter()
+        .map(|r| {
+            let p = r.stats(Method::Observer, Mode::Position);
+            let v = r.stats(Method::Observer, Mode::Velocity);
+            (
+                r.cell.gain,
+                p.and_then(super::CellStats::mean),
+                v.and_then(super::CellStats::mean),
+                p.is_some_and(super::CellStats::all_stable)
+                    && v.is_some_and(super::CellStats::all_stable),
+            )
+        })
+        .collect();
+    selection.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let gain = GainReport {
         baseline_gain: results.design.baseline.gain,
-        cells_without_gap: results.factorial.len() - gaps.len(),
+        best_gain: results.selection.best_gain,
+        selection,
+        report,
+        ffb: (
+            est(base, Method::FrictionFeedback, Mode::Position),
+            est(base, Method::FrictionFeedback, Mode::Velocity),
+        ),
+    };
+    let truth_cell = results
+        .one_factor
+        .iter()
+        .find(|(f, r)| {
+            *f == Some(Factor::ParameterError)
+                && r.cell.parameters == super::ParameterError::Relative { error: 0.0 }
+        })
+        .map(|(_, r)| r);
+    fn obs(r: Option<&CellResult>) -> Option<&super::CellStats> {
+        r.and_then(|r| r.methods.get(&Method::Observer))
+    }
+    let parameters = ParameterComparison {
+        identified: est(base, Method::Observer, Mode::Position),
+        truth: est(truth_cell, Method::Observer, Mode::Position),
+        difference: match (obs(truth_cell), obs(base)) {
+            (Some(t), Some(i)) => Estimate::of(&paired(t, i)),
+            _ => None,
+        },
+    };
+    Analysis {
+        seeds: results.design.report_seeds.len(),
+        baseline_j,
+        baseline_gap: base.and_then(|r| r.gap),
+        all_ideal_gap,
+        effects,
+        interactions,
+        largest_interaction,
+        gain,
+        parameters,
         one_factor_gaps: results
             .one_factor
             .iter()
-            .filter_map(|(f, r)| f.map(|f| (f, level_label(f, &r.cell), r.gap)))
-            .collect(),
-        gain_sweep: {
-            let mut g: Vec<(f64, Option<f64>)> = results
-                .one_factor
-                .iter()
-                .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
-                .map(|(_, r)| (r.cell.gain, r.mean(Method::Observer)))
-                .collect();
-            g.sort_by(|a, b| a.0.total_cmp(&b.0));
-            g
-        },
-        one_factor_ratios: results
-            .one_factor
-            .iter()
             .filter_map(|(f, r)| {
-                let ratio = |m| Some(r.mean(m)? / r.mean(Method::None)?);
-                f.map(|f| {
-                    (
-                        f,
-                        level_label(f, &r.cell),
-                        ratio(Method::Observer),
-                        ratio(Method::FrictionFeedback),
-                    )
+                f.map(|f| LevelGap {
+                    factor: f,
+                    level: level_label(f, &r.cell),
+                    gap: r.gap,
+                    observer_lost: lost(r, Method::Observer, Mode::Position),
+                    runs: r.methods.get(&Method::Observer).map_or(0, |s| s.j.len()),
                 })
             })
             .collect(),
+        excluded_factorial_runs,
+        ratio_gap: ratio_gap(results),
     }
-}
-
-fn pct(x: f64) -> String {
-    format!("{:.0} %", 100.0 * x)
 }
 
 fn join_names(names: &[String]) -> String {
@@ -241,240 +387,290 @@ fn join_names(names: &[String]) -> String {
     }
 }
 
-/// The conclusions paragraph, generated from the analysis.
-pub fn conclusions(a: &Analysis) -> String {
-    let mut s = String::new();
-    let j = |m: Method| a.baseline_j.get(&m).copied().flatten();
-    let (Some(g0), Some(j_obs), Some(j_ffb)) =
-        (a.baseline_gap, j(Method::Observer), j(Method::FrictionFeedback))
-    else {
-        let _ = write!(
-            s,
-            "At the lab baseline the observer or friction feedback diverged, so the study cannot attribute a gap between them."
-        );
-        return s;
-    };
-    let _ = write!(
-        s,
-        "At the lab baseline the Dahl observer gives J = {j_obs:.3} and friction feedback J = {j_ffb:.3} (thesis: 1.055 and 0.512)"
-    );
-    if let Some(j0) = j(Method::None) {
-        let _ = write!(s, ", no compensation J = {j0:.3}");
-    }
-    if g0 <= NO_GAP_FRACTION * j_ffb.abs() {
-        no_gap(&mut s, a, g0, j_ffb);
-        return s;
-    }
-    let _ = write!(
-        s,
-        ": the observer trails by {g0:.3}, {} of friction feedback's J.",
-        pct(g0 / j_ffb)
-    );
-    let mut ranked: Vec<&FactorEffect> =
-        a.effects.iter().filter(|e| e.main_effect_share.is_some()).collect();
-    ranked.sort_by(|x, y| {
-        y.main_effect_share.unwrap_or(0.0).total_cmp(&x.main_effect_share.unwrap_or(0.0))
-    });
-    let describe = |e: &FactorEffect| {
-        let mut d =
-            format!("{} (main effect {}", e.factor.name(), pct(e.main_effect_share.unwrap_or(0.0)));
-        if let Some(al) = e.alone_share {
-            let _ = write!(d, "; alone {}", pct(al));
-        }
-        d.push(')');
-        d
-    };
-    let explaining: Vec<String> = ranked
-        .iter()
-        .filter(|e| e.main_effect_share.unwrap_or(0.0) >= EXPLAINS_SHARE)
-        .map(|e| describe(e))
-        .collect();
-    let widening: Vec<String> = ranked
-        .iter()
-        .filter(|e| e.main_effect_share.unwrap_or(0.0) <= -EXPLAINS_SHARE)
-        .map(|e| describe(e))
-        .collect();
-    let minor: Vec<String> = ranked
-        .iter()
-        .filter(|e| e.main_effect_share.unwrap_or(0.0).abs() < EXPLAINS_SHARE)
-        .map(|e| e.factor.name().to_owned())
-        .collect();
-    if explaining.is_empty() {
-        if let Some(top) = ranked.first() {
-            let _ = write!(
-                s,
-                " No single factor explains the gap: the largest main effect, {}, closes {} of it.",
-                top.factor.name(),
-                pct(top.main_effect_share.unwrap_or(0.0))
-            );
-        }
-    } else {
-        let _ = write!(
-            s,
-            " Setting a factor from the lab's level to its ideal one, the gap is explained by {}, shares of the baseline gap.",
-            join_names(&explaining)
-        );
-    }
-    if !widening.is_empty() {
-        let _ = write!(s, " At its ideal level {} widens the gap instead.", join_names(&widening));
-    }
-    if !minor.is_empty() {
-        let _ = write!(
-            s,
-            " {} change it by less than {} each.",
-            capitalise(&join_names(&minor)),
-            pct(EXPLAINS_SHARE)
-        );
-    }
-    if let Some(i) = a.largest_interaction.filter(|i| i.share.abs() >= INTERACTION_SHARE) {
-        let _ = write!(
-            s,
-            " The largest interaction, between {} and {}, is {} of the gap: their effects do not simply add.",
-            i.a.name(),
-            i.b.name(),
-            pct(i.share)
-        );
-    }
-    if let Some(gi) = a.all_ideal_gap {
-        let _ = write!(
-            s,
-            " With every factor at its ideal level the gap is {gi:+.3} ({} of it closed)",
-            pct((g0 - gi) / g0)
-        );
-        if gi < 0.0 {
-            let _ = write!(s, ": the observer then beats friction feedback.");
-        } else {
-            s.push('.');
-        }
-    }
-    gain_sentence(&mut s, a);
-    if a.cells_without_gap > 0 {
-        let _ = write!(s, " {} factorial cells diverged and were left out.", a.cells_without_gap);
-    }
-    s
-}
-
 fn capitalise(s: &str) -> String {
     let mut c = s.chars();
     c.next().map_or_else(String::new, |f| f.to_uppercase().collect::<String>() + c.as_str())
 }
 
-fn gain_sentence(s: &mut String, a: &Analysis) {
-    if a.best_gain == a.baseline_gain {
-        let _ = write!(s, " The lab's observer gain is already the best of the gain sweep.");
-    } else {
-        let _ = write!(
-            s,
-            " The best observer gain of the sweep at the baseline is {:.3} times the lab's integral rate.",
-            a.best_gain / a.baseline_gain
-        );
+/// The baseline sentence: `J` per method and the gap, its words from the gap's interval.
+pub fn baseline_sentence(a: &Analysis) -> String {
+    let mut s = String::new();
+    let j = |m: Method| a.baseline_j.get(&m).copied().flatten();
+    let (Some(o), Some(f)) = (j(Method::Observer), j(Method::FrictionFeedback)) else {
+        return "At the lab baseline the observer or friction feedback left the stability region on every report seed, so no gap can be estimated.".to_owned();
+    };
+    let _ = write!(
+        s,
+        "At the lab baseline, on the {} report seeds, the Dahl observer gives J = {} and friction feedback J = {} (mean ± standard error; thesis: 1.055 and 0.512)",
+        a.seeds,
+        o.mean_se(3),
+        f.mean_se(3)
+    );
+    if let Some(n) = j(Method::None) {
+        let _ = write!(s, ", no compensation J = {}", n.mean_se(3));
     }
-    // How close the best gain sits to the loop's stability edge: the next level up.
-    let best = a.gain_sweep.iter().find(|(g, _)| *g == a.best_gain).and_then(|(_, j)| *j);
-    let next = a.gain_sweep.iter().find(|(g, _)| *g > a.best_gain);
-    if let (Some(jb), Some((g, jn))) = (best, next) {
-        match jn {
-            None => {
-                let _ = write!(
-                    s,
-                    " One level up ({g:.3} ×) the loop diverges: the best gain sits next to the stability edge."
-                );
-            }
-            Some(jn) if *jn > 10.0 * jb => {
-                let _ = write!(
-                    s,
-                    " One level up ({g:.3} ×) J jumps to {jn:.3}: the best gain sits next to the stability edge."
-                );
-            }
-            Some(_) => {}
+    match a.baseline_gap {
+        None => s.push_str("; no seed has both runs stable, so no gap can be estimated."),
+        Some(g) if g.positive() => {
+            let _ = write!(
+                s,
+                ": the observer trails friction feedback, as on the rig: gap J_obs − J_ffb = {}.",
+                g.text(3, true)
+            );
+        }
+        Some(g) if g.negative() => {
+            let _ = write!(
+                s,
+                ": the observer is ahead of friction feedback, unlike the rig: gap J_obs − J_ffb = {}.",
+                g.text(3, true)
+            );
+        }
+        Some(g) => {
+            let _ = write!(
+                s,
+                ": at the baseline the observer does not lose: gap J_obs − J_ffb = {}, an interval that includes 0 (the rig's gap was +0.543).",
+                g.text(3, true)
+            );
         }
     }
+    s
 }
 
-/// The text when the virtual lab shows no gap at its baseline: what opens one, and the
-/// factorial's effects in units of `J`.
-fn no_gap(s: &mut String, a: &Analysis, g0: f64, j_ffb: f64) {
-    if g0 < 0.0 {
-        let _ = write!(
-            s,
-            ". The virtual lab does not reproduce the rig's gap: at the baseline the observer is ahead of friction feedback by {:.3}.",
-            -g0
-        );
-    } else {
-        let _ = write!(
-            s,
-            ". The virtual lab does not reproduce the rig's gap: at the baseline the observer trails friction feedback by only {g0:.3}, less than {} of its J.",
-            pct(NO_GAP_FRACTION)
-        );
+/// The main-effect sentences: significant effects with their direction, the others named as
+/// not significant.
+pub fn effects_sentence(a: &Analysis) -> String {
+    let mut s = String::new();
+    let with: Vec<&FactorEffect> = a.effects.iter().filter(|e| e.main_effect.is_some()).collect();
+    if with.is_empty() {
+        return s;
     }
-    let threshold = NO_GAP_FRACTION * j_ffb.abs();
-    let trailing: Vec<String> = a
-        .one_factor_gaps
+    let mut sig: Vec<(&FactorEffect, Estimate)> = with
         .iter()
-        .filter_map(|(_, level, g)| {
-            g.filter(|g| *g > threshold).map(|g| format!("{level} (gap {g:+.3})"))
+        .filter_map(|e| e.main_effect.filter(Estimate::significant).map(|m| (*e, m)))
+        .collect();
+    sig.sort_by(|x, y| y.1.mean.abs().total_cmp(&x.1.mean.abs()));
+    let not: Vec<String> = with
+        .iter()
+        .filter(|e| !e.main_effect.is_some_and(|m| m.significant()))
+        .map(|e| e.factor.name().to_owned())
+        .collect();
+    if sig.is_empty() {
+        s.push_str("In the 2⁵ factorial no main effect on the gap is significant (every 95 % interval includes 0).");
+        return s;
+    }
+    let parts: Vec<String> = sig
+        .iter()
+        .map(|(e, m)| {
+            let side = if m.mean < 0.0 { "the observer's" } else { "friction feedback's" };
+            format!("{} moves it in {side} favour ({})", e.factor.name(), m.text(3, true))
         })
         .collect();
-    let diverged: Vec<String> = a
-        .one_factor_gaps
-        .iter()
-        .filter(|(_, _, g)| g.is_none())
-        .map(|(_, level, _)| level.clone())
-        .collect();
-    if trailing.is_empty() {
+    let _ = write!(
+        s,
+        "In the 2⁵ factorial, setting a factor from the lab's level to its ideal one changes the gap significantly for {} factor(s): {}.",
+        sig.len(),
+        parts.join("; ")
+    );
+    if !not.is_empty() {
         let _ = write!(
             s,
-            " Moving one factor at a time, the observer falls behind friction feedback at no level of the sweep."
+            " {} {} no significant main effect (the intervals include 0).",
+            capitalise(&join_names(&not)),
+            if not.len() == 1 { "has" } else { "have" }
         );
+    }
+    s
+}
+
+/// The interaction sentence: the largest interaction, whether it is significant and whether
+/// it is larger than every main effect.
+pub fn interaction_sentence(a: &Analysis) -> String {
+    let Some(i) = a.largest_interaction else { return String::new() };
+    let largest_main = a
+        .effects
+        .iter()
+        .filter_map(|e| e.main_effect.map(|m| (e.factor, m.mean)))
+        .max_by(|x, y| x.1.abs().total_cmp(&y.1.abs()));
+    let mut s = format!(
+        "The largest two-factor interaction, {} × {}, is {}, {}",
+        i.a.short(),
+        i.b.short(),
+        i.effect.text(3, true),
+        if i.effect.significant() { "significant" } else { "not significant" }
+    );
+    if let Some((f, m)) = largest_main {
+        if i.effect.mean.abs() > m.abs() {
+            let _ = write!(
+                s,
+                ", and larger than every main effect (largest: {}, {m:+.3}): the factors' effects do not simply add.",
+                f.short()
+            );
+        } else {
+            let _ = write!(s, "; the largest main effect ({}, {m:+.3}) is larger.", f.short());
+        }
+    } else {
+        s.push('.');
+    }
+    s
+}
+
+/// The all-ideal sentence.
+pub fn all_ideal_sentence(a: &Analysis) -> String {
+    let Some(g) = a.all_ideal_gap else { return String::new() };
+    let words = if g.negative() {
+        "the observer is then ahead of friction feedback"
+    } else if g.positive() {
+        "the observer still trails friction feedback"
+    } else {
+        "no significant difference between the observer and friction feedback"
+    };
+    format!("With every factor at its ideal level the gap is {}: {words}.", g.text(3, true))
+}
+
+/// The gain sentences: how the gain was chosen, what it gives in both modes on the report
+/// seeds, and which levels left the stability region.
+pub fn gain_sentence(a: &Analysis) -> String {
+    let g = &a.gain;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "The ideal gain was chosen on the selection seeds (disjoint from the report seeds) as the smallest observer J_pos + J_vel among gain levels stable in every selection run: × {} of the lab's integral rate{}.",
+        gain_text(g.best_gain),
+        if g.best_gain == g.baseline_gain { " (the lab's own)" } else { "" }
+    );
+    let fmt = |e: Option<Estimate>| e.map_or("-".to_owned(), |e| e.mean_se(3));
+    if let (Some(best), Some(lab)) = (g.level(g.best_gain), g.level(g.baseline_gain)) {
+        if g.best_gain == g.baseline_gain {
+            let _ = write!(
+                s,
+                " On the report seeds it gives J_pos = {} and J_vel = {} (friction feedback: {} and {}).",
+                fmt(best.position),
+                fmt(best.velocity),
+                fmt(g.ffb.0),
+                fmt(g.ffb.1)
+            );
+        } else {
+            let _ = write!(
+                s,
+                " On the report seeds it gives J_pos = {} and J_vel = {}, against {} and {} at the lab's gain (friction feedback: {} and {}).",
+                fmt(best.position),
+                fmt(best.velocity),
+                fmt(lab.position),
+                fmt(lab.velocity),
+                fmt(g.ffb.0),
+                fmt(g.ffb.1)
+            );
+        }
+    }
+    let lost: Vec<String> = g
+        .report
+        .iter()
+        .filter(|l| l.lost_position + l.lost_velocity > 0)
+        .map(|l| {
+            format!(
+                "× {} ({} of {} seeds in position mode, {} of {} in velocity mode)",
+                gain_text(l.gain),
+                l.lost_position,
+                l.runs,
+                l.lost_velocity,
+                l.runs
+            )
+        })
+        .collect();
+    if !lost.is_empty() {
+        let _ = write!(
+            s,
+            " The observer's loop left the stability region (diverged, or J above {} times no compensation's) at gain {}; those runs are left out of means, rankings and the choice.",
+            super::UNSTABLE_RATIO,
+            join_names(&lost)
+        );
+    }
+    s
+}
+
+/// The parameter sentence: true against identified parameters, paired by seed.
+pub fn parameter_sentence(a: &Analysis) -> String {
+    let p = &a.parameters;
+    let (Some(t), Some(i), Some(d)) = (p.truth, p.identified, p.difference) else {
+        return String::new();
+    };
+    let words = if d.positive() {
+        "the true parameters make the observer worse than the identified ones, so the identification error does not explain a loss"
+    } else if d.negative() {
+        "the true parameters make the observer better than the identified ones: the identification error costs it J"
+    } else {
+        "no significant difference between true and identified parameters"
+    };
+    format!(
+        "With the true (Dahl-equivalent) parameters the observer gives J = {}, with the identified ones J = {}; paired difference true − identified = {}: {words}.",
+        t.mean_se(3),
+        i.mean_se(3),
+        d.text(3, true)
+    )
+}
+
+/// The one-factor sentence: levels where the observer trails or leads significantly, and
+/// levels where it left the stability region (not counted as "falling behind").
+pub fn one_factor_sentence(a: &Analysis) -> String {
+    let mut s = String::new();
+    let stable: Vec<&LevelGap> =
+        a.one_factor_gaps.iter().filter(|l| l.observer_lost == 0).collect();
+    let pick = |f: &dyn Fn(&Estimate) -> bool| -> Vec<String> {
+        stable
+            .iter()
+            .filter_map(|l| {
+                l.gap.filter(|g| f(g)).map(|g| format!("{} ({})", l.level, g.text(3, true)))
+            })
+            .collect()
+    };
+    let trails = pick(&Estimate::positive);
+    let ahead = pick(&Estimate::negative);
+    if trails.is_empty() {
+        s.push_str("Moving one factor at a time, the observer trails friction feedback significantly at no level where it stays stable");
     } else {
         let _ = write!(
             s,
-            " Moving one factor at a time away from the baseline, the observer falls behind friction feedback, as on the rig, at {}.",
-            join_names(&trailing)
+            "Moving one factor at a time, the observer trails friction feedback significantly, as on the rig, at {}",
+            join_names(&trails)
         );
     }
-    if !diverged.is_empty() {
-        let _ = write!(s, " It diverges at {}.", join_names(&diverged));
+    if ahead.is_empty() {
+        s.push('.');
+    } else {
+        let _ = write!(s, "; it is significantly ahead at {}.", join_names(&ahead));
     }
-    let mut ranked: Vec<&FactorEffect> =
-        a.effects.iter().filter(|e| e.main_effect.is_some()).collect();
-    ranked.sort_by(|x, y| {
-        y.main_effect.unwrap_or(0.0).abs().total_cmp(&x.main_effect.unwrap_or(0.0).abs())
-    });
-    if let Some(top) = ranked.first() {
-        let list: Vec<String> = ranked
-            .iter()
-            .map(|e| format!("{} {:+.3}", e.factor.short(), e.main_effect.unwrap_or(0.0)))
-            .collect();
+    let lost: Vec<String> = a
+        .one_factor_gaps
+        .iter()
+        .filter(|l| l.observer_lost > 0)
+        .map(|l| format!("{} ({} of {} seeds)", l.level, l.observer_lost, l.runs))
+        .collect();
+    if !lost.is_empty() {
         let _ = write!(
             s,
-            " In the 2⁵ factorial, setting a factor from the lab's level to its ideal one changes the gap by (main effects, J units) {}; the largest is {}, which {} the gap at its ideal level.",
-            list.join(", "),
-            top.factor.name(),
-            if top.main_effect.unwrap_or(0.0) > 0.0 { "widens" } else { "narrows" }
+            " At {} the observer's loop left the stability region; that is instability, not the rig's loss, and those seeds are left out.",
+            join_names(&lost)
         );
     }
-    if let Some(i) = a.largest_interaction {
-        let _ = write!(
-            s,
-            " The largest interaction is between {} and {} ({:+.3}).",
-            i.a.short(),
-            i.b.short(),
-            i.effect
-        );
+    s
+}
+
+/// The conclusions paragraph, generated from the analysis: every sentence quotes the
+/// numbers (with intervals) its words are computed from.
+pub fn conclusions(a: &Analysis) -> String {
+    let mut parts = vec![baseline_sentence(a)];
+    parts.push(effects_sentence(a));
+    parts.push(interaction_sentence(a));
+    parts.push(all_ideal_sentence(a));
+    parts.push(parameter_sentence(a));
+    parts.push(gain_sentence(a));
+    parts.push(one_factor_sentence(a));
+    if a.excluded_factorial_runs > 0 {
+        parts.push(format!(
+            "{} factorial runs (observer or friction feedback) were unstable or diverged and are left out of the effects.",
+            a.excluded_factorial_runs
+        ));
     }
-    if let Some(gi) = a.all_ideal_gap {
-        let _ = write!(s, " With every factor at its ideal level the gap is {gi:+.3}.");
-    }
-    if let Some((_, level, obs, _)) = a.closest_to_rig() {
-        let _ = write!(
-            s,
-            " The level closest to the rig's pattern (observer at {:.2} and friction feedback at {:.2} of no compensation's J) is {level}, with the observer at {obs:.2}.",
-            RIG_RATIOS.0, RIG_RATIOS.1
-        );
-    }
-    gain_sentence(s, a);
-    if a.cells_without_gap > 0 {
-        let _ = write!(s, " {} factorial cells diverged and were left out.", a.cells_without_gap);
-    }
+    parts.retain(|p| !p.is_empty());
+    parts.join(" ")
 }

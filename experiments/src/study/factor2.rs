@@ -1,27 +1,53 @@
 //! The thesis's factor 2 on the state feedback (§7: "for reasons not fully understood"):
-//! every lab method (position mode) with the actuator gain {0.5, 0.75, 1} × the feedback
-//! factor {1, 2}, and what the numbers say about it.
+//! every lab method (position mode) with the actuator gain {0.5, the lab's, 0.75, 1} × the
+//! feedback factor {1, 2}, on the report seeds, and what the numbers say about it.
+//!
+//! The thesis needed the factor "to keep the pendulum upright at all", so the first question
+//! is whether the pendulum stays up: the share of runs that diverge (the pendulum falls,
+//! SPEC §6) with and without the factor. `J` comes second, compared only between runs that
+//! stayed up and stable, paired by seed, with 95 % intervals.
 //!
 //! Hypothesis tested: the rig's motor delivered less torque than the model assumed, and the
-//! factor 2 restored the designed loop gain (actuator gain × factor ≈ 1). If so, the factor
-//! lowers `J` when the actuator is weak (gain 0.5) and raises it when the actuator is right
-//! (gain 1). The verdict in [`conclusions`] is computed from which way the factor moves `J`
-//! at each actuator gain, for the majority of the methods.
+//! factor 2 restored the designed loop gain (actuator gain × factor ≈ 1). If so, without the
+//! factor the pendulum falls (or `J` is worse) with a weak actuator and not with a correct one.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::{CellStats, StudyDesign};
+use super::stats::Estimate;
+use super::{CellStats, RunStatus, StudyDesign, paired};
 use crate::error::Result;
 
-/// Actuator gains of the sweep.
+/// Actuator gains of the sweep besides the lab's own (see [`actuator_gains`]).
 pub const ACTUATOR_GAINS: [f64; 3] = [0.5, 0.75, 1.0];
 /// Feedback factors of the sweep.
 pub const FACTORS: [f64; 2] = [1.0, 2.0];
 /// The lab methods, as registry stems, in the thesis's table order.
 pub const METHODS: [&str; 5] = ["lab-none", "lab-static", "lab-pi", "lab-ffb", "lab-dahl-observer"];
+
+/// The lab's actuator gain, as the registry's `lab-none-pos` describes it.
+///
+/// # Errors
+/// `lab-none-pos` is not registered.
+pub fn lab_actuator_gain() -> Result<f64> {
+    Ok(crate::registry::find("lab-none-pos")?.actuator.gain)
+}
+
+/// The swept actuator gains: [`ACTUATOR_GAINS`] and the lab's, ascending.
+///
+/// # Errors
+/// As [`lab_actuator_gain`].
+pub fn actuator_gains() -> Result<Vec<f64>> {
+    let mut g: Vec<f64> = ACTUATOR_GAINS.to_vec();
+    let lab = lab_actuator_gain()?;
+    if !g.contains(&lab) {
+        g.push(lab);
+    }
+    g.sort_by(f64::total_cmp);
+    Ok(g)
+}
 
 /// One (actuator gain, factor, method) cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,33 +58,50 @@ pub struct Factor2Cell {
     pub factor: f64,
     /// Method stem.
     pub method: String,
-    /// `J` over the seeds.
+    /// `J` over the seeds (stability against `lab-none` at the same gain, factor and seed).
     pub stats: CellStats,
 }
 
 /// The sweep's results.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Factor2Results {
+    /// The lab's actuator gain.
+    pub lab_gain: f64,
+    /// The swept actuator gains, ascending.
+    pub gains: Vec<f64>,
     /// Every cell, gains outer, factors, then methods.
     pub cells: Vec<Factor2Cell>,
 }
 
 impl Factor2Results {
-    /// Mean `J` of a cell.
-    pub fn mean(&self, gain: f64, factor: f64, method: &str) -> Option<f64> {
+    /// A cell.
+    pub fn cell(&self, gain: f64, factor: f64, method: &str) -> Option<&Factor2Cell> {
         self.cells
             .iter()
             .find(|c| c.actuator_gain == gain && c.factor == factor && c.method == method)
-            .and_then(|c| c.stats.mean)
+    }
+
+    /// Mean `J` of a cell over its stable seeds.
+    pub fn mean(&self, gain: f64, factor: f64, method: &str) -> Option<f64> {
+        self.cell(gain, factor, method).and_then(|c| c.stats.mean())
+    }
+
+    /// `(diverged, runs)` over every method at one gain and factor.
+    pub fn falls(&self, gain: f64, factor: f64) -> (usize, usize) {
+        self.cells
+            .iter()
+            .filter(|c| c.actuator_gain == gain && c.factor == factor)
+            .fold((0, 0), |(d, n), c| (d + c.stats.diverged, n + c.stats.j.len()))
     }
 }
 
 /// Runs of the sweep (for the progress bar).
 pub fn run_count(design: &StudyDesign) -> u64 {
-    (ACTUATOR_GAINS.len() * FACTORS.len() * METHODS.len()) as u64 * design.seeds
+    let gains = actuator_gains().map_or(ACTUATOR_GAINS.len() + 1, |g| g.len());
+    (gains * FACTORS.len() * METHODS.len() * design.report_seeds.len()) as u64
 }
 
-/// Runs the sweep with the design's seeds and horizon.
+/// Runs the sweep with the design's report seeds and horizon.
 ///
 /// # Errors
 /// A scenario error.
@@ -67,13 +110,15 @@ pub fn run(
     parallel: bool,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Factor2Results> {
+    let gains = actuator_gains()?;
+    let seeds = &design.report_seeds;
     let mut keys = Vec::new();
     let mut jobs = Vec::new();
-    for &g in &ACTUATOR_GAINS {
+    for &g in &gains {
         for &f in &FACTORS {
             for m in METHODS {
                 keys.push((g, f, m));
-                for s in 0..design.seeds {
+                for &s in seeds {
                     let mut spec = crate::registry::find(&format!("{m}-pos"))?;
                     spec.id = format!("factor2-{m}-g{g}-f{f}-s{s}");
                     spec.actuator.gain = g;
@@ -87,132 +132,186 @@ pub fn run(
         }
     }
     let j = super::run_jobs(&jobs, parallel, tick)?;
-    let seeds = design.seeds as usize;
-    let cells = keys
-        .into_iter()
-        .zip(j.chunks(seeds.max(1)))
-        .map(|((g, f, m), runs)| Factor2Cell {
-            actuator_gain: g,
-            factor: f,
-            method: m.to_owned(),
-            stats: CellStats::from_runs(runs.to_vec()),
-        })
-        .collect();
-    Ok(Factor2Results { cells })
-}
-
-/// How the factor 2 moves `J` at one actuator gain.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum FactorVerdict {
-    /// `J` lower with the factor for most methods.
-    Helps,
-    /// `J` higher with the factor for most methods.
-    Hurts,
-    /// No majority (or too many diverged runs).
-    Mixed,
-}
-
-/// Per actuator gain: how many methods the factor 2 helps, hurts, and the verdict.
-pub fn verdicts(r: &Factor2Results) -> BTreeMap<String, (usize, usize, FactorVerdict)> {
-    let mut out = BTreeMap::new();
-    for &g in &ACTUATOR_GAINS {
-        let (mut helps, mut hurts) = (0, 0);
-        for m in METHODS {
-            // A diverged run counts as the worst outcome.
-            let j1 = r.mean(g, FACTORS[0], m).unwrap_or(f64::INFINITY);
-            let j2 = r.mean(g, FACTORS[1], m).unwrap_or(f64::INFINITY);
-            if j2 < j1 {
-                helps += 1;
-            } else if j2 > j1 {
-                hurts += 1;
-            }
-        }
-        let half = METHODS.len() / 2;
-        let v = if helps > half {
-            FactorVerdict::Helps
-        } else if hurts > half {
-            FactorVerdict::Hurts
-        } else {
-            FactorVerdict::Mixed
-        };
-        out.insert(format!("{g}"), (helps, hurts, v));
+    let n = seeds.len().max(1);
+    let runs: Vec<Vec<Option<f64>>> = j.chunks(n).map(<[_]>::to_vec).collect();
+    let mut cells = Vec::with_capacity(keys.len());
+    for (i, (g, f, m)) in keys.iter().enumerate() {
+        // `lab-none` is the first method of each (gain, factor) block.
+        let none_index = i - i % METHODS.len();
+        let none = runs.get(none_index).cloned().unwrap_or_default();
+        let own = runs.get(i).cloned().unwrap_or_default();
+        let reference: &[Option<f64>] = if *m == METHODS[0] { &[] } else { &none };
+        cells.push(Factor2Cell {
+            actuator_gain: *g,
+            factor: *f,
+            method: (*m).to_owned(),
+            stats: CellStats::from_runs(seeds.clone(), own, reference),
+        });
     }
-    out
+    Ok(Factor2Results { lab_gain: lab_actuator_gain()?, gains, cells })
+}
+
+/// What the factor 2 does at one actuator gain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GainVerdict {
+    /// The actuator gain.
+    pub actuator_gain: f64,
+    /// `(diverged, runs)` without the factor (factor 1).
+    pub falls_without: (usize, usize),
+    /// `(diverged, runs)` with the factor 2.
+    pub falls_with: (usize, usize),
+    /// Methods whose `J` the factor lowers significantly (paired, stable seeds).
+    pub lowers: Vec<String>,
+    /// Methods whose `J` the factor raises significantly.
+    pub raises: Vec<String>,
+    /// Methods with no significant difference (or too few stable pairs).
+    pub unclear: Vec<String>,
+}
+
+impl GainVerdict {
+    /// The factor keeps the pendulum up where it otherwise falls: more falls without it.
+    pub fn factor_keeps_it_up(&self) -> bool {
+        self.falls_without.0 > self.falls_with.0
+    }
+}
+
+/// Per actuator gain: falls with and without the factor, and the paired `J` differences
+/// `J(factor 2) − J(factor 1)` per method with their 95 % intervals.
+pub fn verdicts(r: &Factor2Results) -> Vec<GainVerdict> {
+    r.gains
+        .iter()
+        .map(|&g| {
+            let (mut lowers, mut raises, mut unclear) = (Vec::new(), Vec::new(), Vec::new());
+            for m in METHODS {
+                let d = match (r.cell(g, FACTORS[1], m), r.cell(g, FACTORS[0], m)) {
+                    (Some(a), Some(b)) => Estimate::of(&paired(&a.stats, &b.stats)),
+                    _ => None,
+                };
+                match d {
+                    Some(d) if d.negative() => lowers.push(m.to_owned()),
+                    Some(d) if d.positive() => raises.push(m.to_owned()),
+                    _ => unclear.push(m.to_owned()),
+                }
+            }
+            GainVerdict {
+                actuator_gain: g,
+                falls_without: r.falls(g, FACTORS[0]),
+                falls_with: r.falls(g, FACTORS[1]),
+                lowers,
+                raises,
+                unclear,
+            }
+        })
+        .collect()
 }
 
 /// Method pairs ordered as in the thesis's lab table (`J` pos: ffb < PI < static < observer
-/// < none), out of 10, at one (gain, factor).
-pub fn thesis_order_agreement(r: &Factor2Results, gain: f64, factor: f64) -> usize {
+/// < none) at one (gain, factor), as `(agreeing, comparable)`: pairs with a method that has
+/// no stable mean are not comparable and left out.
+pub fn thesis_order_agreement(r: &Factor2Results, gain: f64, factor: f64) -> (usize, usize) {
     let thesis: BTreeMap<&str, f64> = crate::lab::THESIS_J.iter().copied().collect();
-    let mut agree = 0;
+    let (mut agree, mut comparable) = (0, 0);
     for (i, a) in METHODS.iter().enumerate() {
         for b in &METHODS[i + 1..] {
             let (Some(ta), Some(tb)) = (thesis.get(a), thesis.get(b)) else { continue };
-            let ja = r.mean(gain, factor, a).unwrap_or(f64::INFINITY);
-            let jb = r.mean(gain, factor, b).unwrap_or(f64::INFINITY);
+            let stable_mean = |m: &str| {
+                r.cell(gain, factor, m)
+                    .filter(|c| c.stats.all_stable())
+                    .and_then(|c| c.stats.mean())
+            };
+            let (Some(ja), Some(jb)) = (stable_mean(a), stable_mean(b)) else { continue };
+            comparable += 1;
             if (ta < tb) == (ja < jb) {
                 agree += 1;
             }
         }
     }
-    agree
+    (agree, comparable)
 }
 
-/// The generated conclusions of the sweep.
+fn list(names: &[String]) -> String {
+    match names.split_last() {
+        None => "none".to_owned(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+    }
+}
+
+/// The generated conclusions of the sweep: first whether the pendulum stays up, then `J`.
 pub fn conclusions(r: &Factor2Results) -> String {
     let v = verdicts(r);
     let mut s = String::new();
-    let word = |x: FactorVerdict| match x {
-        FactorVerdict::Helps => "lowers",
-        FactorVerdict::Hurts => "raises",
-        FactorVerdict::Mixed => "does not consistently move",
-    };
-    for &g in &ACTUATOR_GAINS {
-        if let Some((helps, hurts, verdict)) = v.get(&format!("{g}")) {
-            let none =
-                |f| r.mean(g, f, "lab-none").map_or("diverged".to_owned(), |j| format!("{j:.3}"));
-            let _ = write!(
-                s,
-                "With actuator gain {g} the factor 2 {} J (lower for {helps}, higher for {hurts} of {} methods; no compensation {} → {}). ",
-                word(*verdict),
-                METHODS.len(),
-                none(FACTORS[0]),
-                none(FACTORS[1]),
-            );
-        }
+    for g in &v {
+        let (d1, n1) = g.falls_without;
+        let (d2, n2) = g.falls_with;
+        let lab = if g.actuator_gain == r.lab_gain { " (the lab's)" } else { "" };
+        let upright = if d1 == 0 && d2 == 0 {
+            "the pendulum stays up with and without the factor 2".to_owned()
+        } else if d1 > d2 {
+            format!(
+                "the factor 2 keeps the pendulum up: it falls in {d1} of {n1} runs without it and {d2} of {n2} with it"
+            )
+        } else if d2 > d1 {
+            format!(
+                "the factor 2 makes the pendulum fall more often: {d2} of {n2} runs with it, {d1} of {n1} without"
+            )
+        } else {
+            format!("the pendulum falls in {d1} of {n1} runs with and without the factor 2")
+        };
+        let _ = write!(
+            s,
+            "With actuator gain {}{lab} {upright}; among the runs that stay up and stable, the factor 2 lowers J significantly (paired, 95 %) for {}, raises it for {}, and makes no significant difference for {}. ",
+            g.actuator_gain,
+            list(&g.lowers),
+            list(&g.raises),
+            list(&g.unclear),
+        );
     }
-    let at = |g: f64| v.get(&format!("{g}")).map(|x| x.2);
-    let weak = at(ACTUATOR_GAINS[0]);
-    let nominal = at(ACTUATOR_GAINS[2]);
-    let verdict = match (weak, nominal) {
-        (Some(FactorVerdict::Helps), Some(FactorVerdict::Hurts)) => {
-            "So the factor 2 is what a weak actuator needs and harms a correct one: an actuator delivering about half the design torque explains it."
+    let at = |x: f64| v.iter().find(|g| g.actuator_gain == x);
+    let lab = at(r.lab_gain);
+    let nominal = r.gains.last().and_then(|&g| at(g));
+    let verdict = match (lab, nominal) {
+        (Some(l), Some(n)) if l.factor_keeps_it_up() && !n.factor_keeps_it_up() => format!(
+            "So, as in the thesis, the factor 2 is needed to keep the pendulum upright with the lab's actuator gain {} and not with a correct actuator (gain {}): an actuator delivering less than the design torque reproduces the thesis's need for it.",
+            l.actuator_gain, n.actuator_gain
+        ),
+        (Some(l), Some(n)) if l.factor_keeps_it_up() => format!(
+            "The factor 2 keeps the pendulum up with the lab's actuator gain {} and also with gain {}: the need for it does not single out an actuator gain mismatch.",
+            l.actuator_gain, n.actuator_gain
+        ),
+        (Some(l), _) => {
+            let (d, n) = l.falls_without;
+            format!(
+                "The virtual lab does not reproduce the thesis's need for the factor 2 to keep the pendulum upright: with the lab's actuator gain {} the pendulum falls in {d} of {n} runs without it. Whatever the factor does here, it does to J, not to whether the pendulum stays up.",
+                l.actuator_gain
+            )
         }
-        (Some(FactorVerdict::Helps), Some(FactorVerdict::Helps)) => {
-            "The factor 2 helps even with a correct actuator: a higher loop gain is simply better for this penalty, so an actuator gain mismatch is not needed to explain it (it does not single it out)."
-        }
-        (Some(FactorVerdict::Hurts), _) => {
-            "The factor 2 hurts even with a weak actuator: an actuator gain mismatch does not explain it."
-        }
-        _ => {
-            "The numbers do not single out an actuator gain mismatch as the reason for the factor 2."
-        }
+        _ => "The lab's actuator gain was not swept.".to_owned(),
     };
-    s.push_str(verdict);
-    let mut best = (0usize, ACTUATOR_GAINS[0], FACTORS[0]);
-    for &g in &ACTUATOR_GAINS {
+    s.push_str(&verdict);
+    let mut best: Option<(usize, usize, f64, f64)> = None;
+    for &g in &r.gains {
         for &f in &FACTORS {
-            let a = thesis_order_agreement(r, g, f);
-            if a > best.0 {
-                best = (a, g, f);
+            let (a, c) = thesis_order_agreement(r, g, f);
+            if c > 0 && best.is_none_or(|b| a * b.1 > b.0 * c) {
+                best = Some((a, c, g, f));
             }
         }
     }
-    let _ = write!(
-        s,
-        " The thesis's ranking of the five methods is matched best with actuator gain {} and factor {} ({} of 10 method pairs in the thesis's order).",
-        best.1, best.2, best.0
-    );
+    if let Some((a, c, g, f)) = best {
+        let _ = write!(
+            s,
+            " The thesis's ranking of the five methods is matched best (by mean J on the report seeds) with actuator gain {g} and factor {f}: {a} of {c} comparable method pairs in the thesis's order."
+        );
+    }
     s
+}
+
+/// A run status count for tables: `"d/n"` diverged.
+pub fn fallen(stats: &CellStats) -> String {
+    format!(
+        "{}/{}",
+        stats.status.iter().filter(|s| **s == RunStatus::Diverged).count(),
+        stats.status.len()
+    )
 }

@@ -69,6 +69,7 @@ pub mod analysis;
 pub mod factor2;
 #[cfg(feature = "plot")]
 pub mod output;
+pub mod stats;
 
 use std::collections::BTreeMap;
 
@@ -76,6 +77,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ExperimentError, Result};
 use crate::spec::{CompensatorSpec, DahlSource, FrictionSpec, ScenarioSpec};
+use stats::Estimate;
 
 /// The plant friction of a cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -240,8 +242,12 @@ pub struct StudyDesign {
     /// Ideal levels of `h`, noise, plant and parameters (the ideal gain is the best of the
     /// one-factor sweep of `k` at the baseline, found by the study).
     pub ideal: Cell,
-    /// Noise seeds per cell.
-    pub seeds: u64,
+    /// Noise seeds (indices added to [`crate::lab::SEED`]) on which the ideal gain is
+    /// chosen; no reported number uses them.
+    pub selection_seeds: Vec<u64>,
+    /// Noise seeds on which every reported number (means, gaps, effects, conclusions) is
+    /// computed; disjoint from the selection seeds.
+    pub report_seeds: Vec<u64>,
     /// Horizon of every run (s).
     pub horizon: f64,
     /// Run the 2⁵ factorial after the one-factor-at-a-time sweeps.
@@ -249,7 +255,8 @@ pub struct StudyDesign {
 }
 
 impl StudyDesign {
-    /// The study of the module docs: every level, 4 seeds, 20 s.
+    /// The study of the module docs: every level, selection seeds 0–7, report seeds 8–15,
+    /// 20 s.
     pub fn full() -> Self {
         let baseline = Cell {
             sample_period: crate::lab::SAMPLE_PERIOD,
@@ -276,13 +283,15 @@ impl StudyDesign {
                 parameters: ParameterError::Relative { error: 0.0 },
                 gain: 1.0,
             },
-            seeds: 4,
+            selection_seeds: (0..8).collect(),
+            report_seeds: (8..16).collect(),
             horizon: 20.0,
             factorial: true,
         }
     }
 
-    /// A reduced study for the test suite: two levels per factor, one seed, a short horizon.
+    /// A reduced study for the test suite: two levels per factor, one selection seed, two
+    /// report seeds, a short horizon.
     pub fn reduced(horizon: f64) -> Self {
         let full = Self::full();
         Self {
@@ -295,7 +304,8 @@ impl StudyDesign {
             ],
             gains: vec![1.0 / 3.0, 1.0],
             ideal: Cell { sample_period: 5e-3, ..full.ideal },
-            seeds: 1,
+            selection_seeds: vec![0],
+            report_seeds: vec![1, 2],
             horizon,
             factorial: true,
             ..full
@@ -305,8 +315,11 @@ impl StudyDesign {
     fn check(&self) -> Result<()> {
         let bad =
             |name, value, reason| Err(ExperimentError::InvalidParameter { name, value, reason });
-        if self.seeds == 0 {
-            return bad("study.seeds", 0.0, "at least one seed");
+        if self.selection_seeds.is_empty() || self.report_seeds.is_empty() {
+            return bad("study.seeds", 0.0, "at least one selection and one report seed");
+        }
+        if let Some(s) = self.selection_seeds.iter().find(|s| self.report_seeds.contains(s)) {
+            return bad("study.report_seeds", *s as f64, "must not be a selection seed");
         }
         if !(self.horizon.is_finite() && self.horizon > 0.0) {
             return bad("study.horizon", self.horizon, "must be finite and positive");
@@ -415,21 +428,55 @@ pub fn dahl_equivalent() -> Result<(f64, f64, f64)> {
 /// A Dahl model `(σ0, fc, fv)`.
 pub type DahlModel = (f64, f64, f64);
 
-/// The scenario of one run: `method` in `cell` with noise seed index `seed`. For the observer
-/// this is the thesis's identified procedure with the lab's `k` (the identification pass);
-/// the evaluation runs use [`observer_spec`].
+/// Position or velocity mode of a study run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// Hold φ = 0 (`-pos`, the thesis's lab table).
+    Position,
+    /// Track φ̇_ref (`-vel`).
+    Velocity,
+}
+
+impl Mode {
+    /// Registry suffix.
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Self::Position => "pos",
+            Self::Velocity => "vel",
+        }
+    }
+}
+
+/// The scenario of one run: `method` in `cell` with noise seed index `seed`, position mode.
+/// For the observer this is the thesis's identified procedure with the lab's `k` (the
+/// identification pass); the evaluation runs use [`observer_spec`].
 ///
 /// # Errors
 /// An unregistered lab scenario or a non-LuGre lab friction.
 pub fn cell_spec(cell: &Cell, method: Method, seed: u64, horizon: f64) -> Result<ScenarioSpec> {
+    cell_spec_in(cell, method, seed, horizon, Mode::Position)
+}
+
+/// As [`cell_spec`], in `mode`.
+///
+/// # Errors
+/// As [`cell_spec`].
+pub fn cell_spec_in(
+    cell: &Cell,
+    method: Method,
+    seed: u64,
+    horizon: f64,
+    mode: Mode,
+) -> Result<ScenarioSpec> {
     let stem = match method {
         Method::None => "lab-none",
         Method::FrictionFeedback => "lab-ffb",
         Method::Observer => "lab-dahl-observer",
     };
-    let mut spec = crate::registry::find(&format!("{stem}-pos"))?;
+    let mut spec = crate::registry::find(&format!("{stem}-{}", mode.suffix()))?;
     let (sigma0, coulomb, viscous) = dahl_equivalent()?;
-    spec.id = format!("study-{}-{}", method.name(), seed);
+    spec.id = format!("study-{}-{}-{}", method.name(), mode.suffix(), seed);
     spec.sample_period = cell.sample_period;
     spec.horizon = horizon;
     spec.identification_horizon = horizon;
@@ -462,7 +509,8 @@ pub fn observer_model(cell: &Cell, identified: Option<DahlModel>) -> Result<Opti
     })
 }
 
-/// The observer's evaluation run in `cell`: model `model`, `k = gain · κ_lab / σ̂0`.
+/// The observer's evaluation run in `cell` (position mode): model `model`,
+/// `k = gain · κ_lab / σ̂0`.
 ///
 /// # Errors
 /// As [`cell_spec`].
@@ -473,7 +521,22 @@ pub fn observer_spec(
     model: DahlModel,
     lab_rate: f64,
 ) -> Result<ScenarioSpec> {
-    let mut spec = cell_spec(cell, Method::Observer, seed, horizon)?;
+    observer_spec_in(cell, seed, horizon, model, lab_rate, Mode::Position)
+}
+
+/// As [`observer_spec`], in `mode` (the model identified in position mode is used in both).
+///
+/// # Errors
+/// As [`cell_spec`].
+pub fn observer_spec_in(
+    cell: &Cell,
+    seed: u64,
+    horizon: f64,
+    model: DahlModel,
+    lab_rate: f64,
+    mode: Mode,
+) -> Result<ScenarioSpec> {
+    let mut spec = cell_spec_in(cell, Method::Observer, seed, horizon, mode)?;
     let (sigma0, coulomb, viscous) = model;
     spec.compensator = CompensatorSpec::DahlObserver {
         parameters: DahlSource::Given { sigma0, coulomb, viscous },
@@ -496,69 +559,177 @@ pub fn identify(spec: &ScenarioSpec) -> Result<Option<DahlModel>> {
     })
 }
 
-/// Mean and spread of `J` over the seeds of a cell and method.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CellStats {
-    /// `J` per seed (`None`: diverged).
-    #[serde(rename = "J")]
-    pub j: Vec<Option<f64>>,
-    /// Mean over the seeds that did not diverge.
-    pub mean: Option<f64>,
-    /// Sample standard deviation over those seeds (0 for one).
-    pub std: Option<f64>,
-    /// Seeds that diverged.
-    pub diverged: usize,
+/// A run's `J` above this multiple of the no-compensation `J` of the same cell, seed and
+/// mode counts as having left the stability region ([`RunStatus::Unstable`]).
+///
+/// Why 10: on the lab every compensator that keeps the loop stable stays within a factor of
+/// about 2 of no compensation (the thesis's table spans 0.41–0.84 of it); the gain levels that
+/// destabilise the observer's loop give 20–300 times it (a growing arm oscillation the
+/// pendulum survives, so the divergence rule of SPEC §6 does not stop the run). The output
+/// reports the largest stable and the smallest unstable ratio found, so the gap the threshold
+/// sits in is visible.
+pub const UNSTABLE_RATIO: f64 = 10.0;
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RunStatus {
+    /// Stayed in the stability region: its `J` enters means and rankings.
+    Stable,
+    /// Did not diverge, but `J` > [`UNSTABLE_RATIO`] × no compensation's `J` (same cell,
+    /// seed, mode): left out of means, rankings and sentences.
+    Unstable,
+    /// Stopped by the divergence rule (SPEC §6; the pendulum fell) or had no observer model
+    /// (its identification run diverged).
+    Diverged,
 }
 
-impl CellStats {
-    /// Statistics of per-seed values.
-    pub fn from_runs(j: Vec<Option<f64>>) -> Self {
-        let ok: Vec<f64> = j.iter().filter_map(|x| *x).collect();
-        let n = ok.len();
-        let mean = (n > 0).then(|| ok.iter().sum::<f64>() / n as f64);
-        let std = mean.map(|m| {
-            if n > 1 {
-                (ok.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-            } else {
-                0.0
-            }
-        });
-        let diverged = j.len() - n;
-        Self { j, mean, std, diverged }
+/// The status of a run with `J` = `j` (`None`: diverged) against no compensation's `J` of
+/// the same cell, seed and mode (`None`: it diverged, or this is no compensation itself).
+pub fn classify(j: Option<f64>, j_none: Option<f64>) -> RunStatus {
+    match (j, j_none) {
+        (None, _) => RunStatus::Diverged,
+        (Some(j), Some(n)) if !(j <= UNSTABLE_RATIO * n) => RunStatus::Unstable,
+        (Some(_), _) => RunStatus::Stable,
     }
 }
 
-/// The results of one cell: every method's statistics and the paired gap.
+/// `J` over the seeds of a cell, method and mode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellStats {
+    /// The seed indices.
+    pub seeds: Vec<u64>,
+    /// `J` per seed (`None`: diverged).
+    #[serde(rename = "J")]
+    pub j: Vec<Option<f64>>,
+    /// Status per seed.
+    pub status: Vec<RunStatus>,
+    /// Mean, standard error, 95 % interval over the stable seeds.
+    pub estimate: Option<Estimate>,
+    /// Seeds that diverged.
+    pub diverged: usize,
+    /// Seeds that left the stability region without diverging.
+    pub unstable: usize,
+}
+
+impl CellStats {
+    /// Statistics of per-seed values `j` with their no-compensation references `none`
+    /// (`None` entries or a short `none`: no reference).
+    pub fn from_runs(seeds: Vec<u64>, j: Vec<Option<f64>>, none: &[Option<f64>]) -> Self {
+        let status: Vec<RunStatus> = j
+            .iter()
+            .enumerate()
+            .map(|(i, x)| classify(*x, none.get(i).copied().flatten()))
+            .collect();
+        let ok: Vec<f64> = j
+            .iter()
+            .zip(&status)
+            .filter(|(_, s)| **s == RunStatus::Stable)
+            .filter_map(|(x, _)| *x)
+            .collect();
+        let diverged = status.iter().filter(|s| **s == RunStatus::Diverged).count();
+        let unstable = status.iter().filter(|s| **s == RunStatus::Unstable).count();
+        Self { seeds, estimate: Estimate::of(&ok), j, status, diverged, unstable }
+    }
+
+    /// Mean over the stable seeds.
+    pub fn mean(&self) -> Option<f64> {
+        self.estimate.map(|e| e.mean)
+    }
+
+    /// `J` of seed position `i` if that run was stable.
+    pub fn stable(&self, i: usize) -> Option<f64> {
+        match self.status.get(i) {
+            Some(RunStatus::Stable) => self.j.get(i).copied().flatten(),
+            _ => None,
+        }
+    }
+
+    /// Every seed stable.
+    pub fn all_stable(&self) -> bool {
+        self.diverged == 0 && self.unstable == 0
+    }
+}
+
+/// The paired per-seed difference `a − b` over the seeds where both runs were stable.
+pub fn paired(a: &CellStats, b: &CellStats) -> Vec<f64> {
+    (0..a.j.len().min(b.j.len())).filter_map(|i| Some(a.stable(i)? - b.stable(i)?)).collect()
+}
+
+/// The results of one cell: every method's statistics and the paired gap, per mode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellResult {
     /// The cell.
     pub cell: Cell,
-    /// Per method.
+    /// Per method, position mode.
     pub methods: BTreeMap<Method, CellStats>,
-    /// `J_observer − J_ffb` per seed, mean over seeds where both ran (`None` if none did).
-    pub gap: Option<f64>,
+    /// Per method, velocity mode (empty where the study did not run it).
+    pub velocity: BTreeMap<Method, CellStats>,
+    /// Position mode: `J_observer − J_ffb` paired by seed over the seeds where both were
+    /// stable (`None` if none was).
+    pub gap: Option<Estimate>,
+    /// The same in velocity mode.
+    pub velocity_gap: Option<Estimate>,
+}
+
+fn gap_of(m: &BTreeMap<Method, CellStats>) -> Option<Estimate> {
+    let (o, f) = (m.get(&Method::Observer)?, m.get(&Method::FrictionFeedback)?);
+    Estimate::of(&paired(o, f))
 }
 
 impl CellResult {
-    fn new(cell: Cell, runs: &BTreeMap<Method, Vec<Option<f64>>>) -> Self {
-        let methods: BTreeMap<Method, CellStats> =
-            runs.iter().map(|(m, j)| (*m, CellStats::from_runs(j.clone()))).collect();
-        let empty = Vec::new();
-        let obs = runs.get(&Method::Observer).unwrap_or(&empty);
-        let ffb = runs.get(&Method::FrictionFeedback).unwrap_or(&empty);
-        let pairs: Vec<f64> =
-            obs.iter().zip(ffb).filter_map(|(o, f)| Some((*o)? - (*f)?)).collect();
-        let gap = (!pairs.is_empty()).then(|| pairs.iter().sum::<f64>() / pairs.len() as f64);
-        Self { cell, methods, gap }
+    /// A cell's result from per-method runs (position mode; velocity mode may be empty).
+    pub fn new(
+        cell: Cell,
+        methods: BTreeMap<Method, CellStats>,
+        velocity: BTreeMap<Method, CellStats>,
+    ) -> Self {
+        let gap = gap_of(&methods);
+        let velocity_gap = gap_of(&velocity);
+        Self { cell, methods, velocity, gap, velocity_gap }
     }
 
-    /// Mean `J` of a method.
+    /// Mean `J` of a method (position mode, stable seeds).
     pub fn mean(&self, m: Method) -> Option<f64> {
-        self.methods.get(&m).and_then(|s| s.mean)
+        self.methods.get(&m).and_then(CellStats::mean)
+    }
+
+    /// The statistics of a method in a mode.
+    pub fn stats(&self, m: Method, mode: Mode) -> Option<&CellStats> {
+        match mode {
+            Mode::Position => self.methods.get(&m),
+            Mode::Velocity => self.velocity.get(&m),
+        }
     }
 }
 
-/// The whole study's results.
+/// How the ideal gain was chosen: on the selection seeds, by `J_pos + J_vel`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GainSelection {
+    /// The gain sweep (baseline with each gain level) on the selection seeds, both modes.
+    pub cells: Vec<CellResult>,
+    /// The chosen gain multiple: the smallest mean observer `J_pos + J_vel` among the levels
+    /// whose selection runs were all stable in both modes (the baseline's if none was).
+    pub best_gain: f64,
+}
+
+impl GainSelection {
+    /// The choice rule of [`GainSelection::best_gain`] on `cells`.
+    pub fn choose(cells: &[CellResult], fallback: f64) -> f64 {
+        cells
+            .iter()
+            .filter_map(|r| {
+                let p = r.stats(Method::Observer, Mode::Position)?;
+                let v = r.stats(Method::Observer, Mode::Velocity)?;
+                (p.all_stable() && v.all_stable()).then_some((r.cell.gain, p.mean()? + v.mean()?))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(fallback, |(k, _)| k)
+    }
+}
+
+/// The whole study's results. Everything but [`StudyResults::selection`] is on the report
+/// seeds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StudyResults {
     /// The design that was run.
@@ -567,17 +738,20 @@ pub struct StudyResults {
     pub lab_sigma0: f64,
     /// The lab's integral rate `κ_lab = k_lab σ̂0` (1/s); gain levels are multiples of it.
     pub lab_integral_rate: f64,
-    /// One-factor-at-a-time cells (`factor` `None`: the baseline).
+    /// The gain choice on the selection seeds.
+    pub selection: GainSelection,
+    /// One-factor-at-a-time cells (`factor` `None`: the baseline), report seeds; the gain
+    /// sweep's cells (and the baseline) also in velocity mode.
     pub one_factor: Vec<(Option<Factor>, CellResult)>,
-    /// The ideal cell used by the factorial (its gain found by the `k` sweep).
+    /// The ideal cell used by the factorial (its gain chosen on the selection seeds).
     pub ideal: Cell,
     /// Factorial cells by mask (bit `i`: `Factor::ALL[i]` ideal); empty if not run.
     pub factorial: Vec<(u32, CellResult)>,
-    /// The actuator-gain × feedback-factor sweep.
+    /// The actuator-gain × feedback-factor sweep, report seeds.
     pub factor2: factor2::Factor2Results,
 }
 
-fn run_jobs(
+pub(crate) fn run_jobs(
     jobs: &[Option<ScenarioSpec>],
     parallel: bool,
     tick: &(dyn Fn() + Sync),
@@ -623,81 +797,138 @@ fn identified_keys(cells: &[Cell]) -> Vec<(PlantKey, Cell)> {
     unique_plant_keys(&with)
 }
 
-/// Runs `cells` (every method, every seed), sharing the observer-independent runs and the
-/// identification runs. Jobs are in a fixed order and collected in that order.
+/// Which cells run in velocity mode as well.
+type VelocityFilter<'a> = &'a dyn Fn(&Cell) -> bool;
+
+/// Runs `cells` on `seeds` (every method; position mode, and velocity mode for the cells
+/// `velocity` selects), sharing the observer-independent runs and the identification runs
+/// (position mode; the velocity runs use the same model). Jobs are in a fixed order and
+/// collected in that order.
 fn run_cells(
     design: &StudyDesign,
     cells: &[Cell],
+    seeds: &[u64],
+    velocity: VelocityFilter<'_>,
     lab_rate: f64,
     parallel: bool,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<CellResult>> {
-    let seeds = design.seeds as usize;
+    let n = seeds.len();
     let idk = identified_keys(cells);
     let mut id_specs = Vec::new();
     for (_, c) in &idk {
-        for s in 0..design.seeds {
+        for &s in seeds {
             id_specs.push(cell_spec(c, Method::Observer, s, design.horizon)?);
         }
     }
     let idents = run_identifications(&id_specs, parallel, tick)?;
-    let plant = unique_plant_keys(cells);
+    let vel_cells: Vec<Cell> = cells.iter().filter(|c| velocity(c)).copied().collect();
+    let plant_pos = unique_plant_keys(cells);
+    let plant_vel = unique_plant_keys(&vel_cells);
+    // Job layout: [observer pos per cell][observer vel per velocity cell]
+    // [none, ffb pos per plant key][none, ffb vel per velocity plant key], each × seeds.
     let mut jobs = Vec::new();
-    for c in cells {
-        let ki = idk.iter().position(|(k, _)| *k == c.plant_key());
-        for s in 0..seeds {
-            let identified = ki.and_then(|i| idents.get(i * seeds + s).copied().flatten());
-            jobs.push(match observer_model(c, identified)? {
-                Some(model) => Some(observer_spec(c, s as u64, design.horizon, model, lab_rate)?),
-                // The identification run diverged: the observer has no model, the cell's
-                // observer run counts as diverged.
-                None => None,
-            });
+    for (mode, list) in [(Mode::Position, cells), (Mode::Velocity, vel_cells.as_slice())] {
+        for c in list {
+            let ki = idk.iter().position(|(k, _)| *k == c.plant_key());
+            for (si, &s) in seeds.iter().enumerate() {
+                let identified = ki.and_then(|i| idents.get(i * n + si).copied().flatten());
+                jobs.push(match observer_model(c, identified)? {
+                    Some(model) => {
+                        Some(observer_spec_in(c, s, design.horizon, model, lab_rate, mode)?)
+                    }
+                    // The identification run diverged: the observer has no model, the cell's
+                    // observer run counts as diverged.
+                    None => None,
+                });
+            }
         }
     }
-    for (_, c) in &plant {
-        for m in [Method::None, Method::FrictionFeedback] {
-            for s in 0..design.seeds {
-                jobs.push(Some(cell_spec(c, m, s, design.horizon)?));
+    for (mode, list) in [(Mode::Position, &plant_pos), (Mode::Velocity, &plant_vel)] {
+        for (_, c) in list {
+            for m in [Method::None, Method::FrictionFeedback] {
+                for &s in seeds {
+                    jobs.push(Some(cell_spec_in(c, m, s, design.horizon, mode)?));
+                }
             }
         }
     }
     let j = run_jobs(&jobs, parallel, tick)?;
-    let slice = |start: usize| j.get(start..start + seeds).map(<[_]>::to_vec).unwrap_or_default();
-    let observer_runs = cells.len() * seeds;
-    let mut out = Vec::with_capacity(cells.len());
-    for (ci, c) in cells.iter().enumerate() {
-        let mut runs = BTreeMap::new();
-        runs.insert(Method::Observer, slice(ci * seeds));
+    let slice = |start: usize| j.get(start..start + n).map(<[_]>::to_vec).unwrap_or_default();
+    let obs_pos = 0;
+    let obs_vel = cells.len() * n;
+    let plant_pos_start = obs_vel + vel_cells.len() * n;
+    let plant_vel_start = plant_pos_start + plant_pos.len() * 2 * n;
+    let group = |c: &Cell, obs: usize, plant: &[(PlantKey, Cell)], start: usize| {
         let pi = plant.iter().position(|(k, _)| *k == c.plant_key()).unwrap_or(0);
-        for (mi, m) in [Method::None, Method::FrictionFeedback].into_iter().enumerate() {
-            runs.insert(m, slice(observer_runs + (pi * 2 + mi) * seeds));
-        }
-        out.push(CellResult::new(*c, &runs));
+        let none = slice(start + pi * 2 * n);
+        let ffb = slice(start + (pi * 2 + 1) * n);
+        let mut m = BTreeMap::new();
+        m.insert(Method::Observer, CellStats::from_runs(seeds.to_vec(), slice(obs), &none));
+        m.insert(Method::FrictionFeedback, CellStats::from_runs(seeds.to_vec(), ffb, &none));
+        m.insert(Method::None, CellStats::from_runs(seeds.to_vec(), none, &[]));
+        m
+    };
+    let mut out = Vec::with_capacity(cells.len());
+    let mut vi = 0;
+    for (ci, c) in cells.iter().enumerate() {
+        let pos = group(c, obs_pos + ci * n, &plant_pos, plant_pos_start);
+        let vel = if velocity(c) {
+            let v = group(c, obs_vel + vi * n, &plant_vel, plant_vel_start);
+            vi += 1;
+            v
+        } else {
+            BTreeMap::new()
+        };
+        out.push(CellResult::new(*c, pos, vel));
     }
     Ok(out)
 }
 
-fn count_cells(design: &StudyDesign, cells: &[Cell]) -> u64 {
-    let ident = identified_keys(cells).len() as u64;
-    let plant = unique_plant_keys(cells).len() as u64;
-    (ident + cells.len() as u64 + 2 * plant) * design.seeds
+fn count_cells(cells: &[Cell], seeds: usize, velocity: VelocityFilter<'_>) -> u64 {
+    let vel: Vec<Cell> = cells.iter().filter(|c| velocity(c)).copied().collect();
+    let ident = identified_keys(cells).len();
+    let plant = unique_plant_keys(cells).len() + unique_plant_keys(&vel).len();
+    ((ident + cells.len() + vel.len() + 2 * plant) * seeds) as u64
+}
+
+impl StudyDesign {
+    /// The gain sweep's cells: the baseline with every gain level (the baseline first).
+    pub fn gain_cells(&self) -> Vec<Cell> {
+        self.one_factor_cells()
+            .into_iter()
+            .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
+            .map(|(_, c)| c)
+            .collect()
+    }
+
+    /// Whether a one-factor cell belongs to the gain sweep (run in velocity mode too).
+    fn in_gain_sweep(&self, c: &Cell) -> bool {
+        let b = self.baseline;
+        Cell { gain: b.gain, ..*c }.same(&b)
+    }
 }
 
 /// Number of runs of the whole study (for the progress bar).
 pub fn run_count(design: &StudyDesign) -> u64 {
+    let report = design.report_seeds.len();
+    let gain_sweep = |c: &Cell| design.in_gain_sweep(c);
     let one: Vec<Cell> = design.one_factor_cells().into_iter().map(|(_, c)| c).collect();
     let fact: Vec<Cell> = if design.factorial {
         design.factorial_cells(&design.ideal).into_iter().map(|(_, c)| c).collect()
     } else {
         Vec::new()
     };
-    1 + count_cells(design, &one) + count_cells(design, &fact) + factor2::run_count(design)
+    1 + count_cells(&design.gain_cells(), design.selection_seeds.len(), &|_| true)
+        + count_cells(&one, report, &gain_sweep)
+        + count_cells(&fact, report, &|_| false)
+        + factor2::run_count(design)
 }
 
-/// Runs the study: the lab's integral rate from the baseline identification, the one-factor
-/// sweeps, then (with the best gain found) the factorial, then the feedback-factor sweep.
-/// `tick` is called after every run.
+/// Runs the study: the lab's integral rate from the baseline identification; the gain sweep
+/// on the selection seeds (both modes) and the choice of the ideal gain; then on the report
+/// seeds the one-factor sweeps, the factorial with the chosen gain and the feedback-factor
+/// sweep. `tick` is called after every run.
 ///
 /// # Errors
 /// An invalid design, or a scenario error (not a divergence: diverged runs are results).
@@ -711,25 +942,48 @@ pub fn run_study(
     tick();
     let lab_sigma0 = baseline_id.map_or(dahl_equivalent()?.0, |m| m.0);
     let lab_rate = crate::registry::LAB_OBSERVER_GAIN * lab_sigma0;
+    // Selection: the gain sweep on the selection seeds, both modes.
+    let gain_cells = design.gain_cells();
+    let sel = run_cells(
+        design,
+        &gain_cells,
+        &design.selection_seeds,
+        &|_| true,
+        lab_rate,
+        parallel,
+        tick,
+    )?;
+    let best_gain = GainSelection::choose(&sel, design.baseline.gain);
+    let selection = GainSelection { cells: sel, best_gain };
+    // Report: everything else on the report seeds.
     let tagged = design.one_factor_cells();
     let cells: Vec<Cell> = tagged.iter().map(|(_, c)| *c).collect();
-    let results = run_cells(design, &cells, lab_rate, parallel, tick)?;
+    let results = run_cells(
+        design,
+        &cells,
+        &design.report_seeds,
+        &|c| design.in_gain_sweep(c),
+        lab_rate,
+        parallel,
+        tick,
+    )?;
     let one_factor: Vec<(Option<Factor>, CellResult)> =
         tagged.iter().map(|(f, _)| *f).zip(results).collect();
-    // The ideal gain: the best mean observer J of the gain sweep (the baseline's included).
-    let best_gain = one_factor
-        .iter()
-        .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
-        .filter_map(|(_, r)| r.mean(Method::Observer).map(|j| (r.cell.gain, j)))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map_or(design.baseline.gain, |(k, _)| k);
     let ideal = Cell { gain: best_gain, ..design.ideal };
     let factorial = if design.factorial {
         let fc = design.factorial_cells(&ideal);
         let cells: Vec<Cell> = fc.iter().map(|(_, c)| *c).collect();
         fc.iter()
             .map(|(m, _)| *m)
-            .zip(run_cells(design, &cells, lab_rate, parallel, tick)?)
+            .zip(run_cells(
+                design,
+                &cells,
+                &design.report_seeds,
+                &|_| false,
+                lab_rate,
+                parallel,
+                tick,
+            )?)
             .collect()
     } else {
         Vec::new()
@@ -739,6 +993,7 @@ pub fn run_study(
         design: design.clone(),
         lab_sigma0,
         lab_integral_rate: lab_rate,
+        selection,
         one_factor,
         ideal,
         factorial,

@@ -10,7 +10,11 @@ use std::path::Path;
 
 use super::analysis::{Analysis, analyse, conclusions};
 use super::factor2::{self, Factor2Results};
-use super::{Cell, CellResult, Factor, Method, ParameterError, StudyDesign, StudyResults};
+use super::stats::Estimate;
+use super::{
+    Cell, CellResult, CellStats, Factor, Method, Mode, ParameterError, RunStatus, StudyDesign,
+    StudyResults,
+};
 use crate::error::{ExperimentError, Result};
 use crate::output::{ensure_dir, write_atomic};
 use crate::plot::{Figure, LineStyle, Panel, Series};
@@ -30,65 +34,104 @@ fn cell_columns(c: &Cell) -> String {
     )
 }
 
-/// `study-cells.csv`: one row per cell and method.
+fn status_name(s: RunStatus) -> &'static str {
+    match s {
+        RunStatus::Stable => "stable",
+        RunStatus::Unstable => "unstable",
+        RunStatus::Diverged => "diverged",
+    }
+}
+
+fn stats_columns(st: &CellStats) -> String {
+    let e = st.estimate;
+    format!(
+        "{},{},{},{},{},{},{}",
+        e.map_or(0, |e| e.n),
+        num(e.map(|e| e.mean)),
+        num(e.and_then(|e| e.se)),
+        num(e.and_then(|e| e.lo)),
+        num(e.and_then(|e| e.hi)),
+        st.unstable,
+        st.diverged
+    )
+}
+
+fn seed_columns(st: &CellStats, seeds: usize) -> String {
+    let mut s = String::new();
+    for i in 0..seeds {
+        let _ = write!(
+            s,
+            ",{},{}",
+            num(st.j.get(i).copied().flatten()),
+            st.status.get(i).map_or("", |x| status_name(*x))
+        );
+    }
+    s
+}
+
+/// `study-cells.csv`: one row per cell, mode and method; `n, mean, se, ci_lo, ci_hi` over
+/// the stable seeds, the gap's estimate, and `J` and status per seed.
 pub fn cells_csv(results: &StudyResults) -> String {
-    let seeds = results.design.seeds;
+    let seeds = results.design.report_seeds.len().max(results.design.selection_seeds.len());
     let mut s = String::from(
-        "section,factor,mask,sample_period,noise,plant,parameters,gain_multiple,method,mean,std,diverged,gap",
+        "section,factor,mask,seed_set,mode,sample_period,noise,plant,parameters,gain_multiple,method,n,mean,se,ci_lo,ci_hi,unstable,diverged,gap_mean,gap_se,gap_ci_lo,gap_ci_hi",
     );
     for i in 0..seeds {
-        let _ = write!(s, ",J_seed{i}");
+        let _ = write!(s, ",J_{i},status_{i}");
     }
     s.push('\n');
-    let mut rows = |section: &str, factor: &str, mask: &str, r: &CellResult| {
-        for (m, st) in &r.methods {
-            let _ = write!(
-                s,
-                "{section},{factor},{mask},{},{},{},{},{},{}",
-                cell_columns(&r.cell),
-                m.name(),
-                num(st.mean),
-                num(st.std),
-                st.diverged,
-                num(r.gap)
-            );
-            for j in &st.j {
-                let _ = write!(s, ",{}", num(*j));
+    let mut rows = |section: &str, factor: &str, mask: &str, set: &str, r: &CellResult| {
+        for mode in [Mode::Position, Mode::Velocity] {
+            let (map, gap) = match mode {
+                Mode::Position => (&r.methods, r.gap),
+                Mode::Velocity => (&r.velocity, r.velocity_gap),
+            };
+            for (m, st) in map {
+                let _ = writeln!(
+                    s,
+                    "{section},{factor},{mask},{set},{},{},{},{},{},{},{},{}{}",
+                    mode.suffix(),
+                    cell_columns(&r.cell),
+                    m.name(),
+                    stats_columns(st),
+                    num(gap.map(|g| g.mean)),
+                    num(gap.and_then(|g| g.se)),
+                    num(gap.and_then(|g| g.lo)),
+                    num(gap.and_then(|g| g.hi)),
+                    seed_columns(st, seeds)
+                );
             }
-            s.push('\n');
         }
     };
+    for r in &results.selection.cells {
+        rows("gain-selection", "k", "", "selection", r);
+    }
     for (f, r) in &results.one_factor {
-        rows("one-factor", f.map_or("baseline", Factor::short), "", r);
+        rows("one-factor", f.map_or("baseline", Factor::short), "", "report", r);
     }
     for (mask, r) in &results.factorial {
-        rows("factorial", "", &format!("{mask}"), r);
+        rows("factorial", "", &format!("{mask}"), "report", r);
     }
     s
 }
 
 /// `factor2.csv`.
-pub fn factor2_csv(r: &Factor2Results, seeds: u64) -> String {
-    let mut s = String::from("actuator_gain,factor,method,mean,std,diverged");
+pub fn factor2_csv(r: &Factor2Results, seeds: usize) -> String {
+    let mut s = String::from("actuator_gain,factor,method,n,mean,se,ci_lo,ci_hi,unstable,diverged");
     for i in 0..seeds {
-        let _ = write!(s, ",J_seed{i}");
+        let _ = write!(s, ",J_{i},status_{i}");
     }
     s.push('\n');
     for c in &r.cells {
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "{},{},{},{},{},{}",
+            "{},{},{},{}{}",
             c.actuator_gain,
             c.factor,
             c.method,
-            num(c.stats.mean),
-            num(c.stats.std),
-            c.stats.diverged
+            stats_columns(&c.stats),
+            seed_columns(&c.stats, seeds)
         );
-        for j in &c.stats.j {
-            let _ = write!(s, ",{}", num(*j));
-        }
-        s.push('\n');
     }
     s
 }
@@ -118,30 +161,70 @@ fn one_factor_points(
     pts
 }
 
-fn method_series(pts: &[(f64, &CellResult)], methods: &[Method]) -> Vec<Series> {
-    methods
-        .iter()
-        .map(|&m| Series {
-            label: match m {
-                Method::None => "no compensation".to_owned(),
-                Method::FrictionFeedback => "friction feedback".to_owned(),
-                Method::Observer => "Dahl observer".to_owned(),
-            },
-            x: pts.iter().map(|(x, _)| *x).collect(),
-            y: pts.iter().map(|(_, r)| r.mean(m).unwrap_or(f64::NAN)).collect(),
-            style: LineStyle::Solid,
-        })
-        .collect()
+fn method_label(m: Method) -> &'static str {
+    match m {
+        Method::None => "no compensation",
+        Method::FrictionFeedback => "friction feedback",
+        Method::Observer => "Dahl observer",
+    }
 }
 
-/// The figures: `J` against the sample period, the gain and the parameter error, and the
-/// factor-2 sweep.
+/// A line of means over the stable seeds with 95 % error bars, and the levels where a run
+/// left the stability region as off-scale markers (those levels have no mean on the line).
+fn mean_series(
+    label: &str,
+    xs: &[f64],
+    stats: &[Option<&CellStats>],
+    style: LineStyle,
+    off_scale: &mut Vec<f64>,
+) -> Vec<Series> {
+    let est: Vec<Option<Estimate>> =
+        stats.iter().map(|s| s.filter(|s| s.all_stable()).and_then(|s| s.estimate)).collect();
+    for (x, s) in xs.iter().zip(stats) {
+        if s.is_some_and(|s| !s.all_stable()) && !off_scale.contains(x) {
+            off_scale.push(*x);
+        }
+    }
+    let y: Vec<f64> = est.iter().map(|e| e.map_or(f64::NAN, |e| e.mean)).collect();
+    let lo: Vec<f64> = est.iter().map(|e| e.and_then(|e| e.lo).unwrap_or(f64::NAN)).collect();
+    let hi: Vec<f64> = est.iter().map(|e| e.and_then(|e| e.hi).unwrap_or(f64::NAN)).collect();
+    vec![Series::line(label, xs.to_vec(), y, style), Series::error_bars(xs, &lo, &hi)]
+}
+
+fn method_series(pts: &[(f64, &CellResult)], methods: &[Method], mode: Mode) -> Vec<Series> {
+    let xs: Vec<f64> = pts.iter().map(|(x, _)| *x).collect();
+    let mut off = Vec::new();
+    let mut out: Vec<Series> = methods
+        .iter()
+        .flat_map(|&m| {
+            let stats: Vec<Option<&CellStats>> =
+                pts.iter().map(|(_, r)| r.stats(m, mode)).collect();
+            mean_series(method_label(m), &xs, &stats, LineStyle::Solid, &mut off)
+        })
+        .collect();
+    if !off.is_empty() {
+        off.sort_by(f64::total_cmp);
+        out.push(Series::line(
+            "left the stability region (off scale)",
+            off.clone(),
+            vec![f64::NAN; off.len()],
+            LineStyle::OffScale,
+        ));
+    }
+    out
+}
+
+const Y_LABEL: &str = "J (mean ± 95 % CI, report seeds)";
+
+/// The figures: `J` against the sample period, the gain (both modes) and the parameter
+/// error, and the factor-2 sweep; every point a mean over the stable report seeds with its
+/// 95 % interval, levels with an unstable or diverged run marked at the top edge.
 pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
     let all = [Method::None, Method::FrictionFeedback, Method::Observer];
     let panel = |title: &str, x_label: &str, series: Vec<Series>| Panel {
         title: title.to_owned(),
         x_label: x_label.to_owned(),
-        y_label: "J (mean over seeds)".to_owned(),
+        y_label: Y_LABEL.to_owned(),
         series,
     };
     let h = one_factor_points(results, Factor::SamplePeriod, |c| Some(c.sample_period * 1e3));
@@ -151,45 +234,57 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         ParameterError::Identified => None,
         ParameterError::Relative { error } => Some(100.0 * error),
     });
-    let mut e_series = method_series(&e, &[Method::Observer]);
+    let mut e_series = method_series(&e, &[Method::Observer], Mode::Position);
+    if let Some(first) = e_series.first_mut() {
+        first.label = "Dahl observer, true × (1 + e)".to_owned();
+    }
     if let Some((_, base)) = results.one_factor.iter().find(|(f, _)| f.is_none()) {
         let xs: Vec<f64> = e.iter().map(|(x, _)| *x).collect();
         for (m, label) in [
             (Method::Observer, "Dahl observer, identified"),
             (Method::FrictionFeedback, "friction feedback"),
         ] {
-            let y = base.mean(m).unwrap_or(f64::NAN);
-            e_series.push(Series {
-                label: label.to_owned(),
-                x: xs.clone(),
-                y: vec![y; xs.len()],
-                style: LineStyle::Dashed,
-            });
+            let est = base.methods.get(&m).and_then(|s| s.estimate);
+            let y = est.map_or(f64::NAN, |e| e.mean);
+            e_series.push(Series::line(label, xs.clone(), vec![y; xs.len()], LineStyle::Dashed));
+            let lo = est.and_then(|e| e.lo).unwrap_or(f64::NAN);
+            let hi = est.and_then(|e| e.hi).unwrap_or(f64::NAN);
+            e_series.push(Series::error_bars(&xs, &vec![lo; xs.len()], &vec![hi; xs.len()]));
         }
     }
     let f2 = &results.factor2;
     let f2_panels = factor2::FACTORS
         .iter()
-        .map(|&f| Panel {
-            title: format!("state feedback × {f}"),
-            x_label: "actuator gain".to_owned(),
-            y_label: "J (mean over seeds)".to_owned(),
-            series: factor2::METHODS
+        .map(|&f| {
+            let mut off = Vec::new();
+            let mut series: Vec<Series> = factor2::METHODS
                 .iter()
-                .map(|m| Series {
-                    label: (*m).to_owned(),
-                    x: factor2::ACTUATOR_GAINS.to_vec(),
-                    y: factor2::ACTUATOR_GAINS
-                        .iter()
-                        .map(|&g| f2.mean(g, f, m).unwrap_or(f64::NAN))
-                        .collect(),
-                    style: if *m == "lab-dahl-observer" {
+                .flat_map(|m| {
+                    let stats: Vec<Option<&CellStats>> =
+                        f2.gains.iter().map(|&g| f2.cell(g, f, m).map(|c| &c.stats)).collect();
+                    let style = if *m == "lab-dahl-observer" {
                         LineStyle::Dashed
                     } else {
                         LineStyle::Solid
-                    },
+                    };
+                    mean_series(m, &f2.gains, &stats, style, &mut off)
                 })
-                .collect(),
+                .collect();
+            if !off.is_empty() {
+                off.sort_by(f64::total_cmp);
+                series.push(Series::line(
+                    "a run fell or left the stability region",
+                    off.clone(),
+                    vec![f64::NAN; off.len()],
+                    LineStyle::OffScale,
+                ));
+            }
+            Panel {
+                title: format!("state feedback × {f}"),
+                x_label: "actuator gain".to_owned(),
+                y_label: Y_LABEL.to_owned(),
+                series,
+            }
         })
         .collect();
     vec![
@@ -200,7 +295,7 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
                 panels: vec![panel(
                     "lab baseline, h swept",
                     "sample period h (ms)",
-                    method_series(&h, &all),
+                    method_series(&h, &all, Mode::Position),
                 )],
                 columns: 1,
             },
@@ -209,12 +304,19 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
             "j-vs-gain",
             Figure {
                 title: "study-observer: J against the observer gain".into(),
-                panels: vec![panel(
-                    "lab baseline, gain swept",
-                    "log10 of the integral rate σ0 k of the observer's model (1/s)",
-                    method_series(&k, &all),
-                )],
-                columns: 1,
+                panels: vec![
+                    panel(
+                        "position mode, lab baseline, gain swept",
+                        "log10 of the integral rate σ0 k (1/s)",
+                        method_series(&k, &all, Mode::Position),
+                    ),
+                    panel(
+                        "velocity mode, lab baseline, gain swept",
+                        "log10 of the integral rate σ0 k (1/s)",
+                        method_series(&k, &all, Mode::Velocity),
+                    ),
+                ],
+                columns: 2,
             },
         ),
         (
@@ -243,10 +345,15 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
 fn fmt_stats(r: &CellResult, m: Method) -> String {
     r.methods.get(&m).map_or_else(
         || "-".to_owned(),
-        |s| match (s.mean, s.std) {
-            (Some(mean), Some(std)) if s.diverged == 0 => format!("{mean:.3} ± {std:.3}"),
-            (Some(mean), Some(std)) => format!("{mean:.3} ± {std:.3} ({} diverged)", s.diverged),
-            _ => "diverged".to_owned(),
+        |s| {
+            let lost = match (s.unstable, s.diverged) {
+                (0, 0) => String::new(),
+                (u, 0) => format!(" ({u} unstable)"),
+                (0, d) => format!(" ({d} diverged)"),
+                (u, d) => format!(" ({u} unstable, {d} diverged)"),
+            };
+            s.estimate
+                .map_or_else(|| format!("none stable{lost}"), |e| format!("{}{lost}", e.mean_se(3)))
         },
     )
 }
@@ -265,53 +372,97 @@ fn describe_cell(c: &Cell) -> String {
 /// The study's Markdown section (figure links relative to `link_prefix`).
 pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) -> String {
     let d: &StudyDesign = &results.design;
+    let seeds = |v: &[u64]| match (v.first(), v.last()) {
+        (Some(a), Some(b)) if v.len() > 1 => format!("{a}–{b}"),
+        (Some(a), _) => format!("{a}"),
+        _ => String::new(),
+    };
     let mut md = String::new();
-    let _ = writeln!(md, "## study-observer: why did the observer fail on the rig?\n");
     let _ = writeln!(
         md,
-        "Designed experiment on the virtual lab (`experiments::study`): one factor at a time around the lab baseline ({}), then the 2⁵ factorial of every factor at its baseline and its ideal level ({}); {} seeds per cell, {} s runs, position mode. Gap = J(Dahl observer) − J(friction feedback), paired by seed. The gain is the observer's integral rate σ̂0 k as a multiple of the lab's, κ_lab = {:.2} 1/s (lab k = {} × identified σ̂0 = {:.3}); each run uses k = κ/σ̂0 with its own model.\n",
+        "## study-observer: the observer against friction feedback on the virtual lab\n"
+    );
+    let _ = writeln!(
+        md,
+        "Designed experiment on the virtual lab (`experiments::study`): one factor at a time around the lab baseline ({}), then the 2⁵ factorial of every factor at its baseline and its ideal level ({}); {} s runs, position mode (the gain sweep also in velocity mode). Gap = J(Dahl observer) − J(friction feedback), paired by seed. The gain is the observer's integral rate σ̂0 k as a multiple of the lab's, κ_lab = {:.2} 1/s (lab k = {} × identified σ̂0 = {:.3}); each run uses k = κ/σ̂0 with its own model.\n",
         describe_cell(&d.baseline),
         describe_cell(&results.ideal),
-        d.seeds,
         d.horizon,
         results.lab_integral_rate,
         crate::registry::LAB_OBSERVER_GAIN,
         results.lab_sigma0
     );
-    let _ =
-        writeln!(md, "### Conclusions (generated from the numbers)\n\n{}\n", conclusions(analysis));
-    // Shares of the gap only mean something when there is a gap at the baseline.
-    let has_gap = analysis.has_gap();
     let _ = writeln!(
         md,
-        "### Effect of each factor on the gap (2⁵ factorial)\n\n| factor | main effect (J) | share of the gap: main effect | share: alone | pairs |\n| --- | --- | --- | --- | --- |"
+        "Seeds: the ideal gain is chosen on the selection seeds {} ({} seeds; smallest observer J_pos + J_vel among levels stable in every run); every number below is on the report seeds {} ({} seeds): mean ± standard error, or mean ± half-width of the 95 % t-interval where marked \"95 %\"; \"significant\" means the 95 % interval excludes 0. A run is unstable when it diverged or its J exceeds {} × no compensation's J (same cell, seed and mode); unstable runs are left out of every mean, ranking and sentence (largest stable ratio seen: {}, smallest unstable: {}).\n",
+        seeds(&d.selection_seeds),
+        d.selection_seeds.len(),
+        seeds(&d.report_seeds),
+        d.report_seeds.len(),
+        super::UNSTABLE_RATIO,
+        analysis.ratio_gap.0.map_or("-".to_owned(), |x| format!("{x:.2}")),
+        analysis.ratio_gap.1.map_or("-".to_owned(), |x| format!("{x:.1}")),
     );
+    let _ =
+        writeln!(md, "### Conclusions (generated from the numbers)\n\n{}\n", conclusions(analysis));
+    let _ = writeln!(
+        md,
+        "### Effect of each factor on the gap (2⁵ factorial, report seeds)\n\nMain effect = mean over the 16 pairs of G(ideal) − G(baseline), per seed, then over seeds; negative moves the gap in the observer's favour.\n\n| factor | main effect (J), 95 % | significant | alone (J), 95 % | pairs |\n| --- | --- | --- | --- | --- |"
+    );
+    let txt = |e: Option<Estimate>| e.map_or("-".to_owned(), |e| e.text(3, true));
     for e in &analysis.effects {
-        let p = |x: Option<f64>| {
-            x.filter(|_| has_gap).map_or("-".to_owned(), |v| format!("{:.0} %", 100.0 * v))
-        };
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} |",
             e.factor.name(),
-            e.main_effect.map_or("-".to_owned(), |v| format!("{v:+.3}")),
-            p(e.main_effect_share),
-            p(e.alone_share),
+            txt(e.main_effect),
+            if e.main_effect.is_some_and(|m| m.significant()) { "yes" } else { "no" },
+            txt(e.alone),
             e.pairs
         );
     }
-    if let Some(i) = analysis.largest_interaction {
+    if !analysis.interactions.is_empty() {
+        let _ =
+            writeln!(md, "\n| interaction | effect (J), 95 % | significant |\n| --- | --- | --- |");
+        for i in &analysis.interactions {
+            let _ = writeln!(
+                md,
+                "| {} × {} | {} | {} |",
+                i.a.short(),
+                i.b.short(),
+                i.effect.text(3, true),
+                if i.effect.significant() { "yes" } else { "no" }
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n### Gain choice\n\n| gain × | selection J_pos + J_vel (all stable?) | report J_pos | report J_vel | unstable pos / vel |\n| --- | --- | --- | --- | --- |"
+    );
+    let fmt = |e: Option<Estimate>| e.map_or("-".to_owned(), |e| e.mean_se(3));
+    for l in &analysis.gain.report {
+        let sel = analysis.gain.selection.iter().find(|s| s.0 == l.gain);
+        let sel = sel.map_or("-".to_owned(), |(_, p, v, ok)| match (p, v) {
+            (Some(p), Some(v)) => format!("{:.3} ({})", p + v, if *ok { "yes" } else { "no" }),
+            _ => format!("- ({})", if *ok { "yes" } else { "no" }),
+        });
         let _ = writeln!(
             md,
-            "\nLargest two-factor interaction: {} × {}, {:+.3} (J).",
-            i.a.name(),
-            i.b.name(),
-            i.effect
+            "| {}{} | {} | {} | {} | {}/{} , {}/{} |",
+            super::analysis::gain_text(l.gain),
+            if l.gain == analysis.gain.best_gain { " (chosen)" } else { "" },
+            sel,
+            fmt(l.position),
+            fmt(l.velocity),
+            l.lost_position,
+            l.runs,
+            l.lost_velocity,
+            l.runs
         );
     }
     let _ = writeln!(
         md,
-        "\n### One factor at a time (J mean ± spread over seeds)\n\n| factor | cell | none | friction feedback | Dahl observer | gap |\n| --- | --- | --- | --- | --- | --- |"
+        "\n### One factor at a time (J mean ± standard error over the stable report seeds)\n\n| factor | cell | none | friction feedback | Dahl observer | gap, 95 % |\n| --- | --- | --- | --- | --- | --- |"
     );
     for (f, r) in &results.one_factor {
         let _ = writeln!(
@@ -322,7 +473,7 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
             fmt_stats(r, Method::None),
             fmt_stats(r, Method::FrictionFeedback),
             fmt_stats(r, Method::Observer),
-            r.gap.map_or("-".to_owned(), |g| format!("{g:+.3}"))
+            txt(r.gap)
         );
     }
     for (stem, _) in figures(results).iter().take(3) {
@@ -335,28 +486,37 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     );
     let _ = writeln!(
         md,
-        "| actuator gain | factor | {} |\n| --- | --- |{}",
+        "J mean ± standard error over the stable report seeds; \"fell d/n\": runs stopped by the divergence rule.\n\n| actuator gain | factor | {} |\n| --- | --- |{}",
         factor2::METHODS.join(" | "),
         " --- |".repeat(factor2::METHODS.len())
     );
-    for &g in &factor2::ACTUATOR_GAINS {
+    for &g in &results.factor2.gains {
         for &f in &factor2::FACTORS {
             let cells: Vec<String> = factor2::METHODS
                 .iter()
                 .map(|m| {
-                    results
-                        .factor2
-                        .mean(g, f, m)
-                        .map_or("diverged".to_owned(), |j| format!("{j:.3}"))
+                    results.factor2.cell(g, f, m).map_or("-".to_owned(), |c| {
+                        let mean = c.stats.estimate.map_or("-".to_owned(), |e| e.mean_se(3));
+                        if c.stats.diverged + c.stats.unstable == 0 {
+                            mean
+                        } else {
+                            format!(
+                                "{mean} (fell {}, unstable {})",
+                                factor2::fallen(&c.stats),
+                                c.stats.unstable
+                            )
+                        }
+                    })
                 })
                 .collect();
-            let _ = writeln!(md, "| {g} | {f} | {} |", cells.join(" | "));
+            let lab = if g == results.factor2.lab_gain { " (lab)" } else { "" };
+            let _ = writeln!(md, "| {g}{lab} | {f} | {} |", cells.join(" | "));
         }
     }
     let _ = writeln!(md, "\n![factor2]({link_prefix}factor2.png)\n");
     let _ = writeln!(
         md,
-        "Files: `study-cells.csv` (every cell, J per seed), `factor2.csv`, `study.json`.\n"
+        "Files: `study-cells.csv` (every cell, mode and method: n, mean, se, 95 % interval, J and status per seed), `factor2.csv`, `study.json`.\n"
     );
     md
 }
@@ -372,7 +532,7 @@ pub fn write_study(dir: &Path, results: &StudyResults, link_prefix: &str) -> Res
     write_atomic(&dir.join("study-cells.csv"), cells_csv(results).as_bytes())?;
     write_atomic(
         &dir.join("factor2.csv"),
-        factor2_csv(&results.factor2, results.design.seeds).as_bytes(),
+        factor2_csv(&results.factor2, results.design.report_seeds.len()).as_bytes(),
     )?;
     let text = conclusions(&analysis);
     let f2 = factor2::conclusions(&results.factor2);
