@@ -29,6 +29,11 @@ pub fn t975(df: usize) -> f64 {
         + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * v * v)
 }
 
+/// An interval that excludes 0 by less than this is rounding, not a finding: the study's
+/// `J` are of order 1, and an effect that is exactly 0 in exact arithmetic (e.g. two cells
+/// whose runs are identical) comes out as ±1e-16 with a zero-width interval.
+pub const ROUNDING: f64 = 1e-9;
+
 /// Mean, standard error and 95 % interval of per-seed values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
@@ -66,19 +71,19 @@ impl Estimate {
         Some(Self { n, mean, sd, se, lo, hi })
     }
 
-    /// The interval excludes 0 (never for fewer than two values).
+    /// The interval excludes 0 by more than [`ROUNDING`] (never for fewer than two values).
     pub fn significant(&self) -> bool {
-        matches!((self.lo, self.hi), (Some(lo), Some(hi)) if lo > 0.0 || hi < 0.0)
+        self.positive() || self.negative()
     }
 
     /// Significantly above 0.
     pub fn positive(&self) -> bool {
-        self.lo.is_some_and(|lo| lo > 0.0)
+        self.lo.is_some_and(|lo| lo > ROUNDING)
     }
 
     /// Significantly below 0.
     pub fn negative(&self) -> bool {
-        self.hi.is_some_and(|hi| hi < 0.0)
+        self.hi.is_some_and(|hi| hi < -ROUNDING)
     }
 
     /// Half-width of the 95 % interval.
@@ -136,6 +141,9 @@ mod tests {
         assert!(e.significant() && e.positive() && !e.negative());
         let z = Estimate::of(&[-1.0, 1.0, -0.5, 0.6]).unwrap();
         assert!(!z.significant());
+        // Rounding-level "effects" with a zero-width interval are not significant.
+        let r = Estimate::of(&[-1e-17, -1e-17, -1e-17]).unwrap();
+        assert!(!r.significant());
         let one = Estimate::of(&[5.0]).unwrap();
         assert!(one.se.is_none() && !one.significant());
         assert!(Estimate::of(&[f64::NAN]).is_none());
