@@ -109,7 +109,7 @@ fn cell_result(c: &Cell, seeds: &[u64], velocity: bool, j: JFn<'_>) -> CellResul
             })
             .collect()
     };
-    let vel = if velocity { map(Mode::Velocity) } else { Default::default() };
+    let vel = if velocity { map(Mode::Velocity) } else { BTreeMap::default() };
     CellResult::new(*c, map(Mode::Position), vel)
 }
 

@@ -269,6 +269,10 @@ fn ratio_gap(results: &StudyResults) -> (Option<f64>, Option<f64>) {
     (stable, unstable)
 }
 
+fn obs(r: Option<&CellResult>) -> Option<&super::CellStats> {
+    r.and_then(|r| r.methods.get(&Method::Observer))
+}
+
 /// Analyses a study's results.
 pub fn analyse(results: &StudyResults) -> Analysis {
     let base = results.one_factor.iter().find(|(f, _)| f.is_none()).map(|(_, r)| r);
@@ -340,9 +344,6 @@ pub fn analyse(results: &StudyResults) -> Analysis {
                 && r.cell.parameters == super::ParameterError::Relative { error: 0.0 }
         })
         .map(|(_, r)| r);
-    fn obs(r: Option<&CellResult>) -> Option<&super::CellStats> {
-        r.and_then(|r| r.methods.get(&Method::Observer))
-    }
     let parameters = ParameterComparison {
         identified: est(base, Method::Observer, Mode::Position),
         truth: est(truth_cell, Method::Observer, Mode::Position),

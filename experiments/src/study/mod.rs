@@ -589,7 +589,8 @@ pub enum RunStatus {
 pub fn classify(j: Option<f64>, j_none: Option<f64>) -> RunStatus {
     match (j, j_none) {
         (None, _) => RunStatus::Diverged,
-        (Some(j), Some(n)) if !(j <= UNSTABLE_RATIO * n) => RunStatus::Unstable,
+        // A non-finite J counts as unstable.
+        (Some(j), Some(n)) if j.is_nan() || j > UNSTABLE_RATIO * n => RunStatus::Unstable,
         (Some(_), _) => RunStatus::Stable,
     }
 }

@@ -236,7 +236,7 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
     });
     let mut e_series = method_series(&e, &[Method::Observer], Mode::Position);
     if let Some(first) = e_series.first_mut() {
-        first.label = "Dahl observer, true × (1 + e)".to_owned();
+        "Dahl observer, true × (1 + e)".clone_into(&mut first.label);
     }
     if let Some((_, base)) = results.one_factor.iter().find(|(f, _)| f.is_none()) {
         let xs: Vec<f64> = e.iter().map(|(x, _)| *x).collect();
