@@ -220,7 +220,7 @@ fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
 
 /// Where the legend goes: the corner (or top/bottom middle) whose legend box covers the
 /// fewest data points, sampled along the lines (ties: the first of upper right, upper left,
-/// lower right, lower left, upper middle, lower middle). `frac` maps data to the plotting
+/// lower right, lower left, upper middle, lower middle, middle right, middle left, centre). `frac` maps data to the plotting
 /// area's fractions (0..1 from the left and from the top); `box_frac` is the legend's size in
 /// those fractions.
 fn legend_position(
@@ -229,7 +229,8 @@ fn legend_position(
     margin_frac: (f64, f64),
 ) -> SeriesLabelPosition {
     use SeriesLabelPosition::{
-        LowerLeft, LowerMiddle, LowerRight, UpperLeft, UpperMiddle, UpperRight,
+        LowerLeft, LowerMiddle, LowerRight, MiddleLeft, MiddleMiddle, MiddleRight, UpperLeft,
+        UpperMiddle, UpperRight,
     };
     let (w, h) = box_frac;
     let (mx, my) = margin_frac;
@@ -240,6 +241,9 @@ fn legend_position(
         (LowerLeft, mx, 1.0 - my - h),
         (UpperMiddle, 0.5 - w / 2.0, my),
         (LowerMiddle, 0.5 - w / 2.0, 1.0 - my - h),
+        (MiddleRight, 1.0 - mx - w, 0.5 - h / 2.0),
+        (MiddleLeft, mx, 0.5 - h / 2.0),
+        (MiddleMiddle, 0.5 - w / 2.0, 0.5 - h / 2.0),
     ];
     let mut best = (usize::MAX, UpperRight);
     for (pos, x0, y0) in candidates {
@@ -486,6 +490,17 @@ mod tests {
             (0..50).map(|i| (0.7 + 0.006 * f64::from(i), 0.02 + 0.003 * f64::from(i))).collect();
         let pos = legend_position(&pts, (0.3, 0.2), (0.01, 0.01));
         assert!(!matches!(pos, SeriesLabelPosition::UpperRight));
+        // Data along the top and the bottom: the legend goes to the middle.
+        let both: Vec<(f64, f64)> = (0..100)
+            .flat_map(|i| [(f64::from(i) / 100.0, 0.05), (f64::from(i) / 100.0, 0.95)])
+            .collect();
+        let pos = legend_position(&both, (0.3, 0.2), (0.01, 0.01));
+        assert!(matches!(
+            pos,
+            SeriesLabelPosition::MiddleRight
+                | SeriesLabelPosition::MiddleLeft
+                | SeriesLabelPosition::MiddleMiddle
+        ));
         // Data along the top: the legend goes to the bottom.
         let top: Vec<(f64, f64)> = (0..100).map(|i| (f64::from(i) / 100.0, 0.1)).collect();
         let pos = legend_position(&top, (0.3, 0.2), (0.01, 0.01));
