@@ -10,7 +10,7 @@
 //! | sensor noise | none, the lab's ([`crate::lab::NOISE_STD`]), twice the lab's | the lab's | none |
 //! | plant friction | Dahl, LuGre (the lab's asymmetric Stribeck LuGre) | LuGre | Dahl |
 //! | observer parameters | identified (the thesis's RLS run), true × (1 + e) with e = −30, −15, 0, +15, +30 % on `fc` and `σ0` | identified | e = 0 |
-//! | observer gain `k` of `K = k v` | log sweep: the integral rate `σ̂0 k` at 3^j × the lab's, j = −4 … 4 | the lab's | the best of the sweep at the baseline |
+//! | observer gain `k` of `K = k v` | log sweep: the integral rate `σ̂0 k` at 3^j × the lab's, j = −4 … 4 | the lab's | chosen on the selection seeds (smallest `J_pos + J_vel`, stable levels only) |
 //!
 //! "Noise none" removes the Gaussian velocity noise only; the encoders' quantisation and the
 //! bent pendulum stay (they are the rig, not its noise). The Dahl plant is the Dahl model
@@ -42,11 +42,33 @@
 //! 2. the 2⁵ full factorial of every factor at its baseline and its ideal level (32 cells):
 //!    main effects of each factor on the gap `J_observer − J_ffb` ([`analysis`]).
 //!
-//! Each cell runs [`StudyDesign::seeds`] noise seeds (the same seeds in every cell, so the
-//! gap is paired by seed). Friction feedback and no compensation do not depend on the
-//! observer's parameters or gain; they are run once per (h, noise, plant, seed). All runs are
-//! 20 s like the thesis's (the horizon is a design parameter; the test suite uses a short
-//! one).
+//! # Seeds, statistics and stability
+//!
+//! Two disjoint sets of noise seeds (indices added to [`crate::lab::SEED`]): the *selection*
+//! seeds ([`StudyDesign::selection_seeds`], 0–7 in the full design) and the *report* seeds
+//! ([`StudyDesign::report_seeds`], 8–15). The only choice the study makes from data, the
+//! ideal gain, is made on the selection seeds: the gain sweep at the baseline runs there in
+//! position and velocity mode, and the level with the smallest mean observer `J_pos + J_vel`
+//! among the levels whose every selection run was stable wins ([`GainSelection`]). Every
+//! reported number — means, gaps, factorial effects, the conclusions — is computed on the
+//! report seeds, so the chosen gain is judged on runs it was not chosen on. The gain sweep is
+//! also reported in both modes.
+//!
+//! Each number is a [`stats::Estimate`]: mean, standard error and 95 % t-interval over the
+//! seeds. The gap `J_observer − J_ffb` is paired by seed (the same seeds in every cell);
+//! factorial effects are computed per seed and then estimated over seeds, so their standard
+//! errors are those of paired differences. "Significant" means the 95 % interval excludes 0.
+//!
+//! A run is [`RunStatus::Diverged`] when the divergence rule of SPEC §6 stopped it (or its
+//! observer had no model), and [`RunStatus::Unstable`] when its `J` exceeds
+//! [`UNSTABLE_RATIO`] times no compensation's `J` in the same cell, seed and mode. Both are
+//! marked in `study-cells.csv` / `study.json` and kept out of every mean, ranking, gain choice
+//! and sentence; figures mark such levels at the top edge instead of stretching the axis.
+//!
+//! Friction feedback and no compensation do not depend on the observer's parameters or gain;
+//! they are run once per (h, noise, plant, seed, mode). The observer's identification run is
+//! position mode; the velocity runs use the model it identified. All runs are 20 s like the
+//! thesis's (the horizon is a design parameter; the test suite uses a short one).
 //!
 //! Runs are independent, executed with rayon and collected in job order, so the result is
 //! the same, byte for byte, serial or parallel (tested).
@@ -56,11 +78,12 @@
 //! [`output::run_and_write`] (called by `cargo xtask run-all`, or
 //! `cargo run --release -p experiments --example study`) writes `target/run-all/study-observer/`:
 //! `study-cells.csv`, `factor2.csv`, `study.json`, `study.md` (also appended to `report.md`)
-//! and the figures `j-vs-sample-period`, `j-vs-gain`, `j-vs-parameter-error`, `factor2`
-//! (PNG and SVG). Measured: 513 runs (the 20 s closed loops plus identification runs) in
-//! 28 s wall time (15 s CPU) in release on the shared, loaded 2-core machine — within the 3
-//! minute budget with room for more seeds. The reduced design of `tests/study.rs` (2 s
-//! runs, one seed) takes about 1 s.
+//! and the figures `j-vs-sample-period`, `j-vs-gain` (both modes), `j-vs-parameter-error`,
+//! `factor2` (PNG and SVG), each point a mean with its 95 % interval. Measured (full design,
+//! 1401 runs: 8 selection + 8 report seeds, the gain sweep in both modes): 20.2 s CPU; wall
+//! time 32 s on the shared 2-core machine, 105 s under a load of about 14 — within run-all's
+//! 3 minute budget. The reduced design of `tests/study.rs` (2 s runs, one selection and two report
+//! seeds) takes about 1 s.
 //!
 //! The numbers, and so the generated conclusions, follow the virtual lab's calibration and the
 //! registry's gains: change those and re-run; nothing in the text is fixed by hand.
@@ -562,12 +585,13 @@ pub fn identify(spec: &ScenarioSpec) -> Result<Option<DahlModel>> {
 /// A run's `J` above this multiple of the no-compensation `J` of the same cell, seed and
 /// mode counts as having left the stability region ([`RunStatus::Unstable`]).
 ///
-/// Why 10: on the lab every compensator that keeps the loop stable stays within a factor of
-/// about 2 of no compensation (the thesis's table spans 0.41–0.84 of it); the gain levels that
-/// destabilise the observer's loop give 20–300 times it (a growing arm oscillation the
-/// pendulum survives, so the divergence rule of SPEC §6 does not stop the run). The output
-/// reports the largest stable and the smallest unstable ratio found, so the gap the threshold
-/// sits in is visible.
+/// Why 10: a compensator that keeps the loop stable does not make `J` worse than no
+/// compensation by much (the thesis's table spans 0.41–0.84 of it; on the current lab the
+/// largest ratio of a run classed stable is 0.92), while a destabilised observer loop — a
+/// growing arm oscillation the pendulum survives, so the divergence rule of SPEC §6 does not
+/// stop the run — gives hundreds of times it (smallest such ratio on the current lab: 219).
+/// The threshold sits in that empty range, far from both ends; `study.md` prints the two
+/// ratios of every run, so a recalibrated lab that closes the range shows it.
 pub const UNSTABLE_RATIO: f64 = 10.0;
 
 /// How a run ended.
