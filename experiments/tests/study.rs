@@ -255,7 +255,10 @@ fn main_effects_have_standard_errors_from_per_seed_effects() {
 #[test]
 fn baseline_sentence_follows_the_sign_and_interval_of_the_gap() {
     let trails = text_of(&synthetic(&additive_lab(0.3, [0.0; 5], 0.02)));
-    assert!(trails.contains("the observer trails friction feedback, as on the rig"), "{trails}");
+    assert!(
+        trails.contains("the observer trails friction feedback (the interval excludes 0)"),
+        "{trails}"
+    );
     let ahead = text_of(&synthetic(&additive_lab(-0.3, [0.0; 5], 0.02)));
     assert!(
         ahead.contains("the observer is ahead of friction feedback, unlike the rig"),
@@ -264,10 +267,19 @@ fn baseline_sentence_follows_the_sign_and_interval_of_the_gap() {
     // A gap of 0.01 with a spread of 0.5: the interval includes 0.
     let none = text_of(&synthetic(&additive_lab(0.01, [0.0; 5], 0.5)));
     assert!(none.contains("at the baseline the observer does not lose"), "{none}");
-    assert!(!none.contains("trails friction feedback, as on the rig: gap"), "{none}");
+    assert!(
+        !none.contains("the observer trails friction feedback (the interval excludes 0)"),
+        "{none}"
+    );
     // The quoted interval is the estimate's.
     let a = analysis::analyse(&synthetic(&additive_lab(0.3, [0.0; 5], 0.02)));
     assert!(trails.contains(&a.baseline_gap.unwrap().text(3, true)), "{trails}");
+    // Its size relative to friction feedback's J is quoted beside the rig's.
+    let ffb = a.baseline_j[&Method::FrictionFeedback].unwrap().mean;
+    let pct = 100.0 * a.baseline_gap.unwrap().mean / ffb;
+    assert!((55.0..65.0).contains(&pct), "{pct}");
+    let want = format!("{pct:.0} % of friction feedback's J (rig: +0.543, 106 %)");
+    assert!(trails.contains(&want), "{trails}");
 }
 
 #[test]
@@ -430,10 +442,7 @@ fn one_factor_sentence_lists_only_significant_stable_levels() {
         Some(base + if m == Method::Observer && slow { 0.3 } else { 0.0 })
     };
     let text = text_of(&synthetic(&lab));
-    assert!(
-        text.contains("trails friction feedback significantly, as on the rig, at h = 20 ms"),
-        "{text}"
-    );
+    assert!(text.contains("trails friction feedback significantly at h = 20 ms"), "{text}");
     assert!(!text.contains("at h = 5 ms ("), "{text}");
 }
 

@@ -25,6 +25,11 @@ use serde::{Deserialize, Serialize};
 use super::stats::Estimate;
 use super::{CellResult, Factor, Method, Mode, RunStatus, StudyResults, paired};
 
+/// The rig's friction-feedback `J` (thesis §7.4).
+pub const RIG_FFB: f64 = 0.512;
+/// The rig's gap `J_obs − J_ffb` (1.055 − 0.512).
+pub const RIG_GAP: f64 = 1.055 - 0.512;
+
 /// One factor's effect on the gap.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FactorEffect {
@@ -415,8 +420,10 @@ pub fn baseline_sentence(a: &Analysis) -> String {
         Some(g) if g.positive() => {
             let _ = write!(
                 s,
-                ": the observer trails friction feedback, as on the rig: gap J_obs − J_ffb = {}.",
-                g.text(3, true)
+                ": the observer trails friction feedback (the interval excludes 0): gap J_obs − J_ffb = {}, {:.0} % of friction feedback's J (rig: +0.543, {:.0} %).",
+                g.text(3, true),
+                100.0 * g.mean / f.mean,
+                100.0 * RIG_GAP / RIG_FFB
             );
         }
         Some(g) if g.negative() => {
@@ -631,7 +638,7 @@ pub fn one_factor_sentence(a: &Analysis) -> String {
     } else {
         let _ = write!(
             s,
-            "Moving one factor at a time, the observer trails friction feedback significantly, as on the rig, at {}",
+            "Moving one factor at a time, the observer trails friction feedback significantly at {}",
             join_names(&trails)
         );
     }
