@@ -494,6 +494,7 @@ fn factor2_argues_from_the_pendulum_staying_up_first() {
         text.contains("lowers J significantly (paired, 95 %) for lab-none, lab-static"),
         "{text}"
     );
+    assert!(text.contains("raises it for no method"), "{text}");
     let v = factor2::verdicts(&upright);
     assert!(v.iter().all(|g| g.lowers.len() == 5 && g.raises.is_empty()));
 }

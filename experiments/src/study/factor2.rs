@@ -231,7 +231,7 @@ pub fn thesis_order_agreement(r: &Factor2Results, gain: f64, factor: f64) -> (us
 
 fn list(names: &[String]) -> String {
     match names.split_last() {
-        None => "none".to_owned(),
+        None => "no method".to_owned(),
         Some((last, [])) => last.clone(),
         Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
     }
