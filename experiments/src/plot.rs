@@ -227,7 +227,7 @@ fn legend_position(
     points: &[(f64, f64)],
     box_frac: (f64, f64),
     margin_frac: (f64, f64),
-) -> SeriesLabelPosition {
+) -> (SeriesLabelPosition, usize) {
     use SeriesLabelPosition::{
         LowerLeft, LowerMiddle, LowerRight, MiddleLeft, MiddleMiddle, MiddleRight, UpperLeft,
         UpperMiddle, UpperRight,
@@ -255,7 +255,7 @@ fn legend_position(
             best = (n, pos);
         }
     }
-    best.1
+    (best.1, best.0)
 }
 
 /// Points along the drawn lines in plotting-area fractions (for [`legend_position`]).
@@ -321,7 +321,40 @@ fn draw_panel<DB: DrawingBackend>(
     )
     .unwrap_or((-1.0, 1.0));
     let (x0, x1) = if xr.1 > xr.0 { xr } else { padded(xr) };
-    let (y0, y1) = padded(yr);
+    let (y0, mut y1) = padded(yr);
+    // The legend: where it covers the fewest data; if it covers some wherever it goes, the
+    // y-axis is extended upwards to leave it a free band at the top.
+    let labels: Vec<&str> = panel
+        .series
+        .iter()
+        .filter(|s| !s.label.is_empty() && s.style != LineStyle::ErrorBars)
+        .map(|s| s.label.as_str())
+        .collect();
+    let mut legend_pos = SeriesLabelPosition::UpperRight;
+    if !labels.is_empty() {
+        let font: TextStyle = (FONT_FAMILY, 12).into_font().into();
+        let (aw, ah) = area.dim_in_pixel();
+        // The plotting area: the panel less the label areas, margins and caption.
+        let (pw, ph) = ((f64::from(aw) - 74.0).max(1.0), (f64::from(ah) - 76.0).max(1.0));
+        let (mut tw, mut th) = (0u32, 0u32);
+        for l in &labels {
+            let (w, h) = area.estimate_text_size(l, &font)?;
+            tw = tw.max(w);
+            th = th.max(h);
+        }
+        // plotters' legend: text + 30 px symbol area + 10 px margins, 5 px from the edge.
+        let box_px = (f64::from(tw) + 50.0, labels.len() as f64 * f64::from(th) * 1.25 + 20.0);
+        let box_frac = (box_px.0 / pw, box_px.1 / ph);
+        let margin = (5.0 / pw, 5.0 / ph);
+        let (pos, covered) =
+            legend_position(&sampled_fractions(panel, (x0, x1), (y0, y1)), box_frac, margin);
+        legend_pos = pos;
+        if covered > 0 {
+            let f = (box_frac.1 + 2.0 * margin.1).min(0.5);
+            y1 = y0 + (y1 - y0) / (1.0 - f);
+            legend_pos = SeriesLabelPosition::UpperRight;
+        }
+    }
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, (FONT_FAMILY, 16).into_font())
         .margin(8)
@@ -339,7 +372,6 @@ fn draw_panel<DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()?;
     let mut color_index = 0usize;
-    let mut labels = Vec::new();
     for s in &panel.series {
         if s.style != LineStyle::ErrorBars {
             color_index += 1;
@@ -357,7 +389,6 @@ fn draw_panel<DB: DrawingBackend>(
                         chart.draw_series(DashedLineSeries::new(run, 6, 4, style))?
                     };
                     if i == 0 && !s.label.is_empty() {
-                        labels.push(s.label.clone());
                         anno.label(s.label.as_str()).legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 18, y)], style)
                         });
@@ -391,7 +422,6 @@ fn draw_panel<DB: DrawingBackend>(
                         .map(|&x| TriangleMarker::new((x, top), 6, filled)),
                 )?;
                 if !s.label.is_empty() {
-                    labels.push(s.label.clone());
                     anno.label(s.label.as_str())
                         .legend(move |(x, y)| TriangleMarker::new((x + 9, y), 5, filled));
                 }
@@ -399,29 +429,12 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
     if !labels.is_empty() {
-        let font: TextStyle = (FONT_FAMILY, 12).into_font().into();
-        let (pw, ph) = chart.plotting_area().dim_in_pixel();
-        let (pw, ph) = (f64::from(pw.max(1)), f64::from(ph.max(1)));
-        let mut tw = 0u32;
-        let mut th = 0u32;
-        for l in &labels {
-            let (w, h) = area.estimate_text_size(l, &font)?;
-            tw = tw.max(w);
-            th = th.max(h);
-        }
-        // plotters' legend: text + 30 px symbol area + 10 px margins, 5 px from the edge.
-        let box_px = (f64::from(tw) + 50.0, labels.len() as f64 * f64::from(th) * 1.25 + 20.0);
-        let pos = legend_position(
-            &sampled_fractions(panel, (x0, x1), (y0, y1)),
-            (box_px.0 / pw, box_px.1 / ph),
-            (5.0 / pw, 5.0 / ph),
-        );
         chart
             .configure_series_labels()
             .label_font((FONT_FAMILY, 12).into_font())
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(pos)
+            .position(legend_pos)
             .draw()?;
     }
     Ok(())
@@ -488,13 +501,14 @@ mod tests {
         // Data in the upper right corner: the legend goes elsewhere.
         let pts: Vec<(f64, f64)> =
             (0..50).map(|i| (0.7 + 0.006 * f64::from(i), 0.02 + 0.003 * f64::from(i))).collect();
-        let pos = legend_position(&pts, (0.3, 0.2), (0.01, 0.01));
+        let (pos, n) = legend_position(&pts, (0.3, 0.2), (0.01, 0.01));
+        assert_eq!(n, 0);
         assert!(!matches!(pos, SeriesLabelPosition::UpperRight));
         // Data along the top and the bottom: the legend goes to the middle.
         let both: Vec<(f64, f64)> = (0..100)
             .flat_map(|i| [(f64::from(i) / 100.0, 0.05), (f64::from(i) / 100.0, 0.95)])
             .collect();
-        let pos = legend_position(&both, (0.3, 0.2), (0.01, 0.01));
+        let (pos, _) = legend_position(&both, (0.3, 0.2), (0.01, 0.01));
         assert!(matches!(
             pos,
             SeriesLabelPosition::MiddleRight
@@ -503,7 +517,12 @@ mod tests {
         ));
         // Data along the top: the legend goes to the bottom.
         let top: Vec<(f64, f64)> = (0..100).map(|i| (f64::from(i) / 100.0, 0.1)).collect();
-        let pos = legend_position(&top, (0.3, 0.2), (0.01, 0.01));
+        let (pos, _) = legend_position(&top, (0.3, 0.2), (0.01, 0.01));
+        // Data everywhere: some are covered wherever it goes (the caller then makes room).
+        let all: Vec<(f64, f64)> = (0..=20)
+            .flat_map(|i| (0..=20).map(move |j| (f64::from(i) / 20.0, f64::from(j) / 20.0)))
+            .collect();
+        assert!(legend_position(&all, (0.3, 0.2), (0.01, 0.01)).1 > 0);
         assert!(matches!(
             pos,
             SeriesLabelPosition::LowerRight
