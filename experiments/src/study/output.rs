@@ -403,6 +403,12 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
         analysis.ratio_gap.0.map_or("-".to_owned(), |x| format!("{x:.2}")),
         analysis.ratio_gap.1.map_or("-".to_owned(), |x| format!("{x:.1}")),
     );
+    if d.noise_levels.contains(&0.0) {
+        let _ = writeln!(
+            md,
+            "The seed drives only the velocity noise: in cells with noise × 0 every seed runs the same, so their intervals have zero width and say nothing about the lab's rounding-level sensitivity (about ±2 % of J, see the lab section); read differences there against that, not against the interval.\n"
+        );
+    }
     let _ =
         writeln!(md, "### Conclusions (generated from the numbers)\n\n{}\n", conclusions(analysis));
     let _ = writeln!(
