@@ -18,11 +18,16 @@ use furuta_dynamics::{
 
 use crate::compensation::AnyCompensator;
 use crate::error::{ExperimentError, Result};
+use crate::lab::rig::LabRig;
+use crate::lab::sensors::LabSensors;
 use crate::modes::{
     PositionController, PositionMetric, SineReference, VelocityController, VelocityMetric,
 };
 use crate::observer::AnyObserver;
-use crate::sim::{ClosedLoop, EstimateSource, Identifier, LoopSettings, Recorder, Rig, RunOutcome};
+use crate::sim::{
+    ArmPlant, ClosedLoop, EstimateSource, Identifier, LoopSettings, MeasurementModel, Recorder,
+    Rig, RunOutcome,
+};
 use crate::spec::{FrictionSpec, ModeSpec, PlantSpec, ScenarioSpec, StribeckSpec};
 
 /// The most plant sub-steps per sample a spec may ask for.
@@ -250,34 +255,64 @@ struct Parts<'a, R> {
     substeps: usize,
 }
 
-impl<R: Recorder> Parts<'_, R> {
-    fn on<F: FrictionModel>(self, plant: &Furuta<F>) -> Result<RunOutcome> {
-        let rig = Rig { plant, actuator: self.actuator, substeps: self.substeps };
-        let params = *plant.params();
-        let spec = self.spec;
-        in_mode(spec, &params, WithRig { rig: &rig, parts: self })
+/// The rig clock's start for a run of `spec` with `choice`: an evaluation run of an
+/// identified scenario comes after its identification run on the same (warming) rig.
+fn rig_start_time(spec: &ScenarioSpec, choice: &LoopChoice) -> f64 {
+    if spec.compensator.needs_identification() && matches!(choice.identifier, Identifier::None) {
+        spec.identification_horizon
+    } else {
+        0.0
     }
 }
 
-struct WithRig<'a, 'r, F: FrictionModel, R> {
-    rig: &'a Rig<'a, F>,
+impl<R: Recorder> Parts<'_, R> {
+    fn on<F: FrictionModel + Clone>(self, plant: &Furuta<F>) -> Result<RunOutcome> {
+        let params = *plant.params();
+        let spec = self.spec;
+        if let Some(rig_spec) = spec.rig {
+            let start = rig_start_time(spec, &self.choice);
+            let rig = LabRig::new(
+                params,
+                plant.friction().clone(),
+                rig_spec,
+                self.actuator,
+                self.substeps,
+                start,
+            )?;
+            let sensors = LabSensors::new(sensor_params(spec), &rig_spec, spec.sample_period)?;
+            return in_mode(spec, &params, WithRig { rig: &rig, sensors, parts: self });
+        }
+        let rig = Rig { plant, actuator: self.actuator, substeps: self.substeps };
+        let sensors = self.sensors.clone();
+        in_mode(spec, &params, WithRig { rig: &rig, sensors, parts: self })
+    }
+}
+
+struct WithRig<'a, 'r, P, S, R> {
+    rig: &'a P,
+    sensors: S,
     parts: Parts<'r, R>,
 }
 
-impl<F: FrictionModel, R: Recorder> InMode for WithRig<'_, '_, F, R> {
+impl<P: ArmPlant, S: MeasurementModel, R: Recorder> InMode for WithRig<'_, '_, P, S, R> {
     fn run<C, M, const N: usize>(self, controller: C, metric: &M) -> Result<RunOutcome>
     where
         C: control::controller::Controller<Measurement = furuta_dynamics::Measurement>,
         M: crate::sim::CostMetric<N>,
     {
         let p = self.parts;
-        let estimator = FrictionEstimator::new(*self.rig.plant.params(), p.spec.sample_period)?;
+        let params = build_params(p.spec)?;
+        let estimator = FrictionEstimator::new(params, p.spec.sample_period)?;
         ClosedLoop::new(self.rig, controller)
             .with_compensator(p.choice.compensator)
             .with_observer(p.choice.observer, p.choice.estimate_source)
-            .with_sensors(p.sensors)
+            .with_sensors(self.sensors)
             .with_estimator(estimator)
             .with_identifier(p.choice.identifier)
             .run(metric, &settings(p.spec, p.horizon), p.recorder)
     }
+}
+
+fn build_params(spec: &ScenarioSpec) -> Result<FurutaParams> {
+    plant_params(&spec.plant)
 }

@@ -68,6 +68,15 @@ pub enum ExperimentError {
         /// The serialiser's message.
         reason: String,
     },
+    /// The lab calibration failed (the optimiser, or a stored calibration that does not
+    /// parse or is stale).
+    #[error("lab calibration, {stage}: {reason}")]
+    Calibration {
+        /// The stage that failed.
+        stage: &'static str,
+        /// What went wrong.
+        reason: String,
+    },
     /// Drawing a figure failed.
     #[error("figure `{figure}`: {reason}")]
     Plot {

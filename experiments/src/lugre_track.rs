@@ -268,6 +268,7 @@ pub fn spec(
         actuator: crate::spec::ActuatorSpec::default(),
         seed: 0,
         substeps: None,
+        rig: None,
     }
 }
 

@@ -181,6 +181,7 @@ fn sim_spec(
         actuator: crate::spec::ActuatorSpec::default(),
         seed: 0,
         substeps: if friction == SIM_STATIC { Some(SIM_STATIC_SUBSTEPS) } else { None },
+        rig: None,
     }
 }
 

@@ -35,6 +35,9 @@ pub fn substeps(spec: &ScenarioSpec) -> Result<usize> {
 
 fn check_spec(spec: &ScenarioSpec) -> Result<()> {
     let bad = |name, value, reason| Err(ExperimentError::InvalidParameter { name, value, reason });
+    if let Some(rig) = &spec.rig {
+        rig.check()?;
+    }
     if !(spec.initial_theta.is_finite() && spec.initial_theta.abs() < crate::metric::FALL_ANGLE) {
         return bad(
             "initial_theta",

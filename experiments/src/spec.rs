@@ -76,6 +76,11 @@ pub struct ScenarioSpec {
     /// `sim-static*` scenarios set [`crate::registry::SIM_STATIC_SUBSTEPS`] = 64).
     #[serde(default)]
     pub substeps: Option<usize>,
+    /// The rig of the virtual-lab family ([`crate::lab::rig`]): actuator chain, cogging,
+    /// friction ripple and drift, differentiated encoder velocities, backlash. None: the
+    /// plain plant behind the actuator with the sensor spec's sensors.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rig: Option<crate::lab::rig::RigSpec>,
 }
 
 /// The pendulum's parameters.

@@ -68,9 +68,17 @@ fn identification_recovers_the_simulated_friction() {
 }
 
 #[test]
-fn virtual_lab_is_calibrated_on_lab_none_pos() {
-    // SPEC §5.2: within 10 % of the thesis's 1.255.
-    let got = j("lab-none-pos");
+fn todays_lab_member_is_calibrated_on_lab_none_pos() {
+    // SPEC §5.2: the pre-family lab (one member of the family, no rig) within 10 % of the
+    // thesis's 1.255; the calibrated family is tested in tests/lab_calibration.rs.
+    let spec = experiments::lab::spec_with_scale(
+        "lab-none",
+        "today's lab",
+        CompensatorSpec::None,
+        experiments::spec::ModeSpec::Position,
+        experiments::lab::FRICTION_SCALE,
+    );
+    let got = scenario::run(&spec).unwrap().summary.j.unwrap();
     assert!((got / 1.255 - 1.0).abs() < 0.10, "J = {got}");
 }
 

@@ -25,6 +25,81 @@ enum Command {
         #[arg(long)]
         serial: bool,
     },
+    /// Calibrate the virtual-lab family against the thesis's §7 evidence and store the result
+    /// (experiments/data/lab-calibration.json and experiments/src/lab/calibrated.rs).
+    CalibrateLab {
+        /// Evaluations of the search (default 600).
+        #[arg(long, default_value_t = 600)]
+        budget: usize,
+        /// Output JSON (default: the stored result; then calibrated.rs is rewritten too).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Only print the reduced-budget fingerprint.
+        #[arg(long)]
+        fingerprint: bool,
+    },
+}
+
+fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from("."), PathBuf::from)
+}
+
+fn calibrate_lab(budget: usize, out: Option<PathBuf>, fingerprint: bool) -> Result<(), String> {
+    use experiments::lab::calibrate;
+    let start = Instant::now();
+    if fingerprint {
+        let fp = calibrate::reduced_fingerprint(true).map_err(|e| e.to_string())?;
+        println!("reduced fingerprint {fp} in {:.1} s", start.elapsed().as_secs_f64());
+        return Ok(());
+    }
+    let settings = calibrate::Settings::full(budget);
+    let progress = |line: &str| eprintln!("[{:7.1} s] {line}", start.elapsed().as_secs_f64());
+    let mut cal = calibrate::calibrate(&settings, true, &progress).map_err(|e| e.to_string())?;
+    progress("reduced-budget fingerprint");
+    cal.fingerprint_reduced = calibrate::reduced_fingerprint(true).map_err(|e| e.to_string())?;
+    let root = workspace();
+    let (json, rust) = match out {
+        Some(p) => (p, None),
+        None => (
+            root.join("experiments/data/lab-calibration.json"),
+            Some(root.join("experiments/src/lab/calibrated.rs")),
+        ),
+    };
+    calibrate::write(&cal, &json, rust.as_deref()).map_err(|e| e.to_string())?;
+    println!(
+        "{} evaluations in {:.1} s; best cost {:.3}; written to {}",
+        cal.evaluations,
+        start.elapsed().as_secs_f64(),
+        cal.best_cost,
+        json.display()
+    );
+    for m in &cal.report.j {
+        println!(
+            "  {:<18} thesis {:.3}  ours {:.3} ± {:.3}  ({:+.1} %)",
+            m.method, m.thesis, m.mean, m.se, m.deviation_pct
+        );
+    }
+    println!("  pairs in order: {}/10", cal.report.pairs_in_order);
+    for i in &cal.report.evidence {
+        println!(
+            "  {:<18} {:>10.4} vs {:<8.4} margin {:+.3} {}",
+            i.id,
+            i.value,
+            i.target,
+            i.margin,
+            if i.met { "met" } else { "MISSED" }
+        );
+    }
+    println!("  observer drift {:.3}", cal.observer_drift);
+    for h in &cal.held_out {
+        println!(
+            "  held out {:<18} predicted {:.3} ± {:.3} ({:+.1} %)",
+            h.method, h.predicted, h.se, h.error_pct
+        );
+    }
+    Ok(())
 }
 
 fn main() {
@@ -54,6 +129,12 @@ fn main() {
                     eprintln!("error: {e}");
                     std::process::exit(1);
                 }
+            }
+        }
+        Command::CalibrateLab { budget, out, fingerprint } => {
+            if let Err(e) = calibrate_lab(budget, out, fingerprint) {
+                eprintln!("error: {e}");
+                std::process::exit(1);
             }
         }
     }

@@ -1,28 +1,42 @@
-//! The virtual lab of SPEC §5.2: the thesis's §7 experiments on a simulated pendulum that
-//! models, explicitly and seeded, the effects the thesis blames for the lab's behaviour.
+//! The virtual lab of SPEC §5.2: the thesis's §7 experiments on a simulated pendulum, as a
+//! documented **family of rig models** calibrated against all of §7's evidence (issue 12).
 //!
-//! | effect | parameter | value | why |
-//! | --- | --- | --- | --- |
-//! | sample period | `h` | 10 ms | thesis §7 |
-//! | design | ZOH + DARE | `Q`, `R` of §3.1 | thesis §7 ("discretized for this sample time") |
-//! | feedback factor | [`FEEDBACK_FACTOR`] | 2 | thesis §7 ("scaled with a gain of 2") |
-//! | actuator gain | [`ACTUATOR_GAIN`] | see const | motor constant below its nominal value: with it the factor 2 is needed to keep the loop gain |
-//! | encoders | [`ENCODER_COUNTS`] | counts/rev on θ and φ | quantisation |
-//! | velocity noise | [`NOISE_STD`] | rad/s on θ̇, φ̇ (white, Gaussian) | tachometer / differentiation noise |
-//! | bent pendulum | [`PENDULUM_OFFSET`] | rad added to measured θ | limit cycles not symmetric about φ = 0 |
-//! | arm friction | [`friction`] | asymmetric LuGre with Stribeck effect | "neither Dahl nor symmetric" |
-//! | noise seed | [`SEED`] | fixed | reproducible |
+//! - [`family`]: the family as a bounded parameter vector (below), [`family::Member`] turns a
+//!   vector into a scenario's friction, sensors, actuator and [`RigSpec`];
+//! - [`rig`]: [`LabRig`], the plant of a family member (D/A step, transport delay, motor lag,
+//!   dead zone, cogging, position-dependent and drifting friction);
+//! - [`sensors`]: [`LabSensors`], encoders with a seeded count phase, backlash and velocities
+//!   from backward differences of the quantised angles;
+//! - [`evidence`]: the §7 evidence items, their statistics and weights;
+//! - [`calibrate`]: the cost, the global scan and argmin Nelder–Mead restarts, the ensemble,
+//!   spreads and profiles, the five held-out predictions (`cargo xtask calibrate-lab`);
+//! - [`calibrated`]: the stored best vector, which every `lab-*` scenario uses ([`spec`]).
 //!
-//! Only ONE number was calibrated: the friction level [`FRICTION_SCALE`] (a common factor on
-//! every Coulomb, stiction and viscous level), so that `lab-none-pos` gives `J` within 10 % of
-//! the thesis's 1.255. The search is the bisection in `examples/calibrate_lab.rs`; its
-//! result is fixed here and `tests/scenarios.rs` asserts the 10 % band. All the other lab
-//! numbers were chosen a priori as plausible values for the Lund pendulum and not tuned.
+//! Fixed for every member: `h` = 10 ms, ZOH + DARE design with the §3.1 `Q`, `R`, the
+//! thesis's feedback factor 2 ([`FEEDBACK_FACTOR`]), 4096-count encoders, LuGre
+//! `σ0 = 20`, `σ1 = 0.02` with the viscous levels 0.04/0.05 × the friction scale.
 //!
-//! The lab's position-mode `J` moves by about ±2 % with any rounding-level change (an
-//! integrator detail, the noise seed, the sub-step count): stick-slip under quantised, noisy
-//! sensors. `study-observer`'s means and standard deviations over seeds measure that spread;
-//! differences between methods below a few percent are not significant (experiments README).
+//! # The family
+//!
+//! <!-- FAMILY TABLE -->
+//!
+//! Today's pre-family lab ([`spec_with_scale`] at [`FRICTION_SCALE`]: no rig, white velocity
+//! noise, true velocities) is the family's `today` point and the first point of the scan;
+//! `tests/scenarios.rs` keeps its old calibration check.
+//!
+//! The lab's position-mode `J` moves by about ±2 % with rounding-level changes (stick-slip
+//! under quantised sensors), so every statistic is a mean over noise seeds: the calibration
+//! uses 4 seeds and reports on 8 others (experiments README, virtual lab).
+
+pub mod calibrate;
+pub mod calibrated;
+pub mod evidence;
+pub mod family;
+pub mod rig;
+pub mod sensors;
+
+pub use rig::{LabRig, RigSpec};
+pub use sensors::LabSensors;
 
 use crate::spec::{
     ActuatorSpec, CompensatorSpec, DesignKind, DesignSpec, FrictionSpec, ModeSpec, PlantSpec,
@@ -117,17 +131,21 @@ pub fn spec_with_scale(
         actuator: ActuatorSpec { gain: ACTUATOR_GAIN, saturation: None },
         seed: SEED,
         substeps: None,
+        rig: None,
     }
 }
 
-/// A lab scenario at the calibrated friction level.
+/// A lab scenario of the calibrated family member ([`calibrated`]); [`spec_with_scale`] is
+/// today's (pre-family) lab.
 pub fn spec(
     stem: &str,
     description: &str,
     compensator: CompensatorSpec,
     mode: ModeSpec,
 ) -> ScenarioSpec {
-    spec_with_scale(stem, description, compensator, mode, FRICTION_SCALE)
+    let mut s = spec_with_scale(stem, description, compensator, mode, FRICTION_SCALE);
+    calibrate::apply(&calibrated(), &mut s);
+    s
 }
 
 /// The thesis's lab `J` (position mode, SPEC §5.2), by scenario stem.
@@ -138,3 +156,8 @@ pub const THESIS_J: [(&str, f64); 5] = [
     ("lab-ffb", 0.512),
     ("lab-dahl-observer", 1.055),
 ];
+
+/// The calibrated family member ([`calibrated::BEST`]).
+pub fn calibrated() -> family::Member {
+    family::Member(calibrated::BEST)
+}

@@ -1,0 +1,732 @@
+//! Calibration of the virtual-lab family against the §7 evidence ([`super::evidence`]).
+//!
+//! 1. **Global scan**: the family's today's-lab point and seeded uniform points of the unit
+//!    cube of [`PARAMETERS`], each evaluated on the calibration seeds.
+//! 2. **Restarts**: argmin's Nelder–Mead from the best distinct scan points (in unit
+//!    coordinates, clamped, with a penalty outside the cube).
+//! 3. **Ensemble**: every evaluated vector that meets every item of the cost (the evidence's
+//!    tolerance); if there is none, the vectors within [`NEAR_BEST`] of the best cost (the
+//!    report says which). Per-parameter spread (min, max, mean, sd) over the ensemble and a
+//!    profile (best cost per fifth of each parameter's range over all evaluations).
+//! 4. **Held-out check**: for each of the five `J`, the best evaluated vector of the cost
+//!    without that `J` (and the ordering pairs it is in), refined by a short Nelder–Mead,
+//!    predicts it on the report seeds.
+//! 5. **Report**: the best vector and the held-out predictions are re-run on the *report*
+//!    seeds (disjoint from the calibration seeds); `J` means with standard errors, the
+//!    evidence met or missed with margins, the observer-drift check.
+//!
+//! Everything is a deterministic function of [`Settings`]: evaluations are independent runs
+//! collected in order ([`crate::runs::map_ordered`]), so thread count changes no byte.
+
+use std::fmt::Write as _;
+use std::sync::Mutex;
+
+use argmin::core::{CostFunction, Executor};
+use argmin::solver::neldermead::NelderMead;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ExperimentError, Result};
+use crate::lab::THESIS_J;
+use crate::lab::evidence::{self, Held, ItemOutcome, SeedRuns, TraceStats};
+use crate::lab::family::{DIM, FAMILY_VERSION, Member, PARAMETERS};
+use crate::runs::map_ordered;
+use crate::spec::{CompensatorSpec, ScenarioSpec};
+
+/// Version of the stored calibration's format.
+pub const FORMAT_VERSION: u32 = 1;
+/// Without a consistent vector, the ensemble is the vectors with cost ≤ this × the best.
+pub const NEAR_BEST: f64 = 2.0;
+/// Largest budget (evaluations).
+pub const MAX_BUDGET: usize = 100_000;
+
+/// What a calibration run does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// Seed of the scan's points.
+    pub seed: u64,
+    /// Evaluations of the search (scan + restarts); the held-out refinements add
+    /// `holdout_budget` each.
+    pub budget: usize,
+    /// Nelder–Mead restarts.
+    pub restarts: usize,
+    /// Evaluations of each held-out refinement.
+    pub holdout_budget: usize,
+    /// Noise seeds (offsets from [`crate::lab::SEED`]) of the cost.
+    pub seeds: Vec<u64>,
+    /// Noise seeds of the report (disjoint from `seeds`).
+    pub report_seeds: Vec<u64>,
+    /// Horizon of every run (s).
+    pub horizon: f64,
+}
+
+impl Settings {
+    /// The stored calibration's settings with `budget` evaluations.
+    pub fn full(budget: usize) -> Self {
+        Self {
+            seed: 2004,
+            budget,
+            restarts: 4,
+            holdout_budget: 0,
+            seeds: (0..4).collect(),
+            report_seeds: (100..108).collect(),
+            horizon: 20.0,
+        }
+    }
+
+    /// The reduced budget of the fingerprint test.
+    pub fn reduced() -> Self {
+        Self {
+            seed: 2004,
+            budget: 12,
+            restarts: 2,
+            holdout_budget: 2,
+            seeds: vec![0, 1],
+            report_seeds: vec![100],
+            horizon: 2.0,
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        let bad = |name, value: f64, reason| {
+            Err(ExperimentError::InvalidParameter { name, value, reason })
+        };
+        if self.budget < 2 * (self.restarts.max(1)) || self.budget > MAX_BUDGET {
+            return bad("budget", self.budget as f64, "must be 2 × restarts ..= 100000");
+        }
+        if self.seeds.is_empty() || self.report_seeds.is_empty() {
+            return bad("seeds", 0.0, "need calibration and report seeds");
+        }
+        if self.seeds.iter().any(|s| self.report_seeds.contains(s)) {
+            return bad("report_seeds", 0.0, "must be disjoint from the calibration seeds");
+        }
+        if !(self.horizon.is_finite() && self.horizon >= 1.0 && self.horizon <= 100.0) {
+            return bad("horizon", self.horizon, "must be in 1 ..= 100 s");
+        }
+        Ok(())
+    }
+}
+
+/// One evaluated vector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluated {
+    /// The member.
+    pub member: Member,
+    /// Its cost.
+    pub cost: f64,
+    /// Its cost without each `J` in turn (held-out costs).
+    pub held_costs: [f64; 5],
+    /// Whether it meets every item of the cost.
+    pub consistent: bool,
+    /// Its mean `J` per method (calibration seeds).
+    pub j: [f64; 5],
+}
+
+/// The five specs of a member plus the three friction-feedback variants, for one seed.
+///
+/// # Errors
+/// A lab scenario missing from the registry.
+pub fn member_specs(member: &Member, seed: u64, horizon: f64) -> Result<Vec<ScenarioSpec>> {
+    let mut out = Vec::with_capacity(8);
+    let mut push = |id: &str, tc: Option<f64>| -> Result<()> {
+        let mut s = crate::registry::find(id)?;
+        apply(member, &mut s);
+        s.seed = crate::lab::SEED + seed;
+        s.horizon = horizon;
+        s.identification_horizon = horizon;
+        if let (Some(t), CompensatorSpec::FrictionFeedback { time_constant, .. }) =
+            (tc, &mut s.compensator)
+        {
+            *time_constant = t;
+            s.id = format!("{}-tc{t}", s.id);
+        }
+        out.push(s);
+        Ok(())
+    };
+    for (stem, _) in THESIS_J {
+        push(&format!("{stem}-pos"), None)?;
+    }
+    push("lab-ffb-pos", Some(0.025))?;
+    push("lab-ffb-vel", Some(0.05))?;
+    push("lab-ffb-vel", Some(0.1))?;
+    Ok(out)
+}
+
+/// Puts `member`'s friction, sensors, actuator and rig into `spec`.
+pub fn apply(member: &Member, spec: &mut ScenarioSpec) {
+    spec.friction = member.friction();
+    spec.sensors = member.sensors();
+    spec.actuator = member.actuator();
+    spec.rig = Some(member.rig());
+}
+
+/// Runs `member` on `seeds`: what the evidence reads.
+///
+/// # Errors
+/// Invalid parameters or failed designs (a diverged run is a `None`, not an error).
+pub fn run_member(
+    member: &Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+) -> Result<Vec<SeedRuns>> {
+    let mut specs = Vec::new();
+    for &s in seeds {
+        specs.extend(member_specs(member, s, horizon)?);
+    }
+    // A method whose identification gives unphysical parameters failed on this member (as
+    // a diverged run): its J is `None`, not an error of the calibration.
+    let results = map_ordered(&specs, parallel, |s| match crate::scenario::run(s) {
+        Ok(r) => Ok(Some(r)),
+        Err(
+            ExperimentError::Estimation(_)
+            | ExperimentError::Observer(_)
+            | ExperimentError::Friction(_),
+        ) => Ok(None),
+        Err(e) => Err(e),
+    })?;
+    Ok(results
+        .chunks(8)
+        .map(|r| {
+            let get = |i: usize| r.get(i).and_then(Option::as_ref);
+            let j = |i: usize| get(i).and_then(|x| x.summary.j);
+            let st = |i: usize| get(i).and_then(|x| TraceStats::of(&x.trace));
+            SeedRuns {
+                j: [j(0), j(1), j(2), j(3), j(4)],
+                stats: [st(0), st(1), st(2), st(3), st(4)],
+                dahl: get(4).map(|x| x.summary.identified.clone()).unwrap_or_default(),
+                ffb_fast_amplitude: if j(5).is_some() {
+                    st(5).map(|s| s.phi_amplitude)
+                } else {
+                    None
+                },
+                ffb_vel_j: [j(6), j(7)],
+            }
+        })
+        .collect())
+}
+
+/// The arm amplitude of the thesis's simulation without compensation (`sim-dahl-pos`).
+///
+/// # Errors
+/// As [`crate::scenario::run`].
+pub fn sim_amplitude(horizon: f64) -> Result<f64> {
+    let mut spec = crate::registry::find("sim-dahl-pos")?;
+    spec.horizon = horizon;
+    let r = crate::scenario::run(&spec)?;
+    TraceStats::of(&r.trace).map(|s| s.phi_amplitude).ok_or(ExperimentError::InvalidParameter {
+        name: "sim-dahl-pos trace",
+        value: f64::NAN,
+        reason: "has no phi column",
+    })
+}
+
+struct Evaluator<'a> {
+    settings: &'a Settings,
+    sim_amplitude: f64,
+}
+
+impl Evaluator<'_> {
+    fn eval(&self, member: Member, parallel: bool) -> Result<Evaluated> {
+        let runs = run_member(&member, &self.settings.seeds, self.settings.horizon, parallel)?;
+        let items = evidence::evaluate(&runs, self.sim_amplitude, Held::None);
+        let mut held_costs = [0.0; 5];
+        for (i, h) in held_costs.iter_mut().enumerate() {
+            *h = evidence::cost(&evidence::evaluate(&runs, self.sim_amplitude, Held::Out(i)));
+        }
+        let js = evidence::mean_j(&runs);
+        Ok(Evaluated {
+            member,
+            cost: evidence::cost(&items),
+            held_costs,
+            consistent: evidence::consistent(&items),
+            j: js.map(|j| j.0),
+        })
+    }
+}
+
+/// argmin's view of the cost: unit coordinates, clamped, with a penalty outside the cube.
+struct Problem<'a> {
+    evaluator: &'a Evaluator<'a>,
+    held: Held,
+    log: Mutex<Vec<Evaluated>>,
+    first_error: Mutex<Option<String>>,
+}
+
+impl CostFunction for Problem<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, u: &Self::Param) -> std::result::Result<f64, argmin::core::Error> {
+        let outside: f64 = u.iter().map(|x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();
+        let member = Member::from_unit(u);
+        match self.evaluator.eval(member, false) {
+            Ok(e) => {
+                let c = match self.held {
+                    Held::None => e.cost,
+                    Held::Out(i) => e.held_costs[i],
+                };
+                if let Ok(mut log) = self.log.lock() {
+                    log.push(e);
+                }
+                Ok(c + 1e3 * outside)
+            }
+            Err(err) => {
+                if let Ok(mut f) = self.first_error.lock() {
+                    f.get_or_insert(err.to_string());
+                }
+                Ok(evidence::DIVERGED_COST * 10.0)
+            }
+        }
+    }
+}
+
+fn nelder_mead(
+    evaluator: &Evaluator<'_>,
+    start: &[f64],
+    held: Held,
+    budget: usize,
+) -> Result<Vec<Evaluated>> {
+    let mut simplex = vec![start.to_vec()];
+    for i in 0..DIM {
+        let mut v = start.to_vec();
+        v[i] = if v[i] > 0.85 { v[i] - 0.15 } else { v[i] + 0.15 };
+        simplex.push(v);
+    }
+    let problem =
+        Problem { evaluator, held, log: Mutex::new(Vec::new()), first_error: Mutex::new(None) };
+    let iters = budget.saturating_sub(DIM + 1).div_ceil(2).max(1) as u64;
+    let fail = |e: argmin::core::Error| ExperimentError::Calibration {
+        stage: "nelder-mead",
+        reason: e.to_string(),
+    };
+    let solver: NelderMead<Vec<f64>, f64> =
+        NelderMead::new(simplex).with_sd_tolerance(1e-9).map_err(fail)?;
+    let result =
+        Executor::new(problem, solver).configure(|s| s.max_iters(iters)).run().map_err(fail)?;
+    let problem = result.problem.problem.ok_or(ExperimentError::Calibration {
+        stage: "nelder-mead",
+        reason: "argmin returned no problem".into(),
+    })?;
+    if let Some(reason) = problem.first_error.into_inner().ok().flatten() {
+        return Err(ExperimentError::Calibration { stage: "evaluation", reason });
+    }
+    problem.log.into_inner().map_err(|_| ExperimentError::Calibration {
+        stage: "nelder-mead",
+        reason: "a poisoned evaluation log".into(),
+    })
+}
+
+/// One parameter's spread over the ensemble and its profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Spread {
+    /// The parameter.
+    pub name: String,
+    /// Best-fit value.
+    pub best: f64,
+    /// Smallest ensemble value.
+    pub min: f64,
+    /// Largest ensemble value.
+    pub max: f64,
+    /// Ensemble mean.
+    pub mean: f64,
+    /// Ensemble standard deviation.
+    pub sd: f64,
+    /// Ensemble sd over the bound width (1/√12 ≈ 0.29: not determined at all).
+    pub relative_sd: f64,
+    /// Best cost over all evaluations in each fifth of the parameter's range.
+    pub profile: [Option<f64>; 5],
+}
+
+/// One method's report-seed result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MethodJ {
+    /// The scenario stem.
+    pub method: String,
+    /// The thesis's `J`.
+    pub thesis: f64,
+    /// Mean `J` over the report seeds.
+    pub mean: f64,
+    /// Its standard error.
+    pub se: f64,
+    /// `mean − thesis`.
+    pub deviation: f64,
+    /// `(mean − thesis)/thesis` in %.
+    pub deviation_pct: f64,
+}
+
+/// A member's evaluation on the report seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// `J` per method.
+    pub j: Vec<MethodJ>,
+    /// Pairs in the thesis's order (of 10).
+    pub pairs_in_order: usize,
+    /// Every evidence item with its margin.
+    pub evidence: Vec<ItemOutcome>,
+}
+
+/// One held-out prediction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HeldOut {
+    /// The held-out method.
+    pub method: String,
+    /// The thesis's `J`.
+    pub thesis: f64,
+    /// Predicted mean `J` on the report seeds.
+    pub predicted: f64,
+    /// Its standard error.
+    pub se: f64,
+    /// `(predicted − thesis)/thesis` in %.
+    pub error_pct: f64,
+    /// The member calibrated without it.
+    pub member: Member,
+}
+
+/// The stored result of a calibration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// [`FORMAT_VERSION`].
+    pub format_version: u32,
+    /// [`FAMILY_VERSION`].
+    pub family_version: u32,
+    /// The settings.
+    pub settings: Settings,
+    /// Evaluations made (search and held-out refinements).
+    pub evaluations: usize,
+    /// Parameter names, in vector order.
+    pub parameters: Vec<String>,
+    /// The best vector.
+    pub best: Member,
+    /// Its cost on the calibration seeds.
+    pub best_cost: f64,
+    /// Whether the ensemble is the consistent set (true) or the near-best set (false).
+    pub ensemble_consistent: bool,
+    /// The ensemble's vectors with their costs.
+    pub ensemble: Vec<(Member, f64)>,
+    /// Per-parameter spread and profile.
+    pub spreads: Vec<Spread>,
+    /// The best vector on the report seeds.
+    pub report: Report,
+    /// The five held-out predictions.
+    pub held_out: Vec<HeldOut>,
+    /// The observer-drift check on the report seeds: `rms(F̂_obs − F̂)/rms(F̂)` with
+    /// compensation off (met when ≥ 0.5).
+    pub observer_drift: f64,
+    /// FNV-1a of every evaluated cost's bits, in order.
+    pub fingerprint: String,
+    /// [`reduced_fingerprint`] of this code (a test checks it is what the code produces).
+    pub fingerprint_reduced: String,
+}
+
+/// FNV-1a of the bits of `xs`.
+pub fn fingerprint(xs: impl IntoIterator<Item = f64>) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for x in xs {
+        for b in x.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    format!("{h:016x}")
+}
+
+/// Evaluates `member` on the report seeds.
+///
+/// # Errors
+/// As [`run_member`].
+pub fn report(
+    member: &Member,
+    settings: &Settings,
+    sim_amp: f64,
+    parallel: bool,
+) -> Result<Report> {
+    let runs = run_member(member, &settings.report_seeds, settings.horizon, parallel)?;
+    let items = evidence::evaluate(&runs, sim_amp, Held::None);
+    let js = evidence::mean_j(&runs);
+    let j = THESIS_J
+        .iter()
+        .zip(js)
+        .map(|((stem, thesis), (mean, se))| MethodJ {
+            method: (*stem).to_owned(),
+            thesis: *thesis,
+            mean,
+            se,
+            deviation: mean - thesis,
+            deviation_pct: 100.0 * (mean - thesis) / thesis,
+        })
+        .collect();
+    let pairs = items.iter().find(|i| i.id == "ordering").map_or(0, |i| i.value as usize);
+    Ok(Report { j, pairs_in_order: pairs, evidence: items })
+}
+
+/// The observer-drift statistic of `member` on `seeds`: mean over seeds of
+/// `rms(F̂_obs − F̂)/rms(F̂)` in a run with the identified Dahl observer running alongside and
+/// compensation off.
+///
+/// # Errors
+/// As [`crate::scenario::run_passive_observer`].
+pub fn observer_drift(member: &Member, seeds: &[u64], horizon: f64, parallel: bool) -> Result<f64> {
+    let one = |s: &u64| -> Result<f64> {
+        let mut spec = crate::registry::find("lab-dahl-observer-pos")?;
+        apply(member, &mut spec);
+        spec.seed = crate::lab::SEED + s;
+        spec.horizon = horizon;
+        spec.identification_horizon = horizon;
+        let trace = match crate::scenario::run_passive_observer(&spec) {
+            Ok((_, trace)) => trace,
+            Err(
+                ExperimentError::Estimation(_)
+                | ExperimentError::Observer(_)
+                | ExperimentError::Friction(_),
+            ) => return Ok(f64::NAN),
+            Err(e) => return Err(e),
+        };
+        let (Some(obs), Some(est)) =
+            (trace.column("observer_estimate"), trace.column("friction_estimate"))
+        else {
+            return Ok(f64::NAN);
+        };
+        let (mut d2, mut e2) = (0.0, 0.0);
+        for (o, e) in obs.iter().zip(est) {
+            if o.is_finite() && e.is_finite() {
+                d2 += (o - e).powi(2);
+                e2 += e * e;
+            }
+        }
+        Ok(if e2 > 0.0 { (d2 / e2).sqrt() } else { f64::NAN })
+    };
+    let v = map_ordered(seeds, parallel, one)?;
+    Ok(evidence::mean_se(&v).map_or(f64::NAN, |m| m.0))
+}
+
+/// Runs the calibration of the [module docs](self); `progress` receives a line per stage.
+///
+/// # Errors
+/// Bad settings, failed runs or an optimiser error.
+pub fn calibrate(
+    settings: &Settings,
+    parallel: bool,
+    progress: &dyn Fn(&str),
+) -> Result<Calibration> {
+    settings.check()?;
+    let sim_amp = sim_amplitude(settings.horizon)?;
+    let evaluator = Evaluator { settings, sim_amplitude: sim_amp };
+    // 1. Scan.
+    let restarts = settings.restarts.max(1);
+    let scan_n = (settings.budget * 5 / 9).max(restarts);
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let today = Member(PARAMETERS.map(|p| p.today)).to_unit();
+    let mut points = vec![today];
+    while points.len() < scan_n {
+        points.push((0..DIM).map(|_| rng.random::<f64>()).collect());
+    }
+    progress(&format!("scan: {} points", points.len()));
+    let mut all: Vec<Evaluated> =
+        map_ordered(&points, parallel, |u| evaluator.eval(Member::from_unit(u), false))?;
+    // 2. Restarts from the best distinct scan points.
+    let mut order: Vec<usize> = (0..all.len()).collect();
+    order.sort_by(|&a, &b| all[a].cost.total_cmp(&all[b].cost).then(a.cmp(&b)));
+    let starts: Vec<Vec<f64>> =
+        order.iter().take(restarts).map(|&i| all[i].member.to_unit()).collect();
+    let per = (settings.budget - scan_n) / restarts;
+    progress(&format!("restarts: {restarts} × {per} evaluations"));
+    let logs = map_ordered(&starts, parallel, |s| nelder_mead(&evaluator, s, Held::None, per))?;
+    for l in logs {
+        all.extend(l);
+    }
+    let best_i = (0..all.len())
+        .min_by(|&a, &b| all[a].cost.total_cmp(&all[b].cost).then(a.cmp(&b)))
+        .unwrap_or(0);
+    let best = all[best_i].clone();
+    // 4. Held-out check.
+    progress("held-out refinements");
+    let held: Vec<usize> = (0..5).collect();
+    let held_logs = map_ordered(&held, parallel, |&i| {
+        let start = (0..all.len())
+            .min_by(|&a, &b| all[a].held_costs[i].total_cmp(&all[b].held_costs[i]).then(a.cmp(&b)))
+            .unwrap_or(0);
+        // Refine only with a budget beyond the simplex; otherwise the pool's best is the fit.
+        let log = if settings.holdout_budget > DIM + 1 {
+            nelder_mead(
+                &evaluator,
+                &all[start].member.to_unit(),
+                Held::Out(i),
+                settings.holdout_budget,
+            )?
+        } else {
+            Vec::new()
+        };
+        let pick = std::iter::once(&all[start])
+            .chain(log.iter())
+            .min_by(|a, b| a.held_costs[i].total_cmp(&b.held_costs[i]))
+            .map_or(all[start].member, |e| e.member);
+        Ok((log, pick))
+    })?;
+    let mut held_out_members = Vec::new();
+    for (log, pick) in held_logs {
+        all.extend(log);
+        held_out_members.push(pick);
+    }
+    let evaluations = all.len();
+    let fp = fingerprint(all.iter().map(|e| e.cost));
+    // 3. Ensemble and spreads.
+    let consistent: Vec<&Evaluated> = all.iter().filter(|e| e.consistent).collect();
+    let ensemble_consistent = !consistent.is_empty();
+    let ensemble: Vec<&Evaluated> = if ensemble_consistent {
+        consistent
+    } else {
+        all.iter().filter(|e| e.cost <= NEAR_BEST * best.cost).collect()
+    };
+    let spreads = PARAMETERS
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let v: Vec<f64> = ensemble.iter().map(|e| e.member.0[k]).collect();
+            let n = v.len().max(1) as f64;
+            let mean = v.iter().sum::<f64>() / n;
+            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+            let mut profile: [Option<f64>; 5] = [None; 5];
+            for e in &all {
+                let u = ((e.member.0[k] - p.lower) / (p.upper - p.lower)).clamp(0.0, 1.0);
+                let bin = ((u * 5.0) as usize).min(4);
+                profile[bin] = Some(profile[bin].map_or(e.cost, |c: f64| c.min(e.cost)));
+            }
+            Spread {
+                name: p.name.to_owned(),
+                best: best.member.0[k],
+                min: v.iter().copied().fold(f64::INFINITY, f64::min),
+                max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                mean,
+                sd,
+                relative_sd: sd / (p.upper - p.lower),
+                profile,
+            }
+        })
+        .collect();
+    // 5. Report seeds.
+    progress("report seeds");
+    let rep = report(&best.member, settings, sim_amp, parallel)?;
+    let mut held_out = Vec::new();
+    for (i, m) in held_out_members.iter().enumerate() {
+        let runs = run_member(m, &settings.report_seeds, settings.horizon, parallel)?;
+        let (mean, se) = evidence::mean_j(&runs)[i];
+        let (stem, thesis) = THESIS_J[i];
+        held_out.push(HeldOut {
+            method: stem.to_owned(),
+            thesis,
+            predicted: mean,
+            se,
+            error_pct: 100.0 * (mean - thesis) / thesis,
+            member: *m,
+        });
+    }
+    let drift = observer_drift(&best.member, &settings.report_seeds, settings.horizon, parallel)?;
+    Ok(Calibration {
+        format_version: FORMAT_VERSION,
+        family_version: FAMILY_VERSION,
+        settings: settings.clone(),
+        evaluations,
+        parameters: PARAMETERS.iter().map(|p| p.name.to_owned()).collect(),
+        best: best.member,
+        best_cost: best.cost,
+        ensemble_consistent,
+        ensemble: ensemble.iter().map(|e| (e.member, e.cost)).collect(),
+        spreads,
+        report: rep,
+        held_out,
+        observer_drift: drift,
+        fingerprint: fp,
+        fingerprint_reduced: String::new(),
+    })
+}
+
+/// The reduced-budget fingerprint: the FNV-1a of the costs that [`calibrate`] evaluates with
+/// [`Settings::reduced`] (no report stage).
+///
+/// # Errors
+/// As [`calibrate`].
+pub fn reduced_fingerprint(parallel: bool) -> Result<String> {
+    let settings = Settings::reduced();
+    let sim_amp = sim_amplitude(settings.horizon)?;
+    let evaluator = Evaluator { settings: &settings, sim_amplitude: sim_amp };
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let mut points = vec![Member(PARAMETERS.map(|p| p.today)).to_unit()];
+    while points.len() < settings.budget / 2 {
+        points.push((0..DIM).map(|_| rng.random::<f64>()).collect());
+    }
+    let mut all: Vec<Evaluated> =
+        map_ordered(&points, parallel, |u| evaluator.eval(Member::from_unit(u), false))?;
+    let mut order: Vec<usize> = (0..all.len()).collect();
+    order.sort_by(|&a, &b| all[a].cost.total_cmp(&all[b].cost).then(a.cmp(&b)));
+    let start = all[order[0]].member.to_unit();
+    all.extend(nelder_mead(&evaluator, &start, Held::None, settings.budget / 2)?);
+    Ok(fingerprint(all.iter().map(|e| e.cost)))
+}
+
+/// The stored calibration (`experiments/data/lab-calibration.json`), as written by
+/// `cargo xtask calibrate-lab`.
+pub const STORED: &str = include_str!("../../data/lab-calibration.json");
+
+/// The stored calibration, parsed.
+///
+/// # Errors
+/// [`ExperimentError::Calibration`] if it does not parse or is of another format or family
+/// version.
+pub fn stored() -> Result<serde_json::Value> {
+    let v: serde_json::Value = serde_json::from_str(STORED).map_err(|e| {
+        ExperimentError::Calibration { stage: "stored result", reason: e.to_string() }
+    })?;
+    let version = |k: &str| v.get(k).and_then(serde_json::Value::as_u64);
+    if version("format_version") != Some(u64::from(FORMAT_VERSION))
+        || version("family_version") != Some(u64::from(FAMILY_VERSION))
+    {
+        return Err(ExperimentError::Calibration {
+            stage: "stored result",
+            reason: format!(
+                "format/family version {:?}/{:?}, this code is {FORMAT_VERSION}/{FAMILY_VERSION}: run `cargo xtask calibrate-lab`",
+                version("format_version"),
+                version("family_version")
+            ),
+        });
+    }
+    Ok(v)
+}
+
+/// The Rust source of `lab/calibrated.rs` for `best`.
+pub fn calibrated_source(best: &Member) -> String {
+    let mut s = String::from(
+        "//! The stored calibration's best vector, written by `cargo xtask calibrate-lab` together\n\
+         //! with `experiments/data/lab-calibration.json` (a test checks that they agree).\n\n\
+         use crate::lab::family::DIM;\n\n\
+         /// The calibrated family member (in [`crate::lab::family::PARAMETERS`] order).\n\
+         pub const BEST: [f64; DIM] = [\n",
+    );
+    for (x, p) in best.0.iter().zip(PARAMETERS.iter()) {
+        let _ = writeln!(s, "    // {}\n    {x:?},", p.name);
+    }
+    s.push_str("];\n");
+    s
+}
+
+/// Writes `cal` as JSON to `json` and its best vector as Rust to `rust`, atomically.
+///
+/// # Errors
+/// Serialisation or I/O errors.
+pub fn write(
+    cal: &Calibration,
+    json: &std::path::Path,
+    rust: Option<&std::path::Path>,
+) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(cal).map_err(|e| ExperimentError::Serialise {
+        what: "lab calibration",
+        reason: e.to_string(),
+    })?;
+    text.push('\n');
+    crate::output::write_atomic(json, text.as_bytes())?;
+    if let Some(r) = rust {
+        crate::output::write_atomic(r, calibrated_source(&cal.best).as_bytes())?;
+    }
+    Ok(())
+}

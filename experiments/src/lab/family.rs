@@ -1,0 +1,290 @@
+//! The virtual-lab family as a bounded parameter vector: [`PARAMETERS`] (name, bounds,
+//! justification) and [`Member`], which turns a vector into the friction, sensors, actuator
+//! and [`RigSpec`] of a lab scenario. The table of the parameters, with their calibrated
+//! values and spreads, is in the [`crate::lab`] docs and the experiments README.
+
+use serde::{Deserialize, Serialize};
+
+use crate::lab::rig::RigSpec;
+use crate::spec::{ActuatorSpec, FrictionSpec, SensorSpec, StribeckSpec};
+
+/// Version of the family (bump when a parameter, a bound or the model changes: a stored
+/// calibration of another version is stale).
+pub const FAMILY_VERSION: u32 = 1;
+
+/// One parameter of the family.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Parameter {
+    /// Its name.
+    pub name: &'static str,
+    /// Lower bound.
+    pub lower: f64,
+    /// Upper bound.
+    pub upper: f64,
+    /// Whether the value is rounded to an integer.
+    pub integer: bool,
+    /// Today's lab's value (the member without rig effects, where it has one).
+    pub today: f64,
+    /// Why a 2004 rig plausibly had it, and why these bounds.
+    pub justification: &'static str,
+}
+
+const fn p(
+    name: &'static str,
+    lower: f64,
+    upper: f64,
+    integer: bool,
+    today: f64,
+    justification: &'static str,
+) -> Parameter {
+    Parameter { name, lower, upper, integer, today, justification }
+}
+
+/// Number of parameters.
+pub const DIM: usize = 21;
+
+/// The family's parameters, in vector order.
+pub const PARAMETERS: [Parameter; DIM] = [
+    p(
+        "friction_scale",
+        0.2,
+        1.2,
+        false,
+        0.5375,
+        "common factor on the arm's Coulomb, stiction and viscous levels (the one number of the old calibration)",
+    ),
+    p(
+        "asymmetry",
+        0.5,
+        1.0,
+        false,
+        0.75,
+        "negative- over positive-direction friction level: brushes and bearings are rarely symmetric",
+    ),
+    p(
+        "stiction_ratio",
+        1.0,
+        2.0,
+        false,
+        1.5,
+        "fs/fc of the Stribeck curve (greased bearings: 1–2)",
+    ),
+    p("stribeck_velocity", 0.02, 0.3, false, 0.1, "Stribeck velocity (rad/s)"),
+    p(
+        "ripple_amplitude",
+        0.0,
+        0.6,
+        false,
+        0.0,
+        "relative friction variation with arm angle (eccentric bearing, brush/commutator contact)",
+    ),
+    p(
+        "ripple_periods",
+        1.0,
+        32.0,
+        true,
+        1.0,
+        "periods of that variation per arm revolution (commutator segments × gearing)",
+    ),
+    p(
+        "ripple_phase",
+        0.0,
+        std::f64::consts::TAU,
+        false,
+        0.0,
+        "its phase relative to the arm's zero",
+    ),
+    p(
+        "warmup_drift",
+        -0.5,
+        0.3,
+        false,
+        0.0,
+        "relative change of friction as the grease and motor warm over a run (typically a decrease)",
+    ),
+    p("warmup_time_constant", 5.0, 120.0, false, 60.0, "time constant of the warm-up (s)"),
+    p(
+        "actuator_gain",
+        0.4,
+        1.0,
+        false,
+        0.6,
+        "delivered per commanded torque: motor constant and amplifier gain below nominal (why the factor 2 was needed)",
+    ),
+    p(
+        "dead_zone",
+        0.0,
+        0.05,
+        false,
+        0.0,
+        "amplifier/motor dead zone (N·m): brush friction and the amplifier's offset",
+    ),
+    p(
+        "dac_step",
+        0.0,
+        0.01,
+        false,
+        0.0,
+        "D/A quantisation of the command (N·m): a 12-bit converter over ±10 V maps to a few mN·m",
+    ),
+    p(
+        "delay_fraction",
+        0.0,
+        0.99,
+        false,
+        0.0,
+        "computation time of the 2004 Simulink real-time target, as a fraction of the 10 ms sample",
+    ),
+    p("delay_samples", 0.0, 2.0, true, 0.0, "whole samples of transport delay (I/O buffering)"),
+    p(
+        "motor_time_constant",
+        0.0,
+        0.02,
+        false,
+        0.0,
+        "current-loop and motor electrical time constant (s)",
+    ),
+    p("cogging_amplitude", 0.0, 0.03, false, 0.0, "cogging torque of the DC motor's magnets (N·m)"),
+    p(
+        "cogging_periods",
+        1.0,
+        64.0,
+        true,
+        1.0,
+        "cogging periods per arm revolution (slots × gearing)",
+    ),
+    p("pendulum_offset", 0.0, 0.02, false, 0.004, "the bent pendulum (rad): thesis §7.1"),
+    p(
+        "velocity_filter",
+        0.0,
+        0.05,
+        false,
+        0.0,
+        "first-order filter on the differentiated encoder velocities (s)",
+    ),
+    p(
+        "velocity_noise",
+        0.0,
+        0.03,
+        false,
+        0.01,
+        "white noise on the velocity channels (rad/s): electrical noise",
+    ),
+    p(
+        "backlash",
+        0.0,
+        0.005,
+        false,
+        0.0,
+        "gear play between the motor's encoder and the arm (rad)",
+    ),
+];
+
+/// Today's lab's values (the start of the scan).
+pub const TODAY: [f64; DIM] = {
+    let mut v = [0.0; DIM];
+    let mut i = 0;
+    while i < DIM {
+        v[i] = PARAMETERS[i].today;
+        i += 1;
+    }
+    v
+};
+
+/// Encoder resolution of every family member (counts/rev): the Lund pendulum's.
+pub const ENCODER_COUNTS: u32 = 4096;
+
+/// A member of the family: one value per [`PARAMETERS`] entry.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Member(pub [f64; DIM]);
+
+impl Member {
+    /// The member at unit coordinates `u ∈ [0, 1]^DIM` (clamped; integers rounded).
+    pub fn from_unit(u: &[f64]) -> Self {
+        let mut v = [0.0; DIM];
+        for (i, (x, par)) in v.iter_mut().zip(PARAMETERS.iter()).enumerate() {
+            let t = u.get(i).copied().unwrap_or(0.5);
+            let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.5 };
+            let val = par.lower + t * (par.upper - par.lower);
+            *x = if par.integer { val.round() } else { val };
+        }
+        Self(v)
+    }
+
+    /// The unit coordinates of this member.
+    pub fn to_unit(&self) -> Vec<f64> {
+        self.0
+            .iter()
+            .zip(PARAMETERS.iter())
+            .map(|(x, par)| ((x - par.lower) / (par.upper - par.lower)).clamp(0.0, 1.0))
+            .collect()
+    }
+
+    /// The value of parameter `name` (`NaN` if there is none).
+    pub fn get(&self, name: &str) -> f64 {
+        PARAMETERS.iter().position(|p| p.name == name).map_or(f64::NAN, |i| self.0[i])
+    }
+
+    /// The arm friction: the asymmetric LuGre of today's lab with this member's level,
+    /// asymmetry, stiction ratio and Stribeck velocity.
+    pub fn friction(&self) -> FrictionSpec {
+        let s = self.get("friction_scale");
+        let a = self.get("asymmetry");
+        let r = self.get("stiction_ratio");
+        let vs = self.get("stribeck_velocity");
+        FrictionSpec::AsymmetricLugre {
+            sigma0: 20.0,
+            sigma1: 0.02,
+            positive: StribeckSpec {
+                coulomb: 0.12 * s,
+                stiction: 0.12 * s * r,
+                stribeck_velocity: vs,
+                viscous: 0.04 * s,
+            },
+            negative: StribeckSpec {
+                coulomb: 0.12 * s * a,
+                stiction: 0.12 * s * a * r,
+                stribeck_velocity: vs,
+                viscous: 0.05 * s,
+            },
+        }
+    }
+
+    /// The sensors: 4096-count encoders, the bent pendulum, velocity noise.
+    pub fn sensors(&self) -> SensorSpec {
+        let n = self.get("velocity_noise");
+        SensorSpec {
+            encoder_counts_per_rev: Some(ENCODER_COUNTS),
+            noise_std: [0.0, n, 0.0, n],
+            pendulum_angle_offset: self.get("pendulum_offset"),
+        }
+    }
+
+    /// The actuator.
+    pub fn actuator(&self) -> ActuatorSpec {
+        ActuatorSpec { gain: self.get("actuator_gain"), saturation: None }
+    }
+
+    /// The rig: velocities differentiated from the encoders, the actuator chain, cogging,
+    /// ripple and drift.
+    pub fn rig(&self) -> RigSpec {
+        RigSpec {
+            dead_zone: self.get("dead_zone"),
+            dac_step: self.get("dac_step"),
+            delay_fraction: self.get("delay_fraction"),
+            delay_samples: self.get("delay_samples").round().clamp(0.0, 2.0) as u32,
+            motor_time_constant: self.get("motor_time_constant"),
+            cogging_amplitude: self.get("cogging_amplitude"),
+            cogging_periods: self.get("cogging_periods").round().clamp(1.0, 64.0) as u32,
+            cogging_phase: 0.0,
+            ripple_amplitude: self.get("ripple_amplitude"),
+            ripple_periods: self.get("ripple_periods").round().clamp(1.0, 64.0) as u32,
+            ripple_phase: self.get("ripple_phase"),
+            warmup_drift: self.get("warmup_drift"),
+            warmup_time_constant: self.get("warmup_time_constant"),
+            differentiate: true,
+            velocity_filter: self.get("velocity_filter"),
+            backlash: self.get("backlash"),
+        }
+    }
+}

@@ -1,0 +1,120 @@
+//! The virtual lab's sensors: [`LabSensors`], a [`MeasurementModel`] with
+//!
+//! - incremental encoders on θ and φ whose zero lies at a seeded, random fraction of a count
+//!   (where the count boundaries fall relative to upright and to the arm's zero differs from
+//!   one mounting, and one run, to the next: this is the run-to-run randomness of a lab with
+//!   encoders);
+//! - the bent pendulum's offset on θ;
+//! - gear play (backlash) `b` between the arm and the φ encoder on the motor shaft: the
+//!   encoder angle follows the arm only once the play is taken up (a dead band of width `b`);
+//! - velocities from the backward difference of the quantised angles `(y_k − y_{k−1})/h`,
+//!   optionally through a first-order filter `τ_f` (backward Euler), as a 2004 rig without
+//!   tachometers computes them; or, with `differentiate = false`, the true velocities (as
+//!   today's lab);
+//! - white Gaussian noise of the sensor spec on the four channels (electrical noise).
+
+use furuta_dynamics::{FurutaState, Measurement, SensorParams};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::error::{ExperimentError, Result};
+use crate::lab::rig::RigSpec;
+use crate::sim::MeasurementModel;
+
+/// The lab's sensors (see the [module docs](self)).
+#[derive(Debug, Clone)]
+pub struct LabSensors {
+    params: SensorParams,
+    quantum: Option<f64>,
+    phase: [f64; 2],
+    h: f64,
+    differentiate: bool,
+    alpha: f64,
+    backlash: f64,
+    /// Encoder angle of the arm side of the gear (rad), after the play.
+    geared_phi: f64,
+    /// Previous quantised (θ, φ) and filtered velocities; `None` before the first sample.
+    previous: Option<([f64; 2], [f64; 2])>,
+    rng: ChaCha8Rng,
+}
+
+impl LabSensors {
+    /// Sensors of `params` (quantisation, offset, noise, seed) with the rig's velocity and
+    /// backlash settings, at sample period `h`.
+    ///
+    /// # Errors
+    /// Invalid sensor parameters or rig fields, or a non-positive `h`.
+    pub fn new(params: SensorParams, rig: &RigSpec, h: f64) -> Result<Self> {
+        rig.check()?;
+        let checked = params.check()?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ExperimentError::InvalidParameter {
+                name: "sample_period",
+                value: h,
+                reason: "must be finite and positive",
+            });
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+        let quantum = checked.quantum();
+        let phase = match quantum {
+            Some(q) => [rng.random::<f64>() * q, rng.random::<f64>() * q],
+            None => [0.0, 0.0],
+        };
+        Ok(Self {
+            params,
+            quantum,
+            phase,
+            h,
+            differentiate: rig.differentiate,
+            alpha: h / (rig.velocity_filter + h),
+            backlash: rig.backlash,
+            geared_phi: f64::NAN,
+            previous: None,
+            rng,
+        })
+    }
+
+    fn quantise(&self, x: f64, i: usize) -> f64 {
+        match self.quantum {
+            Some(q) => ((x + self.phase[i]) / q).round() * q - self.phase[i],
+            None => x,
+        }
+    }
+}
+
+impl MeasurementModel for LabSensors {
+    fn measure(&mut self, x: &FurutaState) -> Measurement {
+        let half = 0.5 * self.backlash;
+        if self.geared_phi.is_nan() {
+            self.geared_phi = x.phi;
+        } else if x.phi - self.geared_phi > half {
+            self.geared_phi = x.phi - half;
+        } else if self.geared_phi - x.phi > half {
+            self.geared_phi = x.phi + half;
+        }
+        let theta = self.quantise(x.theta + self.params.pendulum_angle_offset, 0);
+        let phi = self.quantise(self.geared_phi, 1);
+        let (theta_dot, phi_dot) = if self.differentiate {
+            let (prev, filtered) = self.previous.unwrap_or(([theta, phi], [0.0, 0.0]));
+            let raw = [(theta - prev[0]) / self.h, (phi - prev[1]) / self.h];
+            let v = [
+                filtered[0] + self.alpha * (raw[0] - filtered[0]),
+                filtered[1] + self.alpha * (raw[1] - filtered[1]),
+            ];
+            self.previous = Some(([theta, phi], v));
+            (v[0], v[1])
+        } else {
+            (x.theta_dot, x.phi_dot)
+        };
+        let mut out = [theta, theta_dot, phi, phi_dot];
+        for (y, &std) in out.iter_mut().zip(self.params.noise_std.iter()) {
+            if std > 0.0 {
+                let n: f64 = StandardNormal.sample(&mut self.rng);
+                *y += std * n;
+            }
+        }
+        let [theta, theta_dot, phi, phi_dot] = out;
+        Measurement { theta, theta_dot, phi, phi_dot }
+    }
+}

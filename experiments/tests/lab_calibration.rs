@@ -1,0 +1,149 @@
+//! The calibrated virtual lab (issue 12): the stored calibration is what the code produces,
+//! the `lab-*` scenarios use it, and the §7 evidence is met — or missed exactly as the
+//! experiments README documents — on runs whose outputs these tests read.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
+
+use experiments::lab::calibrate::{self, Settings};
+use experiments::lab::evidence::{self, Held, ORDER};
+use experiments::lab::{self, THESIS_J, calibrated, family};
+use experiments::{registry, scenario};
+
+fn stored() -> serde_json::Value {
+    calibrate::stored().expect("the stored calibration parses and is of this version")
+}
+
+/// The evidence items the calibrated lab misses on the report seeds (README, virtual lab).
+const DOCUMENTED_MISSES: &[&str] =
+    &["j-none", "j-pi", "j-ffb", "j-dahl-observer", "ordering", "asymmetric", "dahl-spread"];
+
+/// Methods outside the 20 % band in `furuta run lab-*-pos` (the registry's seed).
+const DOCUMENTED_BAND_MISSES: &[&str] = &["lab-none", "lab-pi", "lab-ffb", "lab-dahl-observer"];
+
+/// Pairs in the thesis's order in `furuta run lab-*-pos`.
+const DOCUMENTED_PAIRS: usize = 6;
+
+#[test]
+fn stored_best_vector_is_the_compiled_one() {
+    let v = stored();
+    let best: Vec<f64> = v["best"]
+        .as_array()
+        .expect("best is an array")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect();
+    // The JSON parser reads the last bit of a float up to one rounding.
+    assert_eq!(best.len(), family::DIM);
+    for (a, b) in best.iter().zip(lab::calibrated::BEST) {
+        assert!((a - b).abs() <= 4.0 * f64::EPSILON * b.abs(), "{a} vs {b}");
+    }
+    assert_eq!(v["parameters"].as_array().map(Vec::len), Some(family::DIM));
+}
+
+#[test]
+fn reduced_budget_fingerprint_is_what_the_code_produces() {
+    let got = calibrate::reduced_fingerprint(true).unwrap();
+    assert_eq!(v_str(&stored(), "fingerprint_reduced"), got);
+}
+
+fn v_str(v: &serde_json::Value, k: &str) -> String {
+    v[k].as_str().unwrap_or_default().to_owned()
+}
+
+#[test]
+fn lab_scenarios_use_the_calibrated_member() {
+    let m = calibrated();
+    for (stem, _) in THESIS_J {
+        for mode in ["pos", "vel"] {
+            let s = registry::find(&format!("{stem}-{mode}")).unwrap();
+            assert_eq!(s.rig, Some(m.rig()), "{stem}-{mode}");
+            assert_eq!(s.friction, m.friction());
+            assert_eq!(s.sensors, m.sensors());
+            assert_eq!(s.actuator, m.actuator());
+        }
+    }
+}
+
+#[test]
+fn evidence_on_the_report_seeds_is_as_stored_and_documented() {
+    let settings = Settings::full(0);
+    let sim = calibrate::sim_amplitude(settings.horizon).unwrap();
+    let runs = calibrate::run_member(&calibrated(), &settings.report_seeds, settings.horizon, true)
+        .unwrap();
+    let items = evidence::evaluate(&runs, sim, Held::None);
+    let v = stored();
+    let stored_items = v["report"]["evidence"].as_array().unwrap();
+    assert_eq!(items.len(), stored_items.len());
+    for (i, s) in items.iter().zip(stored_items) {
+        println!(
+            "{:<18} {:>10.4} vs {:<8.4} margin {:+.4} met {}",
+            i.id, i.value, i.target, i.margin, i.met
+        );
+        assert_eq!(s["id"].as_str(), Some(i.id.as_str()));
+        assert_eq!(s["met"].as_bool(), Some(i.met), "{}", i.id);
+        if let Some(x) = s["value"].as_f64() {
+            assert!((x - i.value).abs() <= 1e-9 * x.abs().max(1.0), "{}: {x} vs {}", i.id, i.value);
+        }
+    }
+    let missed: Vec<&str> = items.iter().filter(|i| !i.met).map(|i| i.id.as_str()).collect();
+    assert_eq!(missed, DOCUMENTED_MISSES, "the README's list of missed evidence is stale");
+}
+
+#[test]
+fn furuta_run_of_the_five_lab_scenarios_meets_the_band_and_order_as_documented() {
+    let specs: Vec<_> =
+        THESIS_J.iter().map(|(s, _)| registry::find(&format!("{s}-pos")).unwrap()).collect();
+    let j: Vec<f64> =
+        specs.iter().map(|s| scenario::run(s).unwrap().summary.j.unwrap_or(f64::NAN)).collect();
+    let mut band_misses = Vec::new();
+    for ((stem, thesis), j) in THESIS_J.iter().zip(&j) {
+        println!("{stem}: J = {j:.4} (thesis {thesis})");
+        if (j / thesis - 1.0).abs().is_nan() || (j / thesis - 1.0).abs() > 0.2 {
+            band_misses.push(*stem);
+        }
+    }
+    let at = |s: &str| j[THESIS_J.iter().position(|(t, _)| *t == s).unwrap()];
+    let mut pairs = 0;
+    for (a, upper) in ORDER.iter().enumerate() {
+        for lower in &ORDER[a + 1..] {
+            if at(upper) > at(lower) {
+                pairs += 1;
+            }
+        }
+    }
+    assert_eq!(band_misses, DOCUMENTED_BAND_MISSES);
+    assert_eq!(pairs, DOCUMENTED_PAIRS);
+}
+
+#[test]
+fn rig_fields_are_bounded_and_unknown_keys_rejected() {
+    let bad = lab::RigSpec { dead_zone: 1.0, ..lab::RigSpec::default() };
+    let e = bad.check().unwrap_err().to_string();
+    assert!(e.contains("rig.dead_zone"), "{e}");
+    let nan = lab::RigSpec { delay_fraction: f64::NAN, ..lab::RigSpec::default() };
+    assert!(nan.check().is_err());
+    assert!(toml::from_str::<lab::RigSpec>("dead_zone = 0.01\nwobble = 1").is_err());
+    let ok: lab::RigSpec = toml::from_str("dead_zone = 0.01\ndelay_samples = 1").unwrap();
+    assert!(ok.check().is_ok());
+    let mut spec = registry::find("lab-none-pos").unwrap();
+    spec.rig = Some(bad);
+    assert!(scenario::run(&spec).is_err());
+}
+
+#[test]
+fn a_whole_sample_delay_holds_the_command_back() {
+    use furuta_dynamics::{ActuatorParams, FurutaParams, FurutaState, SampledPlant};
+    let act = ActuatorParams { gain: 1.0, saturation: None }.check().unwrap();
+    let rig = |delay_samples| {
+        let spec = lab::RigSpec { delay_samples, ..lab::RigSpec::default() };
+        lab::LabRig::new(FurutaParams::lund_2002(), friction_models::NoFriction, spec, act, 10, 0.0)
+            .unwrap()
+    };
+    let (now, late) = (rig(0), rig(1));
+    let (mut a, mut b) = (FurutaState::at_rest(0.0), FurutaState::at_rest(0.0));
+    now.step_sample(&mut a, 0.1, 0.01).unwrap();
+    late.step_sample(&mut b, 0.1, 0.01).unwrap();
+    assert!(a.phi_dot.abs() > 1e-6, "{a:?}");
+    assert_eq!(b.phi_dot, 0.0, "the delayed command must not act in the first sample");
+    late.step_sample(&mut b, 0.0, 0.01).unwrap();
+    assert!((b.phi_dot - a.phi_dot).abs() < 1e-12, "it acts one sample later: {a:?} {b:?}");
+}
