@@ -189,7 +189,27 @@ pub fn identify(spec: &ScenarioSpec) -> Result<Option<Identification>> {
     if run.divergence.is_some() {
         return Ok(Some(Identification { identified: None, divergence: run.divergence, trace }));
     }
-    let identified = match (&run.identifier, kind) {
+    match identified(&run.identifier, kind) {
+        Ok(identified) => {
+            Ok(Some(Identification { identified: Some(identified), divergence: None, trace }))
+        }
+        // On a rig of the virtual-lab family an identification whose estimates are not
+        // physical is a failed experiment (the method cannot be evaluated), reported like a
+        // diverged identification run rather than as an error of the scenario.
+        Err(ExperimentError::Estimation(e)) if spec.rig.is_some() => Ok(Some(Identification {
+            identified: None,
+            divergence: Some(crate::metric::Divergence {
+                time: horizon,
+                reason: format!("identified parameters not usable: {e}"),
+            }),
+            trace,
+        })),
+        Err(e) => Err(e),
+    }
+}
+
+fn identified(identifier: &Identifier, kind: IdentificationKind) -> Result<Identified> {
+    Ok(match (identifier, kind) {
         (Identifier::Static(id), IdentificationKind::Static { per_direction }) => {
             let e = id.try_estimate()?;
             let level = |c: f64, v: f64| CoulombViscousLevels { coulomb: c, viscous: v };
@@ -218,8 +238,7 @@ pub fn identify(spec: &ScenarioSpec) -> Result<Option<Identification>> {
                 reason: "identification run without a matching identifier",
             });
         }
-    };
-    Ok(Some(Identification { identified: Some(identified), divergence: None, trace }))
+    })
 }
 
 /// The trace recorder of a run of `spec` over `horizon` (one row every [`RECORD_PERIOD`]).

@@ -16,6 +16,21 @@ const GRID: [f64; 9] = [0.5, 1.5, 5.0, 15.0, 50.0, 150.0, 500.0, 1500.0, 15000.0
 /// scenario's own.
 fn j(id: &str, k: f64, seeds: u64) -> f64 {
     let mut spec = registry::find(id).unwrap();
+    if id.starts_with("lab-") {
+        // LAB_OBSERVER_GAIN was swept on today's pre-family lab (not re-tuned on the
+        // calibrated family member): the sweep runs on that member.
+        let today = experiments::lab::spec_with_scale(
+            "lab",
+            "",
+            CompensatorSpec::None,
+            spec.mode,
+            experiments::lab::FRICTION_SCALE,
+        );
+        spec.friction = today.friction;
+        spec.sensors = today.sensors;
+        spec.actuator = today.actuator;
+        spec.rig = None;
+    }
     spec.compensator = CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k };
     let base = spec.seed;
     let total: f64 = (0..seeds)

@@ -29,6 +29,14 @@ fn every_scenario_runs_over_five_seconds() {
     }
     for spec in registry::thesis() {
         let r = scenario::run(&short(spec.clone(), 2.0)).unwrap();
+        if spec.rig.is_some()
+            && r.summary.reason.as_deref().is_some_and(|x| x.contains("not usable"))
+        {
+            // On the calibrated lab a 2 s identification can give unphysical estimates: a
+            // failed experiment, reported as such (identify::identify).
+            assert_eq!(r.summary.status, Status::Diverged, "{}", spec.id);
+            continue;
+        }
         assert_eq!(
             r.summary.identified.is_empty(),
             !spec.compensator.needs_identification(),

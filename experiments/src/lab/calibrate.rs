@@ -191,7 +191,9 @@ pub fn run_member(
         .map(|r| {
             let get = |i: usize| r.get(i).and_then(Option::as_ref);
             let j = |i: usize| get(i).and_then(|x| x.summary.j);
-            let st = |i: usize| get(i).and_then(|x| TraceStats::of(&x.trace));
+            let st = |i: usize| {
+                get(i).filter(|x| x.summary.j.is_some()).and_then(|x| TraceStats::of(&x.trace))
+            };
             SeedRuns {
                 j: [j(0), j(1), j(2), j(3), j(4)],
                 stats: [st(0), st(1), st(2), st(3), st(4)],
