@@ -20,7 +20,7 @@ const DOCUMENTED_MISSES: &[&str] =
 const DOCUMENTED_BAND_MISSES: &[&str] = &["lab-none", "lab-pi", "lab-ffb", "lab-dahl-observer"];
 
 /// Pairs in the thesis's order in `furuta run lab-*-pos`.
-const DOCUMENTED_PAIRS: usize = 6;
+const DOCUMENTED_PAIRS: usize = 7;
 
 #[test]
 fn stored_best_vector_is_the_compiled_one() {

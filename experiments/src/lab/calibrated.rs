@@ -6,27 +6,27 @@ use crate::lab::family::DIM;
 /// The calibrated family member (in [`crate::lab::family::PARAMETERS`] order).
 pub const BEST: [f64; DIM] = [
     // friction_scale
-    0.562157736523793,
+    0.5139243884752103,
     // asymmetry
-    0.7623288682618963,
+    0.7742542244976804,
     // stiction_ratio
-    1.5246577365237926,
+    1.567058239694286,
     // stribeck_velocity
-    0.09685082425495252,
+    0.08753478584970603,
     // ripple_amplitude
-    0.014794641914275548,
+    0.0306093800468782,
     // ripple_periods
     2.0,
     // ripple_phase
-    0.154929127834599,
+    0.06651091823790231,
     // warmup_drift
-    0.019726189219034018,
+    0.06011335673426321,
     // warmup_time_constant
-    62.83563970023614,
+    50.170010088398726,
     // actuator_gain
-    0.5889529611415141,
+    0.5218613145428767,
     // dead_zone
-    0.0012328868261896292,
+    0.005051577051143088,
     // dac_step
     0.0,
     // delay_fraction
@@ -40,11 +40,11 @@ pub const BEST: [f64; DIM] = [
     // cogging_periods
     1.0,
     // pendulum_offset
-    0.004493154730475856,
+    0.005785220063935199,
     // velocity_filter
-    0.0012328868261896292,
+    0.0029102465248536033,
     // velocity_noise
-    0.010739732095713763,
+    0.012475667287136205,
     // backlash
-    0.00012328868261896292,
+    0.0008000899313251689,
 ];
