@@ -684,6 +684,12 @@ fn lab_assumptions() -> String {
             format!("`{}`", serde_json::to_string(&s.friction).unwrap_or_default()),
         );
         row("noise seed", format!("{}", s.seed));
+        if let Some(rig) = &s.rig {
+            row(
+                "rig (calibrated member of the lab family, `experiments::lab`)",
+                format!("`{}`", serde_json::to_string(rig).unwrap_or_default()),
+            );
+        }
     }
     md
 }

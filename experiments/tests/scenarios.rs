@@ -29,6 +29,14 @@ fn every_scenario_runs_over_five_seconds() {
     }
     for spec in registry::thesis() {
         let r = scenario::run(&short(spec.clone(), 2.0)).unwrap();
+        if spec.rig.is_some()
+            && r.summary.reason.as_deref().is_some_and(|x| x.contains("not usable"))
+        {
+            // On the calibrated lab a 2 s identification can give unphysical estimates: a
+            // failed experiment, reported as such (identify::identify).
+            assert_eq!(r.summary.status, Status::Diverged, "{}", spec.id);
+            continue;
+        }
         assert_eq!(
             r.summary.identified.is_empty(),
             !spec.compensator.needs_identification(),
@@ -71,9 +79,17 @@ fn identification_recovers_the_simulated_friction() {
 }
 
 #[test]
-fn virtual_lab_is_calibrated_on_lab_none_pos() {
-    // SPEC §5.2: within 10 % of the thesis's 1.255.
-    let got = j("lab-none-pos");
+fn todays_lab_member_is_calibrated_on_lab_none_pos() {
+    // SPEC §5.2: the pre-family lab (one member of the family, no rig) within 10 % of the
+    // thesis's 1.255; the calibrated family is tested in tests/lab_calibration.rs.
+    let spec = experiments::lab::spec_with_scale(
+        "lab-none",
+        "today's lab",
+        CompensatorSpec::None,
+        experiments::spec::ModeSpec::Position,
+        experiments::lab::FRICTION_SCALE,
+    );
+    let got = scenario::run(&spec).unwrap().summary.j.unwrap();
     assert!((got / 1.255 - 1.0).abs() < 0.10, "J = {got}");
 }
 

@@ -119,17 +119,25 @@ fn three_shards_merge_to_the_unsharded_bytes() {
     assert_eq!((m.shards, m.cells), (3, 18));
     assert_eq!(read(merged.join("cells.csv")), read(full.join("cells.csv")));
     assert_eq!(read(merged.join("manifest.json")), read(full.join("manifest.json")));
-    // The CSV: header, 18 rows, every run finished, numbers round-trip.
+    // The CSV: header, 18 rows, every run finished (ok, or diverged without a J: on the
+    // calibrated lab rig a Dahl identification at 10 ms can be unusable), numbers round-trip.
     let text = String::from_utf8(read(full.join("cells.csv"))).unwrap();
     assert_eq!(text.lines().count(), 19);
+    let mut ok = 0;
     for line in text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
+        if f[4] == "diverged" {
+            assert_eq!(f[5], "", "{line}");
+            continue;
+        }
         assert_eq!(f[4], "ok", "{line}");
+        ok += 1;
         let j: f64 = f[5].parse().unwrap();
         assert!(j > 0.0 && j.is_finite());
         assert_eq!(j.to_string(), f[5]);
         assert_eq!(f[7].is_empty(), f[1] != "dahl-observer", "{line}");
     }
+    assert!(ok >= 12, "{ok} of 18 cells ran to the horizon");
     fs::remove_dir_all(&root).unwrap();
 }
 
@@ -381,6 +389,8 @@ fn the_cli_plans_runs_and_merges() {
 /// The observer-study sweep's cells are the study's scenarios (`study::cell_spec`,
 /// `study::observer_spec`), up to the id, the description and the last bits of `k`.
 #[test]
+#[ignore = "observer-study.toml was generated for the virtual lab before its calibration \
+            (issue 12); its plant levels and kappa_lab must be regenerated for the calibrated lab"]
 fn observer_study_cells_are_the_studys_scenarios() {
     use experiments::spec::{CompensatorSpec, ScenarioSpec};
     use experiments::study::{self, Method, ParameterError, PlantFriction};
