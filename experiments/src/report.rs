@@ -544,7 +544,7 @@ pub fn report_markdown(
     }
     let _ = writeln!(
         md,
-        "\n## Virtual lab (SPEC §5.2)\n\nThe lab is calibrated on `lab-none-pos` only (see `experiments::lab`).\n"
+        "\n## Virtual lab (SPEC §5.2)\n\nThe `lab-*` scenarios run the member of the lab's family of rig models calibrated against the thesis's §7 evidence (`experiments::lab`, `cargo xtask calibrate-lab`, stored in `experiments/data/lab-calibration.json`). It meets only part of that evidence: the sentences below the table say where it misses.\n"
     );
     let _ = writeln!(md, "{}", lab_assumptions());
     let _ = writeln!(
@@ -566,7 +566,8 @@ pub fn report_markdown(
     let _ = writeln!(
         md,
         "\nThe lab's identified friction (figure 14, the `identified` column) is in units of the *commanded* torque: the §4.1 estimator and the RLS fit see the command `u`, not the torque the motor delivers (`{} u`, the actuator gain the estimator cannot know), so identified levels are the plant's divided by that gain.",
-        crate::lab::ACTUATOR_GAIN
+        crate::registry::find("lab-none-pos")
+            .map_or(crate::lab::ACTUATOR_GAIN, |s| s.actuator.gain)
     );
     let others: Vec<&ScenarioResult> = results
         .iter()
