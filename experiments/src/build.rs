@@ -149,6 +149,30 @@ pub fn settings(spec: &ScenarioSpec, horizon: f64) -> LoopSettings {
 /// A closed loop that runs in whichever mode a spec asks for: [`in_mode`] builds the mode's
 /// controller and metric and calls [`InMode::run`] with them (a trait, as Rust has no
 /// generic closures).
+///
+/// ```
+/// use experiments::build::{InMode, in_mode};
+/// use experiments::sim::{ClosedLoop, CostMetric, NoRecorder, RunOutcome};
+/// use friction_models::NoFriction;
+/// use furuta_dynamics::{Furuta, FurutaParams, Measurement};
+///
+/// struct Frictionless<'a>(&'a experiments::spec::ScenarioSpec);
+/// impl InMode for Frictionless<'_> {
+///     fn run<C, M, const N: usize>(self, c: C, m: &M) -> experiments::Result<RunOutcome>
+///     where
+///         C: control::controller::Controller<Measurement = Measurement>,
+///         M: CostMetric<N>,
+///     {
+///         let plant = Furuta::new(FurutaParams::lund_2002(), NoFriction);
+///         let settings = experiments::build::settings(self.0, 1.0);
+///         ClosedLoop::new(&plant, c).run(m, &settings, &mut NoRecorder)
+///     }
+/// }
+/// let spec = experiments::registry::find("sim-nofric-vel")?;
+/// let out = in_mode(&spec, &FurutaParams::lund_2002(), Frictionless(&spec))?;
+/// assert_eq!(out.samples, 1000);
+/// # Ok::<(), experiments::ExperimentError>(())
+/// ```
 pub trait InMode {
     /// Runs the loop with this controller and metric.
     ///

@@ -62,6 +62,29 @@ use crate::metric::{CostAccumulator, CostParts, Divergence, check_divergence};
 ///
 /// `N` is the dimension of the mode's state: 4 for position mode `(θ, θ̇, φ, φ̇)`, 3 for
 /// velocity mode `(θ, θ̇, φ̇ − φ̇_ref)`.
+///
+/// A user metric that only weighs the pendulum angle and the torque:
+///
+/// ```
+/// use experiments::sim::CostMetric;
+/// use furuta_dynamics::FurutaState;
+/// use nalgebra::{SVector, Vector1};
+///
+/// struct PendulumOnly;
+/// impl CostMetric<1> for PendulumOnly {
+///     fn cost_state(&self, _t: f64, x: &FurutaState) -> SVector<f64, 1> {
+///         Vector1::new(x.theta)
+///     }
+///     fn reference(&self, _t: f64) -> f64 {
+///         0.0
+///     }
+///     fn weights(&self) -> (SVector<f64, 1>, f64) {
+///         (Vector1::new(100.0), 1.0)
+///     }
+/// }
+/// let x = FurutaState::at_rest(0.1);
+/// assert_eq!(PendulumOnly.cost_state(0.0, &x)[0], 0.1);
+/// ```
 pub trait CostMetric<const N: usize> {
     /// The true state of the mode at `t`, the `x_k` of the metric.
     fn cost_state(&self, t: f64, x: &FurutaState) -> SVector<f64, N>;
@@ -77,7 +100,35 @@ pub trait CostMetric<const N: usize> {
 ///
 /// Implemented for [`Furuta`] (ideal actuator, the plant's default sub-steps) and for
 /// [`Rig`] (an actuator and a fixed sub-step count); a richer rig (delays, actuator
-/// dynamics, position-dependent friction) implements it for its own type.
+/// dynamics, position-dependent friction) implements it for its own type:
+///
+/// ```
+/// use experiments::sim::ArmPlant;
+/// use friction_models::NoFriction;
+/// use furuta_dynamics::{DynamicsError, Furuta, FurutaParams, FurutaState, SampledPlant};
+///
+/// /// A pendulum whose arm sees a constant disturbance torque besides the command.
+/// struct Disturbed {
+///     plant: Furuta<NoFriction>,
+///     torque: f64,
+/// }
+/// impl SampledPlant for Disturbed {
+///     type State = FurutaState;
+///     fn step_sample(&self, x: &mut FurutaState, u: f64, h: f64) -> Result<(), DynamicsError> {
+///         self.plant.step_sample(x, u + self.torque, h)
+///     }
+/// }
+/// impl ArmPlant for Disturbed {
+///     fn arm_friction(&self, _x: &FurutaState) -> f64 {
+///         -self.torque // reported as the friction it stands for
+///     }
+/// }
+/// let rig = Disturbed { plant: Furuta::new(FurutaParams::lund_2002(), NoFriction), torque: 0.01 };
+/// let mut x = FurutaState::at_rest(0.0);
+/// rig.step_sample(&mut x, 0.0, 1e-3)?;
+/// assert!(x.phi_dot > 0.0);
+/// # Ok::<(), DynamicsError>(())
+/// ```
 pub trait ArmPlant: SampledPlant<State = FurutaState> {
     /// The arm friction torque at `x`, for the trace (`NaN` if the plant does not model it).
     fn arm_friction(&self, x: &FurutaState) -> f64;
@@ -121,6 +172,27 @@ impl<F: FrictionModel> ArmPlant for Rig<'_, F> {
 }
 
 /// What the loop measures with.
+///
+/// A user sensor that sees the arm speed through a first-order filter:
+///
+/// ```
+/// use experiments::sim::MeasurementModel;
+/// use furuta_dynamics::{FurutaState, Measurement};
+///
+/// struct FilteredSpeed {
+///     alpha: f64,
+///     speed: f64,
+/// }
+/// impl MeasurementModel for FilteredSpeed {
+///     fn measure(&mut self, x: &FurutaState) -> Measurement {
+///         self.speed += self.alpha * (x.phi_dot - self.speed);
+///         Measurement { theta: x.theta, theta_dot: x.theta_dot, phi: x.phi, phi_dot: self.speed }
+///     }
+/// }
+/// let mut s = FilteredSpeed { alpha: 0.5, speed: 0.0 };
+/// let x = FurutaState { phi_dot: 1.0, ..FurutaState::at_rest(0.0) };
+/// assert_eq!(s.measure(&x).phi_dot, 0.5);
+/// ```
 pub trait MeasurementModel {
     /// The measurement `y_k` of the true state.
     fn measure(&mut self, x: &FurutaState) -> Measurement;
@@ -246,6 +318,27 @@ pub struct SampleRecord {
 }
 
 /// Receives the samples of a run (the loop's hook for traces, streaming, statistics).
+///
+/// A user recorder that keeps the largest pendulum angle of the run:
+///
+/// ```
+/// use experiments::sim::{Recorder, SampleRecord};
+///
+/// #[derive(Default)]
+/// struct PeakAngle(f64);
+/// impl Recorder for PeakAngle {
+///     fn wants(&self, _k: usize) -> bool {
+///         true
+///     }
+///     fn record(&mut self, _k: usize, s: &SampleRecord) -> experiments::Result<()> {
+///         self.0 = self.0.max(s.state.theta.abs());
+///         Ok(())
+///     }
+/// }
+/// // `ClosedLoop::run(&metric, &settings, &mut PeakAngle::default())` fills it.
+/// let peak = PeakAngle::default();
+/// assert_eq!(peak.0, 0.0);
+/// ```
 pub trait Recorder {
     /// Whether sample `k` is wanted (the record is only formed for wanted samples).
     fn wants(&self, k: usize) -> bool;
