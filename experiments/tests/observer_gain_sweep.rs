@@ -30,6 +30,7 @@ fn j(id: &str, k: f64, seeds: u64) -> f64 {
         spec.sensors = today.sensors;
         spec.actuator = today.actuator;
         spec.rig = None;
+        spec.substeps = today.substeps;
     }
     spec.compensator = CompensatorSpec::DahlObserver { parameters: DahlSource::Identified, k };
     let base = spec.seed;

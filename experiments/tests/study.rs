@@ -79,9 +79,13 @@ fn reduced_study_runs_and_is_deterministic_serial_vs_parallel() {
         + 32 * 3;
     assert_eq!(rows, want);
     assert!(csv.lines().next().unwrap().contains("status_0"));
-    // The factorial table has no empty column.
+    // The factorial tables have no empty column (other tables may: the gain table shows
+    // "-" where every run at a gain was unstable, as the lab's gain is in these 6 s runs).
     let md = String::from_utf8(fa["study.md"].clone()).unwrap();
-    assert!(!md.contains("| - | - |"), "{md}");
+    let factorial = md.split("### Effect of each factor on the gap").nth(1).expect("section");
+    let factorial = factorial.split("\n### ").next().unwrap_or_default();
+    assert!(factorial.contains("| interaction |"), "{md}");
+    assert!(!factorial.contains("| - | - |"), "{md}");
     std::fs::remove_dir_all(&base).unwrap();
 }
 

@@ -58,8 +58,8 @@ enum Command {
     /// Calibrate the virtual-lab family against the thesis's §7 evidence and store the result
     /// (experiments/data/lab-calibration.json and experiments/src/lab/calibrated.rs).
     CalibrateLab {
-        /// Evaluations of the search (default 900, the stored result's budget).
-        #[arg(long, default_value_t = 900)]
+        /// Evaluations of the search (default 1500, the stored result's budget).
+        #[arg(long, default_value_t = 1500)]
         budget: usize,
         /// Output JSON (default: the stored result; then calibrated.rs is rewritten too).
         #[arg(long)]

@@ -181,6 +181,7 @@ pub fn apply(member: &Member, spec: &mut ScenarioSpec) {
     spec.sensors = member.sensors();
     spec.actuator = member.actuator();
     spec.rig = Some(member.rig());
+    spec.substeps = Some(crate::lab::SUBSTEPS);
 }
 
 /// Index of the observer among [`member_specs`].

@@ -231,12 +231,19 @@ pub const TODAY: [f64; DIM] = {
 /// stiffness nor disturbance torque: today's values), and the point of a manual
 /// one-effect-at-a-time exploration around it with the `lab_sensitivity` example (stiff
 /// bristles, a constant torque, fine cogging, a larger pendulum offset, a lower level).
-/// They are where the search starts, not results: the calibration evaluates them like any
-/// scan point.
-pub const START_POINTS: [[f64; DIM]; 2] = {
+/// The third is the best member of family version 2 calibrated at the plant's default 40
+/// sub-steps per sample, before the lab moved to [`crate::lab::SUBSTEPS`] (4 significant
+/// digits). They are where the search starts, not results: the calibration evaluates them
+/// like any scan point.
+pub const START_POINTS: [[f64; DIM]; 3] = {
     const V1: [f64; DIM] = [
         0.5139, 0.7743, 1.5671, 0.08753, 0.0306, 2.0, 0.0665, 0.0601, 50.17, 0.5219, 0.00505, 0.0,
         0.0, 0.0, 0.0, 0.0, 1.0, 0.005785, 0.00291, 0.01248, 0.0008, 20.0, 0.0,
+    ];
+    const V2_AT_40: [f64; DIM] = [
+        0.2465, 0.7822, 1.583, 0.09193, 0.04004, 2.0, 0.1653, 0.07268, 42.60, 0.6070, 0.005156,
+        0.0001573, 0.01557, 0.0, 0.0003146, 0.02953, 25.0, 0.01523, 0.003696, 0.01295, 0.0008786,
+        1848.0, 0.03028,
     ];
     let mut explored = V1;
     explored[0] = 0.33; // friction_scale
@@ -246,7 +253,7 @@ pub const START_POINTS: [[f64; DIM]; 2] = {
     explored[17] = 0.015; // pendulum_offset
     explored[21] = 2000.0; // bristle_stiffness
     explored[22] = 0.03; // disturbance_torque
-    [V1, explored]
+    [V1, explored, V2_AT_40]
 };
 
 /// Encoder resolution of every family member (counts/rev): the Lund pendulum's.

@@ -77,6 +77,15 @@ pub const SEED: u64 = 2004;
 /// and inside the lab's ≈ ±2 % sensitivity to rounding-level changes (experiments README),
 /// so the value is kept.
 pub const FRICTION_SCALE: f64 = 0.5375;
+/// Plant sub-steps per 10 ms sample of the calibrated lab (1 ms each, one per rig chunk).
+/// The lab is chaotic (stick–slip under noise), so one seed's `J` moves with any change of
+/// the numerics and only means over seeds can be compared: over 64 noise seeds, every
+/// method's mean `J` at 10, 20, 40, 80 and 160 sub-steps agrees with the 320-sub-step mean
+/// within 2.5 combined standard errors (within 1 % except the static map's, whose
+/// heavy-tailed seed distribution scatters its means by up to 5 %; `examples/lab_substeps.rs`,
+/// table in the experiments README). 10 is a quarter of the plant's default of 40 (its
+/// 0.25 ms rule for stiff friction) at that accuracy.
+pub const SUBSTEPS: usize = 10;
 /// Time over which the PI's `Ki` is ramped from 0 (s).
 pub const PI_RAMP_TIME: f64 = 5.0;
 /// Saturation of the friction-feedback estimate (N·m).
