@@ -973,6 +973,16 @@ pub fn profile_classes(cal: &Calibration) -> (Vec<String>, Vec<String>) {
     (pinned, loose)
 }
 
+/// The ensemble's distinct vectors, lowest cost first (a vector evaluated by two stages of
+/// the search is in the ensemble twice, with the same cost).
+#[must_use]
+pub fn distinct_ensemble(ensemble: &[(Member, f64)]) -> Vec<(Member, f64)> {
+    let mut sorted = ensemble.to_vec();
+    sorted.sort_by(|a, b| a.1.total_cmp(&b.1));
+    sorted.dedup_by(|a, b| a.0 == b.0);
+    sorted
+}
+
 /// The calibration's tables in Markdown (the family with its calibrated values and spreads,
 /// the report-seed `J` beside the thesis's, the evidence, the held-out predictions): the
 /// generated section of the experiments README, so that no number there is copied by hand.
@@ -1060,9 +1070,10 @@ pub fn markdown(cal: &Calibration) -> String {
     }
     let _ = writeln!(
         s,
-        "\nbest cost {:.3}; ensemble {} vectors ({})",
+        "\nbest cost {:.3}; ensemble {} evaluated vectors, {} distinct ({})",
         cal.best_cost,
         cal.ensemble.len(),
+        distinct_ensemble(&cal.ensemble).len(),
         if cal.ensemble_consistent {
             "every evaluated vector that meets every item of the cost".to_owned()
         } else {
@@ -1079,4 +1090,17 @@ pub fn with_readme_section(readme: &str, cal: &Calibration) -> Option<String> {
     let a = readme.find(begin)? + begin.len();
     let b = a + readme[a..].find(end)?;
     Some(format!("{}\n{}{}", &readme[..a], markdown(cal), &readme[b..]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distinct_ensemble_drops_repeated_vectors_and_sorts_by_cost() {
+        let a = Member([0.1; DIM]);
+        let b = Member([0.2; DIM]);
+        let ensemble = vec![(b, 3.0), (a, 1.0), (b, 3.0), (a, 1.0)];
+        assert_eq!(distinct_ensemble(&ensemble), vec![(a, 1.0), (b, 3.0)]);
+    }
 }

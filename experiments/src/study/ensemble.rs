@@ -21,7 +21,6 @@ use crate::error::Result;
 use crate::lab::THESIS_J;
 use crate::lab::calibrate::{self, Calibration, ObserverGain, Settings};
 use crate::lab::evidence::pairs_in_order;
-use crate::lab::family::Member;
 
 /// Largest number of ensemble members run.
 pub const MEMBERS: usize = 8;
@@ -46,7 +45,8 @@ pub struct MemberResult {
 /// The ensemble study.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EnsembleStudy {
-    /// Members of the stored ensemble.
+    /// Distinct parameter vectors of the stored ensemble (it may hold a vector twice, evaluated
+    /// by two stages of the search).
     pub ensemble_size: usize,
     /// Whether the ensemble is the set meeting every item (else the near-best set).
     pub ensemble_consistent: bool,
@@ -73,9 +73,7 @@ pub fn spread_ranks(len: usize, n: usize) -> Vec<usize> {
 /// # Errors
 /// As [`calibrate::run_member`].
 pub fn run(cal: &Calibration, settings: &Settings, parallel: bool) -> Result<EnsembleStudy> {
-    let mut sorted: Vec<(Member, f64)> = cal.ensemble.clone();
-    sorted.sort_by(|a, b| a.1.total_cmp(&b.1));
-    sorted.dedup_by(|a, b| a.0 == b.0);
+    let sorted = calibrate::distinct_ensemble(&cal.ensemble);
     let mut members = Vec::new();
     for rank in spread_ranks(sorted.len(), MEMBERS) {
         let (member, cost) = sorted[rank];
@@ -134,7 +132,7 @@ pub fn conclusion(e: &EnsembleStudy) -> String {
         )
     };
     format!(
-        "{verdict} The members are {n} of the {} in the calibration's ensemble, at evenly spaced ranks of cost; the ensemble comes from a local search, so this answers the question for that set, not for every rig the evidence admits.",
+        "{verdict} The members are {n} of the {} distinct vectors in the calibration's ensemble, at evenly spaced ranks of cost; the ensemble comes from a local search, so this answers the question for that set, not for every rig the evidence admits.",
         e.ensemble_size
     )
 }
