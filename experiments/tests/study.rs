@@ -484,10 +484,22 @@ fn factor2_argues_from_the_pendulum_staying_up_first() {
     assert_eq!(lab.falls_without, (40, 40));
     let text = factor2::conclusions(&matched);
     assert!(
-        text.contains("as in the thesis, the factor 2 is needed to keep the pendulum upright"),
+        text.contains(
+            "as in the thesis, the bare state feedback (lab-none) needs the factor 2 to keep the pendulum upright with the lab's actuator gain 0.6 (without it, it falls in 8 of 8 runs)"
+        ),
         "{text}"
     );
-    assert!(text.contains("it falls in 40 of 40 runs without it and 0 of 40 with it"), "{text}");
+    assert!(text.contains("it falls in 40 of 40 runs without it (lab-none 8 of 8, "), "{text}");
+    // Only the observer falls without the factor: the need is reproduced only in part, and
+    // the sentence names the method that falls.
+    let observer_only = factor2_table(&|g, f, m, s| {
+        (m != "lab-dahl-observer" || g * f >= 0.9).then(|| 1.0 / (g * f) + 0.001 * wobble(s, 7))
+    });
+    let text = factor2::conclusions(&observer_only);
+    assert!(text.contains("reproduces the thesis's need for the factor 2 only in part"), "{text}");
+    assert!(text.contains("stays up without it in 8 of 8 runs"), "{text}");
+    assert!(text.contains("(lab-dahl-observer 8 of 8)"), "{text}");
+    assert!(!text.contains("as in the thesis"), "{text}");
     // Nothing ever falls: the lab does not reproduce the need, whatever J does.
     let upright = factor2_table(&|g, f, _, s| Some(1.0 / (g * f) + 0.001 * wobble(s, 6)));
     let text = factor2::conclusions(&upright);

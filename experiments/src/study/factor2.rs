@@ -86,6 +86,22 @@ impl Factor2Results {
         self.cell(gain, factor, method).and_then(|c| c.stats.mean())
     }
 
+    /// `(diverged, runs)` of one method at one gain and factor.
+    pub fn falls_of(&self, gain: f64, factor: f64, method: &str) -> (usize, usize) {
+        self.cell(gain, factor, method).map_or((0, 0), |c| (c.stats.diverged, c.stats.j.len()))
+    }
+
+    /// The methods that fell at least once at one gain and factor, as `"m d of n"`.
+    pub fn fallen_methods(&self, gain: f64, factor: f64) -> Vec<String> {
+        METHODS
+            .iter()
+            .filter_map(|m| {
+                let (d, n) = self.falls_of(gain, factor, m);
+                (d > 0).then(|| format!("{m} {d} of {n}"))
+            })
+            .collect()
+    }
+
     /// `(diverged, runs)` over every method at one gain and factor.
     pub fn falls(&self, gain: f64, factor: f64) -> (usize, usize) {
         self.cells
@@ -249,11 +265,13 @@ pub fn conclusions(r: &Factor2Results) -> String {
             "the pendulum stays up with and without the factor 2".to_owned()
         } else if d1 > d2 {
             format!(
-                "the factor 2 keeps the pendulum up: it falls in {d1} of {n1} runs without it and {d2} of {n2} with it"
+                "the factor 2 keeps the pendulum up: it falls in {d1} of {n1} runs without it ({}) and {d2} of {n2} with it",
+                list(&r.fallen_methods(g.actuator_gain, FACTORS[0]))
             )
         } else if d2 > d1 {
             format!(
-                "the factor 2 makes the pendulum fall more often: {d2} of {n2} runs with it, {d1} of {n1} without"
+                "the factor 2 makes the pendulum fall more often: {d2} of {n2} runs with it ({}), {d1} of {n1} without",
+                list(&r.fallen_methods(g.actuator_gain, FACTORS[1]))
             )
         } else {
             format!("the pendulum falls in {d1} of {n1} runs with and without the factor 2")
@@ -270,11 +288,34 @@ pub fn conclusions(r: &Factor2Results) -> String {
     let at = |x: f64| v.iter().find(|g| g.actuator_gain == x);
     let lab = at(r.lab_gain);
     let nominal = r.gains.last().and_then(|&g| at(g));
+    // The thesis needed the factor for the state feedback itself (§7, before any
+    // compensation), so the verdict is about no compensation, the bare state feedback.
+    let bare = METHODS[0];
+    let bare_needs = |g: f64| {
+        let (without, with) = (r.falls_of(g, FACTORS[0], bare), r.falls_of(g, FACTORS[1], bare));
+        without.0 > with.0
+    };
     let verdict = match (lab, nominal) {
-        (Some(l), Some(n)) if l.factor_keeps_it_up() && !n.factor_keeps_it_up() => format!(
-            "So, as in the thesis, the factor 2 is needed to keep the pendulum upright with the lab's actuator gain {} and not with a correct actuator (gain {}): an actuator delivering less than the design torque reproduces the thesis's need for it.",
-            l.actuator_gain, n.actuator_gain
-        ),
+        (Some(l), Some(n))
+            if bare_needs(l.actuator_gain)
+                && !bare_needs(n.actuator_gain)
+                && !n.factor_keeps_it_up() =>
+        {
+            let (d, k) = r.falls_of(l.actuator_gain, FACTORS[0], bare);
+            format!(
+                "So, as in the thesis, the bare state feedback ({bare}) needs the factor 2 to keep the pendulum upright with the lab's actuator gain {} (without it, it falls in {d} of {k} runs) and not with a correct actuator (gain {}): an actuator delivering less than the design torque reproduces the thesis's need for it.",
+                l.actuator_gain, n.actuator_gain
+            )
+        }
+        (Some(l), _) if l.factor_keeps_it_up() && !bare_needs(l.actuator_gain) => {
+            let (d, k) = r.falls_of(l.actuator_gain, FACTORS[0], bare);
+            format!(
+                "The virtual lab reproduces the thesis's need for the factor 2 only in part: with the lab's actuator gain {} the bare state feedback ({bare}) stays up without it in {} of {k} runs, as do all methods but those that fall ({}); the thesis needed the factor for the state feedback itself.",
+                l.actuator_gain,
+                k - d,
+                list(&r.fallen_methods(l.actuator_gain, FACTORS[0]))
+            )
+        }
         (Some(l), Some(n)) if l.factor_keeps_it_up() => format!(
             "The factor 2 keeps the pendulum up with the lab's actuator gain {} and also with gain {}: the need for it does not single out an actuator gain mismatch.",
             l.actuator_gain, n.actuator_gain
