@@ -513,8 +513,13 @@ fn thesis_lab_j(stem: &str) -> Option<f64> {
 
 /// The lab's five methods over noise seeds (the calibrated member on the calibration's
 /// report seeds, its observer gain `k`), beside the thesis: mean ± s.e., deviation, and the
-/// sentences of [`comparison_sentences`] on the means.
-pub fn lab_seeds_markdown(rep: &crate::lab::calibrate::Report, k: f64, seeds: usize) -> String {
+/// sentences of [`comparison_sentences`] on the means, then the §7 procedure `checks`.
+pub fn lab_seeds_markdown(
+    rep: &crate::lab::calibrate::Report,
+    checks: &[crate::lab::calibrate::ProcedureCheck],
+    k: f64,
+    seeds: usize,
+) -> String {
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -533,6 +538,17 @@ pub fn lab_seeds_markdown(rep: &crate::lab::calibrate::Report, k: f64, seeds: us
         "- §7 evidence items missed on these seeds: {} (the experiments README lists every item with its margin).",
         if missed.is_empty() { "none".to_owned() } else { missed.join(", ") }
     );
+    for c in checks {
+        let _ = writeln!(
+            md,
+            "- §7 procedure check `{}` (not in the calibration's cost): {}: fell in {} of {} runs, {}.",
+            c.id,
+            c.observation,
+            c.fallen,
+            c.runs,
+            if c.met() { "met" } else { "missed" }
+        );
+    }
     md
 }
 
@@ -821,8 +837,15 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
         sim_amp,
         !serial,
     )?;
+    let checks = crate::lab::calibrate::procedure_checks(
+        &crate::lab::calibrated(),
+        &settings.report_seeds,
+        settings.horizon,
+        !serial,
+    )?;
     let lab_seeds = lab_seeds_markdown(
         &lab_rep,
+        &checks,
         crate::lab::calibrated::OBSERVER_GAIN,
         settings.report_seeds.len(),
     );

@@ -95,6 +95,39 @@ fn evidence_on_the_report_seeds_is_as_stored_and_documented() {
     assert_eq!(missed, DOCUMENTED_MISSES, "the README's list of missed evidence is stale");
 }
 
+/// The §7 procedure checks the calibrated lab misses, as the experiments README states them.
+const DOCUMENTED_PROCEDURE_MISSES: &[&str] = &["factor-2"];
+
+#[test]
+fn procedure_checks_on_the_report_seeds_are_as_stored_and_documented() {
+    let settings = Settings::full(0);
+    let checks =
+        calibrate::procedure_checks(&calibrated(), &settings.report_seeds, settings.horizon, true)
+            .unwrap();
+    let v = stored();
+    let stored_checks: Vec<calibrate::ProcedureCheck> =
+        serde_json::from_value(v["checks"].clone()).unwrap();
+    assert_eq!(checks, stored_checks);
+    let ids: Vec<&str> = checks.iter().map(|c| c.id.as_str()).collect();
+    assert_eq!(ids, ["pi-ramp", "factor-2"]);
+    for c in &checks {
+        println!("{:<10} fell {} of {} met {}", c.id, c.fallen, c.runs, c.met());
+        assert_eq!(c.runs, settings.report_seeds.len());
+    }
+    let missed: Vec<&str> = checks.iter().filter(|c| !c.met()).map(|c| c.id.as_str()).collect();
+    assert_eq!(missed, DOCUMENTED_PROCEDURE_MISSES, "the README's list is stale");
+    // The ramped PI of the registry stays up on the same seeds: the ramp is what holds it.
+    let (runs, _) = calibrate::run_member(
+        &calibrated(),
+        &settings.report_seeds[..2],
+        settings.horizon,
+        true,
+        calibrate::ObserverGain::Fixed(calibrated::OBSERVER_GAIN),
+    )
+    .unwrap();
+    assert!(runs.iter().all(|r| r.j[2].is_some()), "the ramped PI fell");
+}
+
 #[test]
 fn tuning_the_observer_gain_lowers_its_j_by_about_a_fifth() {
     // README: at today's k = 1.5 the calibrated member's observer is within 10 % of the

@@ -37,7 +37,7 @@ use crate::runs::map_ordered;
 use crate::spec::{CompensatorSpec, ScenarioSpec};
 
 /// Version of the stored calibration's format.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// Without a consistent vector, the ensemble is the vectors with cost ≤ this × the best.
 pub const NEAR_BEST: f64 = 2.0;
 /// Largest budget (evaluations).
@@ -541,6 +541,9 @@ pub struct Calibration {
     /// The observer-drift check on the report seeds: `rms(F̂_obs − F̂)/rms(F̂)` with
     /// compensation off (met when ≥ 0.5).
     pub observer_drift: f64,
+    /// The other §7 observations checked on the report seeds but not in the cost
+    /// ([`procedure_checks`]).
+    pub checks: Vec<ProcedureCheck>,
     /// FNV-1a of every evaluated cost's bits, in order.
     pub fingerprint: String,
     /// [`reduced_fingerprint`] of this code (a test checks it is what the code produces).
@@ -640,6 +643,89 @@ pub fn observer_drift(
     };
     let v = map_ordered(seeds, parallel, one)?;
     Ok(evidence::mean_se(&v).map_or(f64::NAN, |m| m.0))
+}
+
+/// A §7 sentence about the thesis's procedure, checked by running the procedure without
+/// the measure the thesis took: met when the pendulum falls (SPEC §6) in at least half the runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProcedureCheck {
+    /// Identifier.
+    pub id: String,
+    /// The thesis's sentence (quoted) and the run that tests it.
+    pub observation: String,
+    /// Runs in which the pendulum fell.
+    pub fallen: usize,
+    /// Runs.
+    pub runs: usize,
+}
+
+impl ProcedureCheck {
+    /// The pendulum fell in at least half the runs.
+    #[must_use]
+    pub fn met(&self) -> bool {
+        self.runs > 0 && 2 * self.fallen >= self.runs
+    }
+}
+
+/// The §7 procedure checks of `member` on `seeds`:
+/// - `pi-ramp`: "To avoid instability the integration part is slowly ramped up" — the lab's
+///   PI with its full `Ki` from the start (no ramp);
+/// - `factor-2`: the state feedback "has to be scaled with a gain of 2 to be able to keep the
+///   pendulum upright" — no compensation with factor 1.
+///
+/// # Errors
+/// A lab scenario missing from the registry, or a failed design.
+pub fn procedure_checks(
+    member: &Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+) -> Result<Vec<ProcedureCheck>> {
+    type Variant = (&'static str, &'static str, &'static str, fn(&mut ScenarioSpec));
+    let variants: [Variant; 2] = [
+        (
+            "pi-ramp",
+            "lab-pi-pos",
+            "\"To avoid instability the integration part is slowly ramped up\": PI with its full Ki from t = 0 falls",
+            |s| {
+                if let CompensatorSpec::Pi { ramp_time, .. } = &mut s.compensator {
+                    *ramp_time = None;
+                }
+            },
+        ),
+        (
+            "factor-2",
+            "lab-none-pos",
+            "\"has to be scaled with a gain of 2 to be able to keep the pendulum upright\": no compensation with factor 1 falls",
+            |s| s.design.factor = 1.0,
+        ),
+    ];
+    let mut jobs = Vec::new();
+    for (_, id, _, change) in &variants {
+        for &seed in seeds {
+            let mut spec = crate::registry::find(id)?;
+            apply(member, &mut spec);
+            change(&mut spec);
+            spec.seed = crate::lab::SEED + seed;
+            spec.horizon = horizon;
+            spec.identification_horizon = horizon;
+            jobs.push(spec);
+        }
+    }
+    let fell = map_ordered(&jobs, parallel, |spec| {
+        crate::scenario::run(spec).map(|r| r.summary.j.is_none())
+    })?;
+    let n = seeds.len();
+    Ok(variants
+        .iter()
+        .zip(fell.chunks(n.max(1)))
+        .map(|((id, _, observation, _), f)| ProcedureCheck {
+            id: (*id).to_owned(),
+            observation: (*observation).to_owned(),
+            fallen: f.iter().filter(|&&x| x).count(),
+            runs: n,
+        })
+        .collect())
 }
 
 /// Runs the calibration of the [module docs](self); `progress` receives a line per stage.
@@ -781,6 +867,8 @@ pub fn calibrate(
         settings.horizon,
         parallel,
     )?;
+    let checks =
+        procedure_checks(&best.member, &settings.report_seeds, settings.horizon, parallel)?;
     Ok(Calibration {
         format_version: FORMAT_VERSION,
         family_version: FAMILY_VERSION,
@@ -796,6 +884,7 @@ pub fn calibrate(
         report: rep,
         held_out,
         observer_drift: drift,
+        checks,
         fingerprint: fp,
         fingerprint_reduced: String::new(),
     })
@@ -1058,6 +1147,23 @@ pub fn markdown(cal: &Calibration) -> String {
         "\nobserver drift (compensation off; met when ≥ 0.5): {:.3}\n",
         cal.observer_drift
     );
+    if !cal.checks.is_empty() {
+        s.push_str(
+            "| procedure check (not in the cost) | observation | fell | met (fell in at least half) |\n| --- | --- | --- | --- |\n",
+        );
+        for c in &cal.checks {
+            let _ = writeln!(
+                s,
+                "| `{}` | {} | {} of {} | {} |",
+                c.id,
+                c.observation,
+                c.fallen,
+                c.runs,
+                if c.met() { "met" } else { "**missed**" }
+            );
+        }
+        s.push('\n');
+    }
     s.push_str(
         "| held-out method | thesis J | predicted (mean ± s.e.) | error % |\n| --- | --- | --- | --- |\n",
     );
