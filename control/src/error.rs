@@ -20,6 +20,33 @@ impl fmt::Display for Equation {
     }
 }
 
+/// Which linear matrix equation a [`crate::lyapunov`] diagnostic refers to, in the form the
+/// solver works on (`X` the unknown; the public functions document their own sign
+/// conventions, which differ only in the sign of the right-hand side).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum MatrixEquation {
+    /// The continuous Lyapunov equation `AX + XAᵀ + Q = 0`.
+    ContinuousLyapunov,
+    /// The discrete Lyapunov (Stein) equation `AXAᵀ − X + Q = 0`.
+    DiscreteLyapunov,
+    /// The Sylvester equation `AX + XB = C`.
+    Sylvester,
+    /// The discrete Sylvester (Stein) equation `AXB − X + C = 0`.
+    Stein,
+}
+
+impl fmt::Display for MatrixEquation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::ContinuousLyapunov => "continuous Lyapunov equation AX + XAᵀ + Q = 0",
+            Self::DiscreteLyapunov => "discrete Lyapunov equation AXAᵀ − X + Q = 0",
+            Self::Sylvester => "Sylvester equation AX + XB = C",
+            Self::Stein => "Stein equation AXB − X + C = 0",
+        })
+    }
+}
+
 /// Why a Riccati solver concluded that there is no stabilising solution.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
@@ -210,6 +237,66 @@ pub enum ControlError {
     SingularDescriptor {
         /// Estimated reciprocal 1-norm condition number of `E`.
         rcond: f64,
+    },
+    /// A linear matrix equation is singular or nearly so: two eigenvalues `λ` of `A` and `μ`
+    /// of `B` (`Aᵀ` for the Lyapunov equations) have `λ + μ ≈ 0` (continuous) or `λμ ≈ 1`
+    /// (discrete), relative to the data's scale, so that the solution is not unique or
+    /// does not exist.
+    #[error(
+        "the {equation} is singular or nearly so: relative eigenvalue gap {gap:e} is at most \
+         the tolerance {tolerance:e}"
+    )]
+    SingularMatrixEquation {
+        /// Which equation.
+        equation: MatrixEquation,
+        /// The relative gap: `min |λᵢ + μⱼ| / (‖A‖_F + ‖B‖_F)` (continuous) or
+        /// `min |λᵢμⱼ − 1| / (1 + ‖A‖_F‖B‖_F)` (discrete); 0 when a pivot vanished or the
+        /// solution overflowed.
+        gap: f64,
+        /// The configured tolerance (`LyapunovOptions::singularity_tolerance`).
+        tolerance: f64,
+    },
+    /// The computed solution of a linear matrix equation failed its residual check.
+    #[error("the {equation}: relative residual {residual:e} exceeds the tolerance {tolerance:e}")]
+    MatrixEquationResidual {
+        /// Which equation.
+        equation: MatrixEquation,
+        /// The relative residual of the computed solution.
+        residual: f64,
+        /// The accepted relative residual (`LyapunovOptions::residual_tolerance`).
+        tolerance: f64,
+    },
+    /// A linear matrix equation is too large for the configured workspace bound; refused
+    /// before anything is allocated.
+    #[error(
+        "the {equation} with an {rows}×{cols} unknown needs about {required_bytes} bytes of \
+         workspace, more than the limit of {limit_bytes}"
+    )]
+    MatrixEquationTooLarge {
+        /// Which equation.
+        equation: MatrixEquation,
+        /// Rows of the unknown `X` (the order of `A`).
+        rows: usize,
+        /// Columns of the unknown `X` (the order of `B`).
+        cols: usize,
+        /// Estimated workspace in bytes.
+        required_bytes: usize,
+        /// The configured limit (`LyapunovOptions::max_workspace_bytes`).
+        limit_bytes: usize,
+    },
+    /// A Gramian was asked of a system matrix that is not asymptotically stable.
+    #[error(
+        "{name} is not asymptotically stable, so the Gramian does not exist (spectral bound \
+         {spectral_bound:e}: largest real part in continuous time, largest modulus in discrete \
+         time)"
+    )]
+    NotStable {
+        /// Name of the matrix.
+        name: &'static str,
+        /// Which Lyapunov equation the Gramian solves.
+        equation: MatrixEquation,
+        /// Largest real part (continuous) or largest modulus (discrete) of its eigenvalues.
+        spectral_bound: f64,
     },
     /// A controller received a non-finite measurement.
     #[error("measurement component {index} is not finite at t = {t}")]

@@ -110,7 +110,7 @@ pub mod controller;
 pub mod discretize;
 pub mod error;
 pub mod lq;
-mod lyapunov;
+pub mod lyapunov;
 pub mod riccati;
 pub mod weights;
 
@@ -121,7 +121,7 @@ pub use faer;
 /// re-exported so that users name the same version (`control::nalgebra::Matrix4`).
 pub use nalgebra;
 
-pub use error::{ControlError, Equation, NoSolutionReason};
+pub use error::{ControlError, Equation, MatrixEquation, NoSolutionReason};
 
 /// The README's examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -363,7 +363,7 @@ pub(crate) fn validate(
     Ok((n, m))
 }
 
-fn expect_shape(
+pub(crate) fn expect_shape(
     name: &'static str,
     mat: MatRef<'_, f64>,
     rows: usize,
@@ -382,7 +382,7 @@ fn expect_shape(
     }
 }
 
-fn expect_finite(name: &'static str, mat: MatRef<'_, f64>) -> Result<(), ControlError> {
+pub(crate) fn expect_finite(name: &'static str, mat: MatRef<'_, f64>) -> Result<(), ControlError> {
     for j in 0..mat.ncols() {
         for i in 0..mat.nrows() {
             if !mat[(i, j)].is_finite() {
