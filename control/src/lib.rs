@@ -8,6 +8,12 @@
 //!   problems with descriptor `E` and cross term `S` ([`riccati::solve_care`],
 //!   [`riccati::solve_dare`]); every answer is checked (relative residual ≤ 1e-10,
 //!   asymptotically stable closed loop) or an error.
+//! - [`lyapunov`]: Lyapunov, Stein and Sylvester equations for general coefficient
+//!   matrices by Bartels–Stewart on a real Schur form, O(n³): [`lyapunov::lyap`]
+//!   (`AX + XAᵀ + Q = 0`), [`lyapunov::dlyap`] (`AXAᵀ − X + Q = 0`), SciPy's conventions
+//!   ([`lyapunov::solve_continuous_lyapunov`]: `AX + XAᵀ = Q`), [`lyapunov::solve_sylvester`],
+//!   [`lyapunov::solve_stein`], and Gramians; checked (relative residual ≤ 1e-10), singular
+//!   equations refused.
 //! - [`lq`]: the nalgebra layer — [`lq::lqr`] / [`lq::dlqr`] for dynamic sizes and the
 //!   allocation-light static single-input fast path [`lq::lqr_static`] /
 //!   [`lq::dlqr_static`] (doubling on stack matrices, checked with the same residual and a
