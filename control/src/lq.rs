@@ -1,7 +1,8 @@
 //! LQ design on nalgebra matrices: the ergonomic layer used by the other crates.
 //!
 //! - [`lqr`] / [`dlqr`]: dynamic sizes, any number of inputs, solved by the faer reference
-//!   solvers of [`crate::riccati`].
+//!   solvers of [`crate::riccati`]; [`lqr_cross`] / [`dlqr_cross`] with a cross weight `N`
+//!   (python-control's `lqr(A, B, Q, R, N)`).
 //! - [`lqr_static`] / [`dlqr_static`]: static sizes and one input, for the small per-sample
 //!   designs of the controllers. They run the structure-preserving doubling algorithm on
 //!   stack matrices (for the continuous equation after a Cayley transform of the
@@ -151,6 +152,91 @@ pub fn dlqr_with(
 ) -> Result<LqDesign, ControlError> {
     let (a, b, q, r) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r));
     riccati::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), options).map(from_solution)
+}
+
+/// Continuous LQ design with a cross term (python-control's `lqr(A, B, Q, R, N)`): the
+/// cost `∫ xᵀQx + 2xᵀNu + uᵀRu dt`, the stabilising solution of
+/// `AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0` and `L = R⁻¹(BᵀS + Nᵀ)`, `N` n × m.
+/// Delegates to [`riccati::solve_care`] with [`riccati::RiccatiProblem::with_cross`], so `Q`
+/// may be indefinite as long as a stabilising solution exists (for a proper LQ problem
+/// the joint weight `[[Q, N], [Nᵀ, R]]` is positive semidefinite and `R ≻ 0`).
+///
+/// # Errors
+/// See [`riccati::solve_care`] (`N` must be n × m and finite; errors name it `"S"`, the
+/// cross term's name in [`crate::riccati`]).
+///
+/// # Example
+/// ```
+/// use control::lq::lqr_cross;
+/// use nalgebra::DMatrix;
+/// // a = 0, b = q = r = 1, n = 1/2: −(s + 1/2)² + 1 = 0 gives s = 1/2, L = s + n = 1.
+/// let one = DMatrix::from_element(1, 1, 1.0);
+/// let d = lqr_cross(&DMatrix::zeros(1, 1), &one, &one, &one, &DMatrix::from_element(1, 1, 0.5))?;
+/// assert!((d.s[(0, 0)] - 0.5).abs() < 1e-12 && (d.gain[(0, 0)] - 1.0).abs() < 1e-12);
+/// # Ok::<(), control::ControlError>(())
+/// ```
+pub fn lqr_cross(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    n: &DMatrix<f64>,
+) -> Result<LqDesign, ControlError> {
+    lqr_cross_with(a, b, q, r, n, &RiccatiOptions::default())
+}
+
+/// [`lqr_cross`] with explicit solver options.
+///
+/// # Errors
+/// See [`riccati::solve_care`].
+pub fn lqr_cross_with(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    n: &DMatrix<f64>,
+    options: &RiccatiOptions,
+) -> Result<LqDesign, ControlError> {
+    let (a, b, q, r, n) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r), to_faer(n));
+    let problem = riccati::RiccatiProblem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .with_cross(n.as_ref());
+    riccati::solve_care(&problem, options).map(from_solution)
+}
+
+/// Discrete LQ design with a cross term (python-control's `dlqr(A, B, Q, R, N)`): the cost
+/// `Σ xₖᵀQxₖ + 2xₖᵀNuₖ + uₖᵀRuₖ`, the stabilising solution of
+/// `S = AᵀSA − (AᵀSB + N)(R + BᵀSB)⁻¹(BᵀSA + Nᵀ) + Q` and
+/// `L = (R + BᵀSB)⁻¹(BᵀSA + Nᵀ)`. Delegates to [`riccati::solve_dare`] with
+/// [`riccati::RiccatiProblem::with_cross`].
+///
+/// # Errors
+/// See [`riccati::solve_dare`] (`N` must be n × m and finite; errors name it `"S"`).
+pub fn dlqr_cross(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    n: &DMatrix<f64>,
+) -> Result<LqDesign, ControlError> {
+    dlqr_cross_with(a, b, q, r, n, &RiccatiOptions::default())
+}
+
+/// [`dlqr_cross`] with explicit solver options.
+///
+/// # Errors
+/// See [`riccati::solve_dare`].
+pub fn dlqr_cross_with(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    n: &DMatrix<f64>,
+    options: &RiccatiOptions,
+) -> Result<LqDesign, ControlError> {
+    let (a, b, q, r, n) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r), to_faer(n));
+    let problem = riccati::RiccatiProblem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .with_cross(n.as_ref());
+    riccati::solve_dare(&problem, options).map(from_solution)
 }
 
 /// Static-size continuous LQ design with one input: `(A, b, Q, r)` as in [`lqr`].
