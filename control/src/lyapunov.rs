@@ -284,8 +284,9 @@ pub fn solve_stein(
 /// `AW + WAᵀ + BBᵀ = 0`, `W = ∫₀^∞ e^{At}BBᵀe^{Aᵀt}dt ⪰ 0` (MATLAB's `gram(sys, 'c')`).
 ///
 /// # Errors
-/// [`ControlError::NotStable`] if `A` is not Hurwitz (spectral abscissa ≥ 0); `B` must
-/// have n rows; otherwise as [`lyap`].
+/// [`ControlError::NotStable`] if `A` is not Hurwitz (spectral abscissa ≥ 0, or so close
+/// to 0 that the equation is singular by [`LyapunovOptions::singularity_tolerance`]); `B`
+/// must have n rows; otherwise as [`lyap`].
 ///
 /// # Example
 /// ```
@@ -322,8 +323,8 @@ pub fn observability_gramian(
 /// `A`: `AWAᵀ − W + BBᵀ = 0`, `W = Σₖ AᵏBBᵀ(Aᵀ)ᵏ ⪰ 0`.
 ///
 /// # Errors
-/// [`ControlError::NotStable`] if `A` is not Schur-stable (spectral radius ≥ 1); otherwise
-/// as [`controllability_gramian`].
+/// [`ControlError::NotStable`] if `A` is not Schur-stable (spectral radius ≥ 1, or so
+/// close to 1 that the equation is singular); otherwise as [`controllability_gramian`].
 pub fn discrete_controllability_gramian(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -373,21 +374,52 @@ fn gramian(
     };
     // Exactly symmetric `Q`, so that `X` is too.
     let q = Mat::from_fn(n, n, |i, j| if i <= j { q[(i, j)] } else { q[(j, i)] });
-    let (solution, eigenvalues) = solve(equation, a_eff.as_ref(), None, q.as_ref(), true, options)?;
-    let spectral_bound = if equation == MatrixEquation::DiscreteLyapunov {
-        eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max)
-    } else {
-        eigenvalues.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
-    };
-    let stable = if equation == MatrixEquation::DiscreteLyapunov {
-        spectral_bound < 1.0
-    } else {
-        spectral_bound < 0.0
-    };
-    if n > 0 && !stable {
+    let (solution, eigenvalues) =
+        match solve(equation, a_eff.as_ref(), None, q.as_ref(), true, options) {
+            Ok(found) => found,
+            // Eigenvalues on (or near) the stability boundary make the equation singular;
+            // report the instability when that is the cause.
+            Err(err @ ControlError::SingularMatrixEquation { .. }) => {
+                let eigenvalues =
+                    a.eigenvalues().map_err(|_| ControlError::EigenvalueFailure { name: "A" })?;
+                let spectral_bound = spectral_bound(equation, &eigenvalues);
+                // Within the singularity tolerance of the boundary, by the gap's own measure
+                // (λ + λ̄ = 2 Re λ, λλ̄ = |λ|²).
+                let (tol, a_norm) = (options.singularity_tolerance, a.norm_l2());
+                let near_boundary = if equation == MatrixEquation::DiscreteLyapunov {
+                    spectral_bound * spectral_bound >= 1.0 - tol * (1.0 + a_norm * a_norm)
+                } else {
+                    spectral_bound >= -tol * a_norm
+                };
+                if near_boundary || !is_stable(equation, spectral_bound) {
+                    return Err(ControlError::NotStable { name: "A", equation, spectral_bound });
+                }
+                return Err(err);
+            }
+            Err(err) => return Err(err),
+        };
+    let spectral_bound = spectral_bound(equation, &eigenvalues);
+    if n > 0 && !is_stable(equation, spectral_bound) {
         return Err(ControlError::NotStable { name: "A", equation, spectral_bound });
     }
     Ok(solution)
+}
+
+/// Largest modulus (discrete) or real part (continuous) of the eigenvalues.
+fn spectral_bound(equation: MatrixEquation, eigenvalues: &[c64]) -> f64 {
+    if equation == MatrixEquation::DiscreteLyapunov {
+        eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max)
+    } else {
+        eigenvalues.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+fn is_stable(equation: MatrixEquation, spectral_bound: f64) -> bool {
+    if equation == MatrixEquation::DiscreteLyapunov {
+        spectral_bound < 1.0
+    } else {
+        spectral_bound < 0.0
+    }
 }
 
 fn check_size(

@@ -441,6 +441,23 @@ fn gramians() {
         matches!(err, ControlError::NotStable { spectral_bound, .. } if (spectral_bound - 3.0).abs() < 1e-14),
         "{err}"
     );
+    // Eigenvalues on the boundary (±i, or a zero mode; e^{±iθ} in discrete time) make the
+    // equation singular; the Gramian reports the instability.
+    for a in [rows(&[[0.0, 1.0], [-1.0, 0.0]]), rows(&[[0.0, 1.0], [0.0, -1.0]])] {
+        let err = controllability_gramian(a.as_ref(), b2.as_ref(), &opts()).unwrap_err();
+        assert!(
+            matches!(err, ControlError::NotStable { spectral_bound, .. } if spectral_bound.abs() < 1e-14),
+            "{err}"
+        );
+        let err = observability_gramian(a.as_ref(), b2.transpose(), &opts()).unwrap_err();
+        assert!(matches!(err, ControlError::NotStable { .. }), "{err}");
+    }
+    let rot = rows(&[[0.6, -0.8], [0.8, 0.6]]);
+    let err = discrete_controllability_gramian(rot.as_ref(), b2.as_ref(), &opts()).unwrap_err();
+    assert!(
+        matches!(err, ControlError::NotStable { spectral_bound, .. } if (spectral_bound - 1.0).abs() < 1e-14),
+        "{err}"
+    );
     // Shapes: B needs n rows, C n columns.
     let err = controllability_gramian(a.as_ref(), c.as_ref(), &opts()).unwrap_err();
     assert!(matches!(err, ControlError::DimensionMismatch { name: "B", .. }), "{err}");
