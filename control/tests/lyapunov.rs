@@ -391,6 +391,44 @@ fn cyclic_permutation_and_other_hard_schur_inputs() {
     assert!(min_eigenvalue(x.x.as_ref()) > 0.0);
 }
 
+/// A deterministic pseudo-random n × m matrix in [−1, 1] (64-bit LCG).
+fn lcg_matrix(n: usize, m: usize, seed: u64) -> Mat<f64> {
+    let mut state = seed;
+    Mat::from_fn(n, m, |_, _| {
+        state =
+            state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    })
+}
+
+#[test]
+fn larger_general_problems() {
+    // Dense A with unstable modes, many 2 × 2 Schur blocks; symmetric and general Q.
+    for (n, seed) in [(60, 1u64), (120, 2)] {
+        let a = lcg_matrix(n, n, seed);
+        let g = lcg_matrix(n, n, seed + 100);
+        let q = &g + g.transpose();
+        let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+        assert!(lyap_residual(a.as_ref(), x.x.as_ref(), q.as_ref()) < 1e-13, "n = {n}");
+        assert!(is_exactly_symmetric(x.x.as_ref()));
+        let x = lyap(a.as_ref(), g.as_ref(), &opts()).unwrap();
+        assert!(lyap_residual(a.as_ref(), x.x.as_ref(), g.as_ref()) < 1e-13, "n = {n}");
+        let ad = &a * faer::Scale(1.2 / (n as f64).sqrt());
+        let x = dlyap(ad.as_ref(), q.as_ref(), &opts()).unwrap();
+        assert!(dlyap_residual(ad.as_ref(), x.x.as_ref(), q.as_ref()) < 1e-13, "n = {n}");
+        assert!(is_exactly_symmetric(x.x.as_ref()));
+    }
+    // Sylvester / Stein with different orders.
+    let (a, b, c) = (lcg_matrix(40, 40, 7), lcg_matrix(25, 25, 8), lcg_matrix(40, 25, 9));
+    let x = solve_sylvester(a.as_ref(), b.as_ref(), c.as_ref(), &opts()).unwrap();
+    let r = &a * &x.x + &x.x * &b - &c;
+    assert!(r.norm_l2() < 1e-13 * ((a.norm_l2() + b.norm_l2()) * x.x.norm_l2() + c.norm_l2()));
+    let (a4, b4) = (&a * faer::Scale(0.25), &b * faer::Scale(0.3));
+    let x = solve_stein(a4.as_ref(), b4.as_ref(), c.as_ref(), &opts()).unwrap();
+    let r = &a4 * &x.x * &b4 - &x.x + &c;
+    assert!(r.norm_l2() < 1e-13 * (x.x.norm_l2() + c.norm_l2()));
+}
+
 // ----------------------------------------------------------------------------------------
 // Gramians
 // ----------------------------------------------------------------------------------------
