@@ -485,18 +485,20 @@ fn real_schur(m: &DMatrix<f64>, name: &'static str) -> Result<RealSchur, Control
                 // Not quasi-triangular: two consecutive non-zero subdiagonal entries.
                 return Err(ControlError::EigenvalueFailure { name });
             }
-            let (p, q, r, s) = (t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]);
+            // Eigenvalues of the block, scaled by its largest entry against overflow.
+            let block = [t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]];
+            let scale = block.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
+            let [p, q, r, s] = block.map(|v| v / scale);
             let half_trace = 0.5 * (p + s);
             let half_diff = 0.5 * (p - s);
             let disc = half_diff * half_diff + q * r;
+            let root = disc.abs().sqrt();
             if disc >= 0.0 {
-                let root = disc.sqrt();
-                eigenvalues.push(c64::new(half_trace + root, 0.0));
-                eigenvalues.push(c64::new(half_trace - root, 0.0));
+                eigenvalues.push(c64::new(scale * (half_trace + root), 0.0));
+                eigenvalues.push(c64::new(scale * (half_trace - root), 0.0));
             } else {
-                let root = (-disc).sqrt();
-                eigenvalues.push(c64::new(half_trace, root));
-                eigenvalues.push(c64::new(half_trace, -root));
+                eigenvalues.push(c64::new(scale * half_trace, scale * root));
+                eigenvalues.push(c64::new(scale * half_trace, -scale * root));
             }
             blocks.push((i, 2));
             i += 2;
@@ -576,8 +578,8 @@ fn solve(
         None => schur_a.transposed(),
     };
 
-    let a_norm = a_na.norm();
-    let b_norm = b_na.as_ref().map_or(a_norm, DMatrix::norm);
+    let a_norm = frobenius(&a_na);
+    let b_norm = b_na.as_ref().map_or(a_norm, frobenius);
     let gap = eigenvalue_gap(discrete, &schur_a.eigenvalues, &schur_b.eigenvalues, a_norm, b_norm);
     let singular = |gap: f64| ControlError::SingularMatrixEquation {
         equation,
@@ -654,15 +656,25 @@ fn relative_residual(
         Some(b) => x * b,
         None => x * a.transpose(),
     };
-    let a_norm = a.norm();
-    let b_norm = b.map_or(a_norm, DMatrix::norm);
-    let (x_norm, c_norm) = (x.norm(), c.norm());
+    let a_norm = frobenius(a);
+    let b_norm = b.map_or(a_norm, frobenius);
+    let (x_norm, c_norm) = (frobenius(x), frobenius(c));
     let (res, denom) = if discrete {
-        ((a * x_b - x - c).norm(), a_norm * x_norm * b_norm + x_norm + c_norm)
+        (frobenius(&(a * x_b - x - c)), a_norm * x_norm * b_norm + x_norm + c_norm)
     } else {
-        ((a * x + x_b - c).norm(), (a_norm + b_norm) * x_norm + c_norm)
+        (frobenius(&(a * x + x_b - c)), (a_norm + b_norm) * x_norm + c_norm)
     };
     if res == 0.0 { 0.0 } else { res / denom }
+}
+
+/// Frobenius norm without overflow or underflow of the squares (scaled by the largest
+/// entry).
+fn frobenius(m: &DMatrix<f64>) -> f64 {
+    let scale = m.amax();
+    if scale == 0.0 || !scale.is_finite() {
+        return scale;
+    }
+    scale * m.iter().map(|v| (v / scale) * (v / scale)).sum::<f64>().sqrt()
 }
 
 /// `y ← y + alpha·x` on slices of equal length.

@@ -429,6 +429,37 @@ fn larger_general_problems() {
     assert!(r.norm_l2() < 1e-13 * (x.x.norm_l2() + c.norm_l2()));
 }
 
+#[test]
+fn extreme_scales() {
+    // lyap(cA, Q) = X/c and lyap(A, cQ) = cX: no overflow of the norms' squares.
+    let a = rows(&[[0.5, 1.0, 0.0], [-1.0, -1.0, 2.0], [0.0, 0.3, -2.0]]);
+    let q = rows(&[[2.0, 0.1, 0.0], [0.1, 0.5, 0.0], [0.0, 0.0, 1.0]]);
+    let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+    for c in [1e200, 1e-200, 1e150, 1e-150] {
+        let ac = &a * faer::Scale(c);
+        let xc = lyap(ac.as_ref(), q.as_ref(), &opts()).unwrap();
+        let expected = &x.x * faer::Scale(1.0 / c);
+        assert!(
+            max_abs_diff(xc.x.as_ref(), expected.as_ref()) < 1e-13 * expected.norm_max(),
+            "c = {c:e}"
+        );
+        assert!(
+            xc.residual < 1e-14 && (xc.eigenvalue_gap - x.eigenvalue_gap).abs() < 1e-12,
+            "{c:e}: {:e} {:e} {:e}",
+            xc.residual,
+            xc.eigenvalue_gap,
+            x.eigenvalue_gap
+        );
+        let qc = &q * faer::Scale(c);
+        let xq = lyap(a.as_ref(), qc.as_ref(), &opts()).unwrap();
+        let expected = &x.x * faer::Scale(c);
+        assert!(
+            max_abs_diff(xq.x.as_ref(), expected.as_ref()) < 1e-13 * expected.norm_max(),
+            "c = {c:e}"
+        );
+    }
+}
+
 // ----------------------------------------------------------------------------------------
 // Gramians
 // ----------------------------------------------------------------------------------------
