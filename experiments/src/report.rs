@@ -304,8 +304,12 @@ pub fn write_results(dir: &Path, results: &[ScenarioResult], figures: bool) -> R
 }
 
 fn format_j(s: &ScenarioSummary) -> String {
+    format_j_to(s, 4)
+}
+
+fn format_j_to(s: &ScenarioSummary, digits: usize) -> String {
     match (s.status, s.j) {
-        (Status::Ok, Some(j)) => format!("{j:.4}"),
+        (Status::Ok, Some(j)) => format!("{j:.digits$}"),
         _ => format!("diverged at {:.3} s", s.diverged_at.unwrap_or(f64::NAN)),
     }
 }
@@ -532,6 +536,23 @@ pub fn lab_seeds_markdown(
     for sentence in comparison_sentences(&means) {
         let _ = writeln!(md, "- Mean over the seeds: {sentence}");
     }
+    let spread: Vec<String> = rep
+        .j
+        .iter()
+        .filter(|m| m.mean.is_finite() && m.se.is_finite() && m.mean != 0.0)
+        .map(|m| {
+            #[allow(clippy::cast_precision_loss)] // A seed count.
+            let sd = m.se * (seeds as f64).sqrt();
+            format!("{} {:.0} %", m.method, 100.0 * sd / m.mean)
+        })
+        .collect();
+    if !spread.is_empty() {
+        let _ = writeln!(
+            md,
+            "- Spread of a single run: the standard deviation of one run's J between these seeds (s.e. × √{seeds}), relative to the mean: {}.",
+            spread.join(", ")
+        );
+    }
     let missed: Vec<&str> = rep.evidence.iter().filter(|i| !i.met).map(|i| i.id.as_str()).collect();
     let _ = writeln!(
         md,
@@ -592,7 +613,7 @@ pub fn report_markdown(
     let _ = writeln!(md, "{}", lab_assumptions());
     let _ = writeln!(
         md,
-        "Single runs (noise seed {}); the lab's position-mode J moves by about ±2 % with rounding-level changes and between noise seeds, so differences of a few percent are not significant (the study below reports means with standard errors over seeds).\n",
+        "Single runs (noise seed {}), J to two decimals: one run of this stick-slip loop under quantised, noisy sensors is one draw, and its J moves with rounding-level changes of the numerics; the spread between noise seeds is stated under the table of means below, and only means over seeds are compared.\n",
         crate::lab::SEED
     );
     let _ = writeln!(
@@ -647,23 +668,34 @@ enum TableKind {
     Lab(Option<f64>),
 }
 
-fn split(r: Option<&ScenarioResult>) -> String {
+fn split(r: Option<&ScenarioResult>, digits: usize) -> String {
     match r.map(|r| (r.summary.j_state, r.summary.j_control)) {
-        Some((Some(x), Some(u))) => format!("{x:.4} / {u:.4}"),
+        Some((Some(x), Some(u))) => format!("{x:.digits$} / {u:.digits$}"),
         _ => "-".to_owned(),
     }
 }
 
 /// `ours − thesis` as `+0.012 (+1.0 %)`.
 pub fn deviation(ours: f64, thesis: f64) -> String {
+    deviation_to(ours, thesis, 3)
+}
+
+/// [`deviation`] to `digits` decimals (the percent to `digits − 2`).
+pub fn deviation_to(ours: f64, thesis: f64, digits: usize) -> String {
     let d = ours - thesis;
-    format!("{d:+.3} ({:+.1} %)", 100.0 * d / thesis)
+    let pct_digits = digits.saturating_sub(2);
+    format!("{d:+.digits$} ({:+.pct_digits$} %)", 100.0 * d / thesis)
 }
 
 fn row(md: &mut String, results: &[ScenarioResult], stem: &str, table: &TableKind) {
     let pos = find(results, &format!("{stem}-pos"));
     let vel = find(results, &format!("{stem}-vel"));
-    let j = |r: Option<&ScenarioResult>| r.map_or("-".to_owned(), |r| format_j(&r.summary));
+    let digits = match table {
+        TableKind::Simulation => 4,
+        TableKind::Lab(_) => SINGLE_RUN_DIGITS,
+    };
+    let j =
+        |r: Option<&ScenarioResult>| r.map_or("-".to_owned(), |r| format_j_to(&r.summary, digits));
     let ident = pos
         .map(|r| {
             r.summary
@@ -680,14 +712,14 @@ fn row(md: &mut String, results: &[ScenarioResult], stem: &str, table: &TableKin
                 md,
                 "| {stem} | {} | {} | {} | {} | {ident} |",
                 j(pos),
-                split(pos),
+                split(pos, digits),
                 j(vel),
-                split(vel)
+                split(vel, digits)
             );
         }
         TableKind::Lab(t) => {
             let dev = match (t, pos.and_then(|r| r.summary.j)) {
-                (Some(t), Some(ours)) => deviation(ours, *t),
+                (Some(t), Some(ours)) => deviation_to(ours, *t, digits),
                 _ => "-".to_owned(),
             };
             let t = t.map_or("-".to_owned(), |t| format!("{t:.3}"));
@@ -695,7 +727,7 @@ fn row(md: &mut String, results: &[ScenarioResult], stem: &str, table: &TableKin
                 md,
                 "| {stem} | {t} | {} | {dev} | {} | {} | {ident} |",
                 j(pos),
-                split(pos),
+                split(pos, digits),
                 j(vel)
             );
         }
@@ -749,17 +781,30 @@ pub fn lab_comparison(results: &[ScenarioResult]) -> Vec<String> {
             find(results, &format!("{stem}-pos")).and_then(|r| r.summary.j).map(|j| (*stem, *t, j))
         })
         .collect();
-    comparison_sentences(&ours)
+    comparison_sentences_to(&ours, SINGLE_RUN_DIGITS)
 }
 
-/// The sentences of [`lab_comparison`] for `(stem, thesis J, our J)` triples.
+/// Decimals of a single lab run's `J` in the report: its spread between noise seeds is a few
+/// percent (stated in the report, from the report seeds).
+pub const SINGLE_RUN_DIGITS: usize = 2;
+
+/// The sentences of [`lab_comparison`] for `(stem, thesis J, our J)` triples, our `J` to
+/// three decimals (means over seeds).
 pub fn comparison_sentences(ours: &[(&str, f64, f64)]) -> Vec<String> {
+    comparison_sentences_to(ours, 3)
+}
+
+/// [`comparison_sentences`] with our `J` to `digits` decimals and the deviation to
+/// `digits − 2` decimals of a percent: a single noisy run (a few percent between seeds) gets
+/// two decimals and whole percents, not four digits it does not have.
+pub fn comparison_sentences_to(ours: &[(&str, f64, f64)], digits: usize) -> Vec<String> {
     let mut out = Vec::new();
+    let pct_digits = digits.saturating_sub(2);
     for &(stem, t, j) in ours {
         let rel = (j - t) / t;
         let verdict = if rel.abs() <= 0.2 { "within" } else { "outside" };
         out.push(format!(
-            "`{stem}-pos`: J = {j:.3} against the thesis's {t:.3}, {} by {:.1} %, {verdict} a ±20 % band.",
+            "`{stem}-pos`: J = {j:.digits$} against the thesis's {t:.3}, {} by {:.pct_digits$} %, {verdict} a ±20 % band.",
             if j > t { "higher" } else { "lower" },
             100.0 * rel.abs()
         ));
@@ -867,6 +912,39 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lab::calibrate::{MethodJ, ProcedureCheck, Report};
+
+    #[test]
+    fn lab_seeds_markdown_states_the_single_run_spread_and_the_checks() {
+        let row = |method: &str, mean: f64, se: f64| MethodJ {
+            method: method.to_owned(),
+            thesis: 1.0,
+            mean,
+            se,
+            deviation: mean - 1.0,
+            deviation_pct: 100.0 * (mean - 1.0),
+        };
+        let rep = Report {
+            j: vec![row("lab-none", 1.0, 0.05), row("lab-static", 0.5, 0.1)],
+            pairs_in_order: 1,
+            evidence: Vec::new(),
+        };
+        let check = ProcedureCheck {
+            id: "pi-ramp".into(),
+            observation: "ramped".into(),
+            fallen: 3,
+            runs: 4,
+        };
+        let md = lab_seeds_markdown(&rep, &[check], 30.0, 4);
+        // sd = se × √4: 0.1 of 1.0 and 0.2 of 0.5.
+        assert!(md.contains("relative to the mean: lab-none 10 %, lab-static 40 %."), "{md}");
+        assert!(
+            md.contains(
+                "`pi-ramp` (not in the calibration's cost): ramped: fell in 3 of 4 runs, met."
+            ),
+            "{md}"
+        );
+    }
 
     #[test]
     fn comparison_sentences_follow_the_numbers() {
@@ -879,5 +957,8 @@ mod tests {
         assert!(s[2].starts_with("0 of the 1 pair") && s[2].contains("a vs b"), "{}", s[2]);
         assert_eq!(deviation(1.267, 1.255), "+0.012 (+1.0 %)");
         assert_eq!(deviation(0.351, 0.934), "-0.583 (-62.4 %)");
+        assert_eq!(deviation_to(1.3945, 1.255, 2), "+0.14 (+11 %)");
+        let s = comparison_sentences_to(&[("a", 1.255, 1.3945)], 2);
+        assert!(s[0].contains("J = 1.39 against the thesis's 1.255, higher by 11 %"), "{}", s[0]);
     }
 }

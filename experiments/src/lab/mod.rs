@@ -36,8 +36,10 @@
 //! noise, true velocities) is the family's `today` point and the first point of the scan;
 //! `tests/scenarios.rs` keeps its old calibration check.
 //!
-//! The lab's position-mode `J` moves by about ±2 % with rounding-level changes (stick-slip
-//! under quantised sensors), so every statistic is a mean over noise seeds: the calibration
+//! The lab's position-mode `J` moves with rounding-level changes and between noise seeds
+//! (stick-slip under quantised sensors: about ±2 % on today's member; on the calibrated one
+//! a single run's spread between seeds is 3–6 %, 31 % for the static map, as `report.md`
+//! states), so every statistic is a mean over noise seeds: the calibration
 //! uses 4 seeds and reports on 8 others (experiments README, virtual lab).
 
 pub mod calibrate;

@@ -406,7 +406,7 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     if d.noise_levels.contains(&0.0) {
         let _ = writeln!(
             md,
-            "The seed drives only the velocity noise: in cells with noise × 0 every seed runs the same, so their intervals have zero width and say nothing about the lab's rounding-level sensitivity (about ±2 % of J, see the lab section); read differences there against that, not against the interval.\n"
+            "The seed drives only the velocity noise: in cells with noise × 0 every seed runs the same, so their intervals have zero width and say nothing about the lab's rounding-level sensitivity (a few percent of J: the lab section states each method's spread between seeds); read differences there against that, not against the interval.\n"
         );
     }
     let _ =
