@@ -197,10 +197,7 @@ pub fn lqr_cross_with(
     n: &DMatrix<f64>,
     options: &RiccatiOptions,
 ) -> Result<LqDesign, ControlError> {
-    let (a, b, q, r, n) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r), to_faer(n));
-    let problem = riccati::RiccatiProblem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
-        .with_cross(n.as_ref());
-    riccati::solve_care(&problem, options).map(from_solution)
+    cross_design(a, b, q, r, n, options, riccati::solve_care)
 }
 
 /// Discrete LQ design with a cross term (python-control's `dlqr(A, B, Q, R, N)`): the cost
@@ -233,10 +230,26 @@ pub fn dlqr_cross_with(
     n: &DMatrix<f64>,
     options: &RiccatiOptions,
 ) -> Result<LqDesign, ControlError> {
+    cross_design(a, b, q, r, n, options, riccati::solve_dare)
+}
+
+type RiccatiSolve =
+    fn(&riccati::RiccatiProblem<'_>, &RiccatiOptions) -> Result<RiccatiSolution, ControlError>;
+
+/// A design with cross term `n` by `solve` ([`riccati::solve_care`] or [`riccati::solve_dare`]).
+fn cross_design(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    n: &DMatrix<f64>,
+    options: &RiccatiOptions,
+    solve: RiccatiSolve,
+) -> Result<LqDesign, ControlError> {
     let (a, b, q, r, n) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r), to_faer(n));
     let problem = riccati::RiccatiProblem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
         .with_cross(n.as_ref());
-    riccati::solve_dare(&problem, options).map(from_solution)
+    solve(&problem, options).map(from_solution)
 }
 
 /// Static-size continuous LQ design with one input: `(A, b, Q, r)` as in [`lqr`].
