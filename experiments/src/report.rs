@@ -562,11 +562,20 @@ pub fn lab_seeds_markdown(
     for c in checks {
         let _ = writeln!(
             md,
-            "- §7 procedure check `{}` (not in the calibration's cost): {}: fell in {} of {} runs, {}.",
+            "- §7 check `{}` (not in the calibration's cost): {}: expected to {}; fell in {} of {} runs{}: {}.",
             c.id,
             c.observation,
+            match c.expectation {
+                crate::lab::calibrate::Expectation::Falls => "fall in at least half the runs",
+                crate::lab::calibrate::Expectation::StaysUp => "stay up in every run",
+            },
             c.fallen,
             c.runs,
+            if c.fallen_by_method.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", c.fallen_by_method.join(", "))
+            },
             if c.met() { "met" } else { "missed" }
         );
     }
@@ -932,15 +941,17 @@ mod tests {
         let check = ProcedureCheck {
             id: "pi-ramp".into(),
             observation: "ramped".into(),
+            expectation: crate::lab::calibrate::Expectation::Falls,
             fallen: 3,
             runs: 4,
+            fallen_by_method: vec!["lab-pi-pos 3 of 4".into()],
         };
         let md = lab_seeds_markdown(&rep, &[check], 30.0, 4);
         // sd = se × √4: 0.1 of 1.0 and 0.2 of 0.5.
         assert!(md.contains("relative to the mean: lab-none 10 %, lab-static 40 %."), "{md}");
         assert!(
             md.contains(
-                "`pi-ramp` (not in the calibration's cost): ramped: fell in 3 of 4 runs, met."
+                "`pi-ramp` (not in the calibration's cost): ramped: expected to fall in at least half the runs; fell in 3 of 4 runs (lab-pi-pos 3 of 4): met."
             ),
             "{md}"
         );

@@ -96,7 +96,7 @@ fn evidence_on_the_report_seeds_is_as_stored_and_documented() {
 }
 
 /// The §7 procedure checks the calibrated lab misses, as the experiments README states them.
-const DOCUMENTED_PROCEDURE_MISSES: &[&str] = &["factor-2"];
+const DOCUMENTED_PROCEDURE_MISSES: &[&str] = &["factor-2", "velocity-upright"];
 
 #[test]
 fn procedure_checks_on_the_report_seeds_are_as_stored_and_documented() {
@@ -109,10 +109,11 @@ fn procedure_checks_on_the_report_seeds_are_as_stored_and_documented() {
         serde_json::from_value(v["checks"].clone()).unwrap();
     assert_eq!(checks, stored_checks);
     let ids: Vec<&str> = checks.iter().map(|c| c.id.as_str()).collect();
-    assert_eq!(ids, ["pi-ramp", "factor-2"]);
+    assert_eq!(ids, ["pi-ramp", "factor-2", "velocity-upright"]);
     for c in &checks {
         println!("{:<10} fell {} of {} met {}", c.id, c.fallen, c.runs, c.met());
-        assert_eq!(c.runs, settings.report_seeds.len());
+        let methods = if c.id == "velocity-upright" { 5 } else { 1 };
+        assert_eq!(c.runs, methods * settings.report_seeds.len());
     }
     let missed: Vec<&str> = checks.iter().filter(|c| !c.met()).map(|c| c.id.as_str()).collect();
     assert_eq!(missed, DOCUMENTED_PROCEDURE_MISSES, "the README's list is stale");

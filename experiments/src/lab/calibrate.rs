@@ -37,7 +37,7 @@ use crate::runs::map_ordered;
 use crate::spec::{CompensatorSpec, ScenarioSpec};
 
 /// Version of the stored calibration's format.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 /// Without a consistent vector, the ensemble is the vectors with cost ≤ this × the best.
 pub const NEAR_BEST: f64 = 2.0;
 /// Largest budget (evaluations).
@@ -645,33 +645,64 @@ pub fn observer_drift(
     Ok(evidence::mean_se(&v).map_or(f64::NAN, |m| m.0))
 }
 
-/// A §7 sentence about the thesis's procedure, checked by running the procedure without
-/// the measure the thesis took: met when the pendulum falls (SPEC §6) in at least half the runs.
+/// A §7 statement about the thesis's rig runs, checked by running the lab as the statement
+/// describes: met when the pendulum falls (SPEC §6) in at least half the runs, for a
+/// statement that a measure the thesis took was needed ([`Expectation::Falls`]), or in none,
+/// for runs the thesis shows ([`Expectation::StaysUp`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProcedureCheck {
     /// Identifier.
     pub id: String,
     /// The thesis's sentence (quoted) and the run that tests it.
     pub observation: String,
+    /// What the thesis's statement implies for these runs.
+    pub expectation: Expectation,
     /// Runs in which the pendulum fell.
     pub fallen: usize,
     /// Runs.
     pub runs: usize,
+    /// The methods with at least one fall, as `"method d of n"`.
+    pub fallen_by_method: Vec<String>,
+}
+
+/// What a [`ProcedureCheck`]'s runs should do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Expectation {
+    /// The pendulum falls in at least half the runs (the measure was needed).
+    Falls,
+    /// The pendulum stays up in every run (the thesis shows such runs).
+    StaysUp,
 }
 
 impl ProcedureCheck {
-    /// The pendulum fell in at least half the runs.
+    /// Whether the runs did what the statement implies.
     #[must_use]
     pub fn met(&self) -> bool {
-        self.runs > 0 && 2 * self.fallen >= self.runs
+        match self.expectation {
+            Expectation::Falls => self.runs > 0 && 2 * self.fallen >= self.runs,
+            Expectation::StaysUp => self.runs > 0 && self.fallen == 0,
+        }
     }
 }
 
-/// The §7 procedure checks of `member` on `seeds`:
+/// One check of [`procedure_checks`]: its id, the quoted statement, what it implies, and
+/// the registry scenarios it runs, each changed by a function of the spec.
+struct CheckDef {
+    id: &'static str,
+    observation: &'static str,
+    expectation: Expectation,
+    scenarios: &'static [&'static str],
+    change: fn(&mut ScenarioSpec),
+}
+
+/// The §7 checks of `member` on `seeds`:
 /// - `pi-ramp`: "To avoid instability the integration part is slowly ramped up" — the lab's
-///   PI with its full `Ki` from the start (no ramp);
+///   PI with its full `Ki` from the start (no ramp) should fall;
 /// - `factor-2`: the state feedback "has to be scaled with a gain of 2 to be able to keep the
-///   pendulum upright" — no compensation with factor 1.
+///   pendulum upright" — no compensation with factor 1 should fall;
+/// - `velocity-upright`: figures 13–18 (right) show every method tracking
+///   `φ̇_ref = sin(−πt/10)` on the rig — the five velocity-mode lab scenarios should stay up.
 ///
 /// # Errors
 /// A lab scenario missing from the registry, or a failed design.
@@ -681,51 +712,81 @@ pub fn procedure_checks(
     horizon: f64,
     parallel: bool,
 ) -> Result<Vec<ProcedureCheck>> {
-    type Variant = (&'static str, &'static str, &'static str, fn(&mut ScenarioSpec));
-    let variants: [Variant; 2] = [
-        (
-            "pi-ramp",
-            "lab-pi-pos",
-            "\"To avoid instability the integration part is slowly ramped up\": PI with its full Ki from t = 0 falls",
-            |s| {
+    let defs = [
+        CheckDef {
+            id: "pi-ramp",
+            observation: "\"To avoid instability the integration part is slowly ramped up\": PI with its full Ki from t = 0",
+            expectation: Expectation::Falls,
+            scenarios: &["lab-pi-pos"],
+            change: |s| {
                 if let CompensatorSpec::Pi { ramp_time, .. } = &mut s.compensator {
                     *ramp_time = None;
                 }
             },
-        ),
-        (
-            "factor-2",
-            "lab-none-pos",
-            "\"has to be scaled with a gain of 2 to be able to keep the pendulum upright\": no compensation with factor 1 falls",
-            |s| s.design.factor = 1.0,
-        ),
+        },
+        CheckDef {
+            id: "factor-2",
+            observation: "\"has to be scaled with a gain of 2 to be able to keep the pendulum upright\": no compensation with factor 1",
+            expectation: Expectation::Falls,
+            scenarios: &["lab-none-pos"],
+            change: |s| s.design.factor = 1.0,
+        },
+        CheckDef {
+            id: "velocity-upright",
+            observation: "figures 13–18 (right) show every method in velocity tracking on the rig: the five velocity-mode scenarios",
+            expectation: Expectation::StaysUp,
+            scenarios: &[
+                "lab-none-vel",
+                "lab-static-vel",
+                "lab-pi-vel",
+                "lab-ffb-vel",
+                "lab-dahl-observer-vel",
+            ],
+            change: |_| {},
+        },
     ];
     let mut jobs = Vec::new();
-    for (_, id, _, change) in &variants {
-        for &seed in seeds {
-            let mut spec = crate::registry::find(id)?;
-            apply(member, &mut spec);
-            change(&mut spec);
-            spec.seed = crate::lab::SEED + seed;
-            spec.horizon = horizon;
-            spec.identification_horizon = horizon;
-            jobs.push(spec);
+    for d in &defs {
+        for id in d.scenarios {
+            for &seed in seeds {
+                let mut spec = crate::registry::find(id)?;
+                apply(member, &mut spec);
+                (d.change)(&mut spec);
+                spec.seed = crate::lab::SEED + seed;
+                spec.horizon = horizon;
+                spec.identification_horizon = horizon;
+                jobs.push(spec);
+            }
         }
     }
+    // A method whose identification fails on this member counts as fallen: the run the
+    // thesis shows does not exist.
     let fell = map_ordered(&jobs, parallel, |spec| {
-        crate::scenario::run(spec).map(|r| r.summary.j.is_none())
+        tolerate(crate::scenario::run(spec)).map(|r| r.is_none_or(|r| r.summary.j.is_none()))
     })?;
     let n = seeds.len();
-    Ok(variants
-        .iter()
-        .zip(fell.chunks(n.max(1)))
-        .map(|((id, _, observation, _), f)| ProcedureCheck {
-            id: (*id).to_owned(),
-            observation: (*observation).to_owned(),
-            fallen: f.iter().filter(|&&x| x).count(),
-            runs: n,
-        })
-        .collect())
+    let mut at = 0;
+    let mut out = Vec::with_capacity(defs.len());
+    for d in &defs {
+        let (mut fallen, mut by_method) = (0, Vec::new());
+        for id in d.scenarios {
+            let f = fell.get(at..at + n).map_or(0, |v| v.iter().filter(|&&x| x).count());
+            at += n;
+            fallen += f;
+            if f > 0 {
+                by_method.push(format!("{id} {f} of {n}"));
+            }
+        }
+        out.push(ProcedureCheck {
+            id: d.id.to_owned(),
+            observation: d.observation.to_owned(),
+            expectation: d.expectation,
+            fallen,
+            runs: n * d.scenarios.len(),
+            fallen_by_method: by_method,
+        });
+    }
+    Ok(out)
 }
 
 /// Runs the calibration of the [module docs](self); `progress` receives a line per stage.
@@ -1062,6 +1123,15 @@ pub fn profile_classes(cal: &Calibration) -> (Vec<String>, Vec<String>) {
     (pinned, loose)
 }
 
+/// How a check's [`Expectation`] reads in the generated tables.
+#[must_use]
+pub fn expectation_words(e: Expectation) -> &'static str {
+    match e {
+        Expectation::Falls => "falls in at least half the runs",
+        Expectation::StaysUp => "stays up in every run",
+    }
+}
+
 /// The ensemble's distinct vectors, lowest cost first (a vector evaluated by two stages of
 /// the search is in the ensemble twice, with the same cost).
 #[must_use]
@@ -1149,16 +1219,22 @@ pub fn markdown(cal: &Calibration) -> String {
     );
     if !cal.checks.is_empty() {
         s.push_str(
-            "| procedure check (not in the cost) | observation | fell | met (fell in at least half) |\n| --- | --- | --- | --- |\n",
+            "| §7 check (not in the cost) | observation | expected | fell | met |\n| --- | --- | --- | --- | --- |\n",
         );
         for c in &cal.checks {
             let _ = writeln!(
                 s,
-                "| `{}` | {} | {} of {} | {} |",
+                "| `{}` | {} | {} | {} of {}{} | {} |",
                 c.id,
                 c.observation,
+                expectation_words(c.expectation),
                 c.fallen,
                 c.runs,
+                if c.fallen_by_method.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", c.fallen_by_method.join(", "))
+                },
                 if c.met() { "met" } else { "**missed**" }
             );
         }
@@ -1201,6 +1277,20 @@ pub fn with_readme_section(readme: &str, cal: &Calibration) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_check_is_met_as_its_expectation_says() {
+        let check = |expectation, fallen| ProcedureCheck {
+            id: "x".into(),
+            observation: String::new(),
+            expectation,
+            fallen,
+            runs: 4,
+            fallen_by_method: Vec::new(),
+        };
+        assert!(check(Expectation::Falls, 2).met() && !check(Expectation::Falls, 1).met());
+        assert!(check(Expectation::StaysUp, 0).met() && !check(Expectation::StaysUp, 1).met());
+    }
 
     #[test]
     fn distinct_ensemble_drops_repeated_vectors_and_sorts_by_cost() {
