@@ -71,6 +71,10 @@ enum Command {
         /// result instead of computing one.
         #[arg(long, conflicts_with_all = ["out", "fingerprint"])]
         from: Option<PathBuf>,
+        /// Also score the five velocity-mode runs staying up (`velocity-upright`, figures
+        /// 13–18) in the cost; the stored calibration was made without it.
+        #[arg(long, conflicts_with_all = ["from", "fingerprint"])]
+        velocity_upright: bool,
     },
 }
 
@@ -101,6 +105,7 @@ fn calibrate_lab(
     out: Option<PathBuf>,
     fingerprint: bool,
     from: Option<PathBuf>,
+    velocity_upright: bool,
 ) -> Result<(), String> {
     use experiments::lab::calibrate;
     let start = Instant::now();
@@ -115,7 +120,8 @@ fn calibrate_lab(
         println!("reduced fingerprint {fp} in {:.1} s", start.elapsed().as_secs_f64());
         return Ok(());
     }
-    let settings = calibrate::Settings::full(budget);
+    let mut settings = calibrate::Settings::full(budget);
+    settings.velocity_upright_in_cost = velocity_upright;
     let progress = |line: &str| eprintln!("[{:7.1} s] {line}", start.elapsed().as_secs_f64());
     let mut cal = calibrate::calibrate(&settings, true, &progress).map_err(|e| e.to_string())?;
     progress("reduced-budget fingerprint");
@@ -251,8 +257,8 @@ fn main() {
                 std::process::exit(1);
             }
         }
-        Command::CalibrateLab { budget, out, fingerprint, from } => {
-            if let Err(e) = calibrate_lab(budget, out, fingerprint, from) {
+        Command::CalibrateLab { budget, out, fingerprint, from, velocity_upright } => {
+            if let Err(e) = calibrate_lab(budget, out, fingerprint, from, velocity_upright) {
                 eprintln!("error: {e}");
                 std::process::exit(1);
             }

@@ -61,6 +61,11 @@ pub struct Settings {
     pub report_seeds: Vec<u64>,
     /// Horizon of every run (s).
     pub horizon: f64,
+    /// Whether the cost also scores the five velocity-mode runs staying up
+    /// (`velocity-upright`, figures 13–18); off for the stored calibration, which predates
+    /// the item (`cargo xtask calibrate-lab --velocity-upright`).
+    #[serde(default)]
+    pub velocity_upright_in_cost: bool,
 }
 
 impl Settings {
@@ -74,6 +79,7 @@ impl Settings {
             seeds: (0..4).collect(),
             report_seeds: (100..108).collect(),
             horizon: 20.0,
+            velocity_upright_in_cost: false,
         }
     }
 
@@ -87,6 +93,7 @@ impl Settings {
             seeds: vec![0, 1],
             report_seeds: vec![100],
             horizon: 2.0,
+            velocity_upright_in_cost: false,
         }
     }
 
@@ -175,6 +182,31 @@ pub fn member_specs(member: &Member, seed: u64, horizon: f64, k: f64) -> Result<
     Ok(out)
 }
 
+/// The five velocity-mode lab scenarios of `member` for one seed (the observer with gain
+/// `k`), in [`THESIS_J`] order: what `velocity-upright` reads.
+///
+/// # Errors
+/// A lab scenario missing from the registry.
+pub fn velocity_specs(
+    member: &Member,
+    seed: u64,
+    horizon: f64,
+    k: f64,
+) -> Result<Vec<ScenarioSpec>> {
+    THESIS_J
+        .iter()
+        .map(|(stem, _)| {
+            let mut s = crate::registry::find(&format!("{stem}-vel"))?;
+            apply(member, &mut s);
+            s.seed = crate::lab::SEED + seed;
+            s.horizon = horizon;
+            s.identification_horizon = horizon;
+            set_observer_gain(&mut s, k);
+            Ok(s)
+        })
+        .collect()
+}
+
 /// Puts `member`'s friction, sensors, actuator and rig into `spec`.
 pub fn apply(member: &Member, spec: &mut ScenarioSpec) {
     spec.friction = member.friction();
@@ -255,6 +287,23 @@ pub fn run_member(
     parallel: bool,
     gain: ObserverGain,
 ) -> Result<(Vec<SeedRuns>, f64)> {
+    run_member_with(member, seeds, horizon, parallel, gain, false)
+}
+
+/// [`run_member`], and with `velocity` also the five velocity-mode runs of every seed
+/// ([`velocity_specs`], the observer at the gain chosen in position mode), counted in
+/// [`SeedRuns::velocity_fell`].
+///
+/// # Errors
+/// As [`run_member`].
+pub fn run_member_with(
+    member: &Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+    gain: ObserverGain,
+    velocity: bool,
+) -> Result<(Vec<SeedRuns>, f64)> {
     let grid: Vec<f64> = match gain {
         ObserverGain::Tuned => OBSERVER_K_GRID.to_vec(),
         ObserverGain::Fixed(k) => vec![k],
@@ -299,10 +348,25 @@ pub fn run_member(
                     None
                 },
                 ffb_vel_j: [j(6), j(7)],
+                velocity_fell: None,
             }
         })
         .collect();
-    Ok((runs, grid[chosen]))
+    let mut runs: Vec<SeedRuns> = runs;
+    let k = grid[chosen];
+    if velocity {
+        let mut jobs = Vec::new();
+        for &s in seeds {
+            jobs.extend(velocity_specs(member, s, horizon, k)?);
+        }
+        let fell = map_ordered(&jobs, parallel, |spec| {
+            tolerate(crate::scenario::run(spec)).map(|r| r.is_none_or(|r| r.summary.j.is_none()))
+        })?;
+        for (r, f) in runs.iter_mut().zip(fell.chunks(THESIS_J.len())) {
+            r.velocity_fell = Some(f.iter().filter(|&&x| x).count());
+        }
+    }
+    Ok((runs, k))
 }
 
 /// The observer gain of [`OBSERVER_K_GRID`] with the lowest mean position-mode `J` of
@@ -346,12 +410,13 @@ struct Evaluator<'a> {
 
 impl Evaluator<'_> {
     fn eval(&self, member: Member, parallel: bool) -> Result<Evaluated> {
-        let (runs, observer_k) = run_member(
+        let (runs, observer_k) = run_member_with(
             &member,
             &self.settings.seeds,
             self.settings.horizon,
             parallel,
             ObserverGain::Tuned,
+            self.settings.velocity_upright_in_cost,
         )?;
         let items = evidence::evaluate(&runs, self.sim_amplitude, Held::None);
         let mut held_costs = [0.0; 5];
@@ -573,12 +638,13 @@ pub fn report(
     sim_amp: f64,
     parallel: bool,
 ) -> Result<Report> {
-    let (runs, _) = run_member(
+    let (runs, _) = run_member_with(
         member,
         &settings.report_seeds,
         settings.horizon,
         parallel,
         ObserverGain::Fixed(observer_k),
+        settings.velocity_upright_in_cost,
     )?;
     let items = evidence::evaluate(&runs, sim_amp, Held::None);
     let js = evidence::mean_j(&runs);

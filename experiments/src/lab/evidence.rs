@@ -13,6 +13,7 @@
 //! | `ffb-cutoff-pos` | "smaller amplitude when a filter with a higher cut-off frequency is used" (§7.4) | amplitude with `1/(0.025 s + 1)` over that with `1/(0.05 s + 1)` | < 1 | σ = 0.2 on the log | yes |
 //! | `ffb-cutoff-vel` | "the opposite applies to the velocity tracking situation" | velocity-mode `J` with `1/(0.1 s + 1)` over `1/(0.05 s + 1)` | < 1 | σ = 0.2 on the log | yes |
 //! | `dahl-spread` | "parameter estimates do not converge to the same values for every experiment" (§7.5) | largest coefficient of variation of the identified Dahl `σ0`, `fc` over the seeds | ≥ 0.1 | σ = 0.5 on the log | yes |
+//! | `velocity-upright` | figures 13–18 (right): every method tracks `φ̇_ref` on the rig | share of the five velocity-mode runs that fell | 0 | σ = 0.05 on the share | only with `Settings::velocity_upright_in_cost` (not the stored calibration) |
 //! | `observer-drift` | "while inactivated the observer tends to drift away from the estimated friction" | `rms(F̂_obs − F̂)/rms(F̂)` with compensation off | ≥ 0.5 | — | checked only (one more identification per seed) |
 //! | `observer-k` | "the optimal correction term … K = 0.2u" | — | — | — | skipped: the thesis's `K = 0.2u` is in its Simulink units; our Theorem 3.2 gain `k` (rad/(s·N·m)) has no stated conversion |
 //! | `velocity-offset` | "an offset between the desired and measured angular velocity" | — | — | — | skipped: every friction model with a Coulomb level gives it; it discriminates nothing |
@@ -82,6 +83,10 @@ pub struct SeedRuns {
     pub ffb_fast_amplitude: Option<f64>,
     /// Velocity-mode `J` of friction feedback with `1/(0.05 s + 1)` and `1/(0.1 s + 1)`.
     pub ffb_vel_j: [Option<f64>; 2],
+    /// Of the five velocity-mode runs, how many fell (`None`: not run; see
+    /// `calibrate::run_member_with`).
+    #[serde(default)]
+    pub velocity_fell: Option<usize>,
 }
 
 /// One evidence item's outcome.
@@ -266,8 +271,27 @@ pub fn evaluate(runs: &[SeedRuns], sim_amplitude: f64, held: Held) -> Vec<ItemOu
         item.in_cost = false;
     }
     out.push(item);
+    // Opt-in: only when the velocity-mode runs were made.
+    if !runs.is_empty() && runs.iter().all(|r| r.velocity_fell.is_some()) {
+        let fell: usize = runs.iter().filter_map(|r| r.velocity_fell).sum();
+        let share = fell as f64 / (5 * runs.len()) as f64;
+        out.push(ItemOutcome {
+            id: "velocity-upright".into(),
+            value: share,
+            target: 0.0,
+            margin: -share,
+            met: fell == 0,
+            cost: (share / SIGMA_VELOCITY_UPRIGHT).powi(2),
+            in_cost: true,
+        });
+    }
     out
 }
+
+/// Weight of `velocity-upright` on the share of velocity-mode runs that fell: the figure
+/// captions are read as certain as a `J`, so one method falling on every seed (a share of
+/// 0.2) costs as much as a `J` off by a factor e^{0.2} (22 %).
+pub const SIGMA_VELOCITY_UPRIGHT: f64 = 0.05;
 
 /// The calibration cost of `items`: the sum of the costs of the items in the cost.
 pub fn cost(items: &[ItemOutcome]) -> f64 {
@@ -277,4 +301,39 @@ pub fn cost(items: &[ItemOutcome]) -> f64 {
 /// Whether every item in the cost is met.
 pub fn consistent(items: &[ItemOutcome]) -> bool {
     items.iter().filter(|i| i.in_cost).all(|i| i.met)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seed(velocity_fell: Option<usize>) -> SeedRuns {
+        SeedRuns {
+            j: [Some(1.255), Some(0.934), Some(0.697), Some(0.512), Some(1.055)],
+            stats: [None; 5],
+            dahl: BTreeMap::new(),
+            ffb_fast_amplitude: None,
+            ffb_vel_j: [None; 2],
+            velocity_fell,
+        }
+    }
+
+    #[test]
+    fn velocity_upright_is_scored_only_when_its_runs_were_made() {
+        let ids = |runs: &[SeedRuns]| -> Vec<String> {
+            evaluate(runs, 1.0, Held::None).into_iter().map(|i| i.id).collect()
+        };
+        assert!(!ids(&[seed(None), seed(None)]).contains(&"velocity-upright".to_owned()));
+        assert!(!ids(&[seed(Some(0)), seed(None)]).contains(&"velocity-upright".to_owned()));
+        let items = evaluate(&[seed(Some(1)), seed(Some(1))], 1.0, Held::None);
+        let v = items.iter().find(|i| i.id == "velocity-upright").unwrap();
+        // One method falling on both seeds: a share of 0.2, cost (0.2 / 0.05)².
+        assert!((v.value - 0.2).abs() < 1e-15 && !v.met && v.in_cost);
+        assert!((v.cost - 16.0).abs() < 1e-9);
+        let up = evaluate(&[seed(Some(0)), seed(Some(0))], 1.0, Held::None);
+        let v = up.iter().find(|i| i.id == "velocity-upright").unwrap();
+        assert!(v.met && v.cost == 0.0);
+        // The J items are exactly the thesis's, so they cost nothing either way.
+        assert!(up.iter().filter(|i| i.id.starts_with("j-")).all(|i| i.cost < 1e-20));
+    }
 }
