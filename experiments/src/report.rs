@@ -562,20 +562,11 @@ pub fn lab_seeds_markdown(
     for c in checks {
         let _ = writeln!(
             md,
-            "- §7 check `{}` (not in the calibration's cost): {}: expected to {}; fell in {} of {} runs{}: {}.",
+            "- §7 check `{}` (not in the calibration's cost): {}: expected: {}; fell: {}; {}.",
             c.id,
             c.observation,
-            match c.expectation {
-                crate::lab::calibrate::Expectation::Falls => "fall in at least half the runs",
-                crate::lab::calibrate::Expectation::StaysUp => "stay up in every run",
-            },
-            c.fallen,
-            c.runs,
-            if c.fallen_by_method.is_empty() {
-                String::new()
-            } else {
-                format!(" ({})", c.fallen_by_method.join(", "))
-            },
+            crate::lab::calibrate::expectation_words(c.expectation),
+            c.fell_text(),
             if c.met() { "met" } else { "missed" }
         );
     }
@@ -951,7 +942,7 @@ mod tests {
         assert!(md.contains("relative to the mean: lab-none 10 %, lab-static 40 %."), "{md}");
         assert!(
             md.contains(
-                "`pi-ramp` (not in the calibration's cost): ramped: expected to fall in at least half the runs; fell in 3 of 4 runs (lab-pi-pos 3 of 4): met."
+                "`pi-ramp` (not in the calibration's cost): ramped: expected: falls in at least half the runs; fell: 3 of 4 (lab-pi-pos 3 of 4); met."
             ),
             "{md}"
         );

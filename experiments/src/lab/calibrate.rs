@@ -742,6 +742,16 @@ pub enum Expectation {
 }
 
 impl ProcedureCheck {
+    /// `"d of n"`, with the methods that fell in brackets.
+    #[must_use]
+    pub fn fell_text(&self) -> String {
+        if self.fallen_by_method.is_empty() {
+            format!("{} of {}", self.fallen, self.runs)
+        } else {
+            format!("{} of {} ({})", self.fallen, self.runs, self.fallen_by_method.join(", "))
+        }
+    }
+
     /// Whether the runs did what the statement implies.
     #[must_use]
     pub fn met(&self) -> bool {
@@ -1290,17 +1300,11 @@ pub fn markdown(cal: &Calibration) -> String {
         for c in &cal.checks {
             let _ = writeln!(
                 s,
-                "| `{}` | {} | {} | {} of {}{} | {} |",
+                "| `{}` | {} | {} | {} | {} |",
                 c.id,
                 c.observation,
                 expectation_words(c.expectation),
-                c.fallen,
-                c.runs,
-                if c.fallen_by_method.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", c.fallen_by_method.join(", "))
-                },
+                c.fell_text(),
                 if c.met() { "met" } else { "**missed**" }
             );
         }
