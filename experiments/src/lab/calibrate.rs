@@ -158,11 +158,7 @@ pub enum ObserverGain {
 pub fn member_specs(member: &Member, seed: u64, horizon: f64, k: f64) -> Result<Vec<ScenarioSpec>> {
     let mut out = Vec::with_capacity(8);
     let mut push = |id: &str, tc: Option<f64>| -> Result<()> {
-        let mut s = crate::registry::find(id)?;
-        apply(member, &mut s);
-        s.seed = crate::lab::SEED + seed;
-        s.horizon = horizon;
-        s.identification_horizon = horizon;
+        let mut s = member_spec(member, id, seed, horizon)?;
         match (tc, &mut s.compensator) {
             (Some(t), CompensatorSpec::FrictionFeedback { time_constant, .. }) => {
                 *time_constant = t;
@@ -196,15 +192,31 @@ pub fn velocity_specs(
     THESIS_J
         .iter()
         .map(|(stem, _)| {
-            let mut s = crate::registry::find(&format!("{stem}-vel"))?;
-            apply(member, &mut s);
-            s.seed = crate::lab::SEED + seed;
-            s.horizon = horizon;
-            s.identification_horizon = horizon;
+            let mut s = member_spec(member, &format!("{stem}-vel"), seed, horizon)?;
             set_observer_gain(&mut s, k);
             Ok(s)
         })
         .collect()
+}
+
+/// The registry scenario `id` on `member`'s rig, with noise seed `seed` (an offset from
+/// [`crate::lab::SEED`]) and `horizon` for the run and its identification.
+///
+/// # Errors
+/// `id` is not registered.
+fn member_spec(member: &Member, id: &str, seed: u64, horizon: f64) -> Result<ScenarioSpec> {
+    let mut s = crate::registry::find(id)?;
+    apply(member, &mut s);
+    s.seed = crate::lab::SEED + seed;
+    s.horizon = horizon;
+    s.identification_horizon = horizon;
+    Ok(s)
+}
+
+/// Whether the pendulum fell in the run of `spec` (SPEC §6); a method whose identification
+/// fails on this member counts as fallen: the run does not exist.
+fn falls(spec: &ScenarioSpec) -> Result<bool> {
+    tolerate(crate::scenario::run(spec)).map(|r| r.is_none_or(|r| r.summary.j.is_none()))
 }
 
 /// Puts `member`'s friction, sensors, actuator and rig into `spec`.
@@ -327,7 +339,7 @@ pub fn run_member_with(
     let observer: Vec<&[Option<ScenarioResult>]> =
         per_seed.iter().map(|r| r.get(OBSERVER).map_or(&[][..], Vec::as_slice)).collect();
     let chosen = lowest_mean(grid.len(), &observer);
-    let runs = per_seed
+    let mut runs: Vec<SeedRuns> = per_seed
         .iter()
         .map(|r| {
             let get = |i: usize| {
@@ -352,16 +364,13 @@ pub fn run_member_with(
             }
         })
         .collect();
-    let mut runs: Vec<SeedRuns> = runs;
     let k = grid[chosen];
     if velocity {
         let mut jobs = Vec::new();
         for &s in seeds {
             jobs.extend(velocity_specs(member, s, horizon, k)?);
         }
-        let fell = map_ordered(&jobs, parallel, |spec| {
-            tolerate(crate::scenario::run(spec)).map(|r| r.is_none_or(|r| r.summary.j.is_none()))
-        })?;
+        let fell = map_ordered(&jobs, parallel, falls)?;
         for (r, f) in runs.iter_mut().zip(fell.chunks(THESIS_J.len())) {
             r.velocity_fell = Some(f.iter().filter(|&&x| x).count());
         }
@@ -678,12 +687,8 @@ pub fn observer_drift(
     parallel: bool,
 ) -> Result<f64> {
     let one = |s: &u64| -> Result<f64> {
-        let mut spec = crate::registry::find("lab-dahl-observer-pos")?;
-        apply(member, &mut spec);
+        let mut spec = member_spec(member, "lab-dahl-observer-pos", *s, horizon)?;
         set_observer_gain(&mut spec, k);
-        spec.seed = crate::lab::SEED + s;
-        spec.horizon = horizon;
-        spec.identification_horizon = horizon;
         let trace = match crate::scenario::run_passive_observer(&spec) {
             Ok((_, trace)) => trace,
             Err(
@@ -825,21 +830,13 @@ pub fn procedure_checks(
     for d in &defs {
         for id in d.scenarios {
             for &seed in seeds {
-                let mut spec = crate::registry::find(id)?;
-                apply(member, &mut spec);
+                let mut spec = member_spec(member, id, seed, horizon)?;
                 (d.change)(&mut spec);
-                spec.seed = crate::lab::SEED + seed;
-                spec.horizon = horizon;
-                spec.identification_horizon = horizon;
                 jobs.push(spec);
             }
         }
     }
-    // A method whose identification fails on this member counts as fallen: the run the
-    // thesis shows does not exist.
-    let fell = map_ordered(&jobs, parallel, |spec| {
-        tolerate(crate::scenario::run(spec)).map(|r| r.is_none_or(|r| r.summary.j.is_none()))
-    })?;
+    let fell = map_ordered(&jobs, parallel, falls)?;
     let n = seeds.len();
     let mut at = 0;
     let mut out = Vec::with_capacity(defs.len());
