@@ -6,9 +6,9 @@
 //!
 //! `cargo run --release -p experiments --features parallel --example factor2_probe`
 //!
-//! Prints, per point: the runs that fell at factor 1, then each method's mean J over the
-//! seeds at factor 2 with its deviation from the thesis, and the method pairs in the thesis's
-//! order. The observer's gain is tuned over its grid at every point, as in the calibration.
+//! Prints, per point: the runs that fell at factor 1, then each method's mean J ± standard
+//! error over the seeds at factor 2 with its deviation from the thesis, and the method pairs
+//! in the thesis's order. The observer's gain is tuned over its grid at every point, as in the calibration.
 
 use experiments::lab::THESIS_J;
 use experiments::lab::calibrate::{ObserverGain, procedure_checks, run_member};
@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (index("actuator_gain")?, index("friction_scale")?, index("disturbance_torque")?);
     print!("{:<6} {:<9} {:<7} {:<9}", "gain", "friction", "torque", "f=1 fell");
     for (stem, t) in THESIS_J {
-        print!(" {:>20}", format!("{} ({t})", stem.trim_start_matches("lab-")));
+        print!(" {:>24}", format!("{} ({t})", stem.trim_start_matches("lab-")));
     }
     println!(" pairs");
     let mut both = 0;
@@ -47,15 +47,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let checks = procedure_checks(&m, &SEEDS, 20.0, parallel)?;
                 let fell = checks.iter().find(|c| c.id == "factor-2").map_or(0, |c| c.fallen);
                 let (runs, _) = run_member(&m, &SEEDS, 20.0, parallel, ObserverGain::Tuned)?;
-                let means: Vec<f64> = mean_j(&runs).iter().map(|x| x.0).collect();
+                let js = mean_j(&runs);
+                let means: Vec<f64> = js.iter().map(|x| x.0).collect();
                 print!("{g:<6} {f:<9} {d:<7} {:<9}", format!("{fell}/{}", SEEDS.len()));
                 let mut within = 0;
-                for ((_, t), j) in THESIS_J.iter().zip(&means) {
+                for ((_, t), (j, se)) in THESIS_J.iter().zip(js) {
                     let dev = 100.0 * (j - t) / t;
                     if dev.abs() <= 20.0 {
                         within += 1;
                     }
-                    print!(" {:>20}", format!("{j:.2} ({dev:+.0} %)"));
+                    print!(" {:>24}", format!("{j:.2} ± {se:.2} ({dev:+.0} %)"));
                 }
                 println!(" {}", pairs_in_order(&means));
                 if 2 * fell >= SEEDS.len() && within == THESIS_J.len() {
