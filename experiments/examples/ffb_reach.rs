@@ -158,9 +158,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             starts.push(("stored best analog member", b.member));
         }
     }
-    let names = ["family v1 best", "explored", "v2 best at 40", "v2 best", "v2 best, analog"];
+    let names =
+        ["family v1 best", "explored", "v2 best at 40", "v2 best", "v2 best, analog", "v3 best"];
     for (name, p) in names.into_iter().zip(START_POINTS) {
-        starts.push((name, Member(p)));
+        // The stored best may be a fixed start point (version 3's best is): once is enough.
+        if starts.iter().all(|(_, m)| *m != Member(p)) {
+            starts.push((name, Member(p)));
+        }
     }
     for analog in [false, true] {
         if let Some((m, _, _)) = scan

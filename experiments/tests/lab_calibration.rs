@@ -245,36 +245,49 @@ fn a_whole_sample_delay_holds_the_command_back() {
 #[test]
 fn the_labs_sub_step_count_gives_the_seed_means_of_four_times_as_many() {
     // lab::SUBSTEPS is chosen by a convergence study over seeds (the lab is chaotic: one
-    // seed's J moves with any change of the numerics). Here on 16 seeds: every method's mean
-    // J at SUBSTEPS agrees with the mean at 4 × SUBSTEPS within 3 combined standard errors
-    // plus 2 % (the static map's seed distribution has a heavy tail, hence no tighter bound).
-    let member = calibrated();
-    let mean_se = |substeps: usize| {
-        let mut js = vec![Vec::new(); 5];
-        for seed in 200..216 {
-            let specs =
-                calibrate::member_specs(&member, seed, 20.0, calibrated::OBSERVER_GAIN).unwrap();
-            for (i, mut s) in specs.into_iter().take(5).enumerate() {
-                assert_eq!(s.substeps, Some(lab::SUBSTEPS));
-                s.substeps = Some(substeps);
-                js[i].push(scenario::run(&s).unwrap().summary.j.expect("the run stays up"));
-            }
-        }
-        js.iter()
-            .map(|v| {
-                let n = v.len() as f64;
-                let m = v.iter().sum::<f64>() / n;
-                let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-                (m, (var / n).sqrt())
-            })
-            .collect::<Vec<_>>()
-    };
-    let (coarse, fine) = (mean_se(lab::SUBSTEPS), mean_se(4 * lab::SUBSTEPS));
-    for (i, ((a, sa), (b, sb))) in coarse.iter().zip(&fine).enumerate() {
-        let tol = 3.0 * sa.hypot(*sb) + 0.02 * b;
-        println!("{}: {a:.4} ± {sa:.4} vs {b:.4} ± {sb:.4} (tolerance {tol:.4})", THESIS_J[i].0);
-        assert!((a - b).abs() <= tol, "{}: {a} vs {b}", THESIS_J[i].0);
+    // seed's J moves with any change of the numerics). The calibration keeps a member only
+    // if it passes this check on its numerics seeds; here on 16 others: no run falls at
+    // SUBSTEPS or 4 × SUBSTEPS, and every method's mean J agrees within 3 combined
+    // standard errors plus 2 %.
+    let cal = calibrate::parse(calibrate::STORED).unwrap();
+    // Disjoint from the calibration's, report and numerics seeds, and from lab_substeps'.
+    let seeds: Vec<u64> = (400..416).collect();
+    assert!(seeds.iter().all(|s| !cal.settings.numerics_seeds.contains(s)));
+    let check = calibrate::numerics_check(
+        &calibrated(),
+        cal.best_cost,
+        calibrated::OBSERVER_GAIN,
+        &seeds,
+        20.0,
+        true,
+    )
+    .unwrap();
+    for (i, (a, b)) in check.coarse.iter().zip(&check.fine).enumerate() {
+        println!(
+            "{}: {:.4} ± {:.4} ({} fell) vs {:.4} ± {:.4} ({} fell), tolerance {:.4}",
+            THESIS_J[i].0,
+            a.mean,
+            a.se,
+            a.fell,
+            b.mean,
+            b.se,
+            b.fell,
+            calibrate::NumericsCheck::tolerance(a, b)
+        );
     }
+    assert!(check.passed(), "{}", check.failures());
+}
+
+/// The stored best is the member that passed the calibration's numerics check, and every
+/// member checked before it failed.
+#[test]
+fn the_stored_best_passed_the_numerics_check() {
+    let cal = calibrate::parse(calibrate::STORED).unwrap();
+    let (last, before) = cal.numerics.split_last().expect("a numerics check");
+    assert!(last.passed());
+    assert_eq!(last.cost, cal.best_cost);
+    assert_eq!(last.seeds, cal.settings.numerics_seeds);
+    assert!(before.iter().all(|c| !c.passed() && c.cost <= cal.best_cost));
 }
 
 #[test]
@@ -329,21 +342,23 @@ fn the_identification_share_calibration_is_rendered_from_its_result() {
         std::fs::write(&path, &md).unwrap();
     }
     assert_eq!(std::fs::read_to_string(&path).unwrap(), md);
-    // What the README says of it: a lower cost than the stored calibration's, the same three
-    // misses on the report seeds, the observer better than the static map (so the ordering
-    // miss is the reading's too), and friction feedback outside the band on both branches.
+    // What the README says of it: a lower cost than the stored calibration's; 10 of 10
+    // pairs, the static map below the observer by less than one combined standard error;
+    // friction feedback, the Dahl spread and velocity-upright missed; and friction feedback
+    // outside the band on both branches.
     let stored_cost = stored()["best_cost"].as_f64().unwrap();
     assert!(cal.best_cost < stored_cost, "{} vs {stored_cost}", cal.best_cost);
     let missed: Vec<&str> =
         cal.report.evidence.iter().filter(|i| !i.met).map(|i| i.id.as_str()).collect();
-    assert_eq!(missed, DOCUMENTED_MISSES);
-    assert_eq!(cal.report.pairs_in_order, 9);
+    assert_eq!(missed, ["j-ffb", "dahl-spread", "velocity-upright"]);
+    assert_eq!(cal.report.pairs_in_order, 10);
     let j = |r: &calibrate::Report, stem: &str| {
-        r.j.iter().find(|m| m.method == stem).map_or(f64::NAN, |m| m.mean)
+        r.j.iter().find(|m| m.method == stem).map_or((f64::NAN, f64::NAN), |m| (m.mean, m.se))
     };
-    assert!(j(&cal.report, "lab-dahl-observer") < j(&cal.report, "lab-static"));
+    let (st, obs) = (j(&cal.report, "lab-static"), j(&cal.report, "lab-dahl-observer"));
+    assert!(st.0 < obs.0 && obs.0 - st.0 < st.1.hypot(obs.1), "{st:?} {obs:?}");
     assert_eq!(cal.branches.len(), 2);
     for b in &cal.branches {
-        assert!(j(&b.report, "lab-ffb") > 1.2 * 0.512, "branch {}", b.analog_velocity);
+        assert!(j(&b.report, "lab-ffb").0 > 1.2 * 0.512, "branch {}", b.analog_velocity);
     }
 }

@@ -6,14 +6,22 @@
 //! 2. **Restarts**: argmin's Nelder–Mead from the best scan points of each velocity source,
 //!    half the restarts each (`restart_points`), each within its start's velocity source
 //!    (in unit coordinates, clamped, with a penalty outside the cube).
-//! 3. **Ensemble**: every evaluated vector that meets every item of the cost (the evidence's
+//! 3. **Numerics check**: the lab runs at [`crate::lab::SUBSTEPS`] plant sub-steps per
+//!    sample, where only seed means are converged (SPEC §5.2 choice 3). The best member is
+//!    kept only if, on [`Settings::numerics_seeds`], none of its five position-mode runs
+//!    falls at [`crate::lab::SUBSTEPS`] or at four times as many and every method's mean `J`
+//!    agrees between the two ([`numerics_check`]); otherwise the next member in cost order
+//!    is tried, skipping members within [`NUMERICS_NEIGHBOURHOOD`] of a rejected one, up to
+//!    [`NUMERICS_CANDIDATES`] candidates. A member near a stability edge can be held up by
+//!    the coarse step's numerical damping: the check keeps the search from calibrating to it.
+//! 4. **Ensemble**: every evaluated vector that meets every item of the cost (the evidence's
 //!    tolerance); if there is none, the vectors within [`NEAR_BEST`] of the best cost (the
 //!    report says which). Per-parameter spread (min, max, mean, sd) over the ensemble and a
 //!    profile (best cost per fifth of each parameter's range over all evaluations).
-//! 4. **Held-out check**: for each of the five `J`, the best evaluated vector of the cost
+//! 5. **Held-out check**: for each of the five `J`, the best evaluated vector of the cost
 //!    without that `J` (and the ordering pairs it is in), refined by a short Nelder–Mead,
 //!    predicts it on the report seeds.
-//! 5. **Report**: the best vector and the held-out predictions are re-run on the *report*
+//! 6. **Report**: the best vector and the held-out predictions are re-run on the *report*
 //!    seeds (disjoint from the calibration seeds); `J` means with standard errors, the
 //!    evidence met or missed with margins, the observer-drift check.
 //!
@@ -38,7 +46,7 @@ use crate::runs::map_ordered;
 use crate::spec::{CompensatorSpec, ScenarioSpec};
 
 /// Version of the stored calibration's format.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 /// Without a consistent vector, the ensemble is the vectors with cost ≤ this × the best.
 pub const NEAR_BEST: f64 = 2.0;
 /// Largest budget (evaluations).
@@ -73,6 +81,9 @@ pub struct Settings {
     /// --identification-share W`.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub identification_share: f64,
+    /// Noise seeds of the numerics check ([`numerics_check`]; disjoint from `seeds` and
+    /// `report_seeds`; empty: no check).
+    pub numerics_seeds: Vec<u64>,
 }
 
 #[allow(clippy::trivially_copy_pass_by_ref)] // serde's `skip_serializing_if` passes a reference
@@ -93,6 +104,7 @@ impl Settings {
             horizon: 20.0,
             velocity_upright_in_cost: true,
             identification_share: 0.0,
+            numerics_seeds: (200..232).collect(),
         }
     }
 
@@ -108,6 +120,7 @@ impl Settings {
             horizon: 2.0,
             velocity_upright_in_cost: true,
             identification_share: 0.0,
+            numerics_seeds: vec![200],
         }
     }
 
@@ -123,6 +136,17 @@ impl Settings {
         }
         if self.seeds.iter().any(|s| self.report_seeds.contains(s)) {
             return bad("report_seeds", 0.0, "must be disjoint from the calibration seeds");
+        }
+        if self
+            .numerics_seeds
+            .iter()
+            .any(|s| self.seeds.contains(s) || self.report_seeds.contains(s))
+        {
+            return bad(
+                "numerics_seeds",
+                0.0,
+                "must be disjoint from the calibration and report seeds",
+            );
         }
         if !(self.horizon.is_finite() && self.horizon >= 1.0 && self.horizon <= 100.0) {
             return bad("horizon", self.horizon, "must be in 1 ..= 100 s");
@@ -655,7 +679,7 @@ pub struct Calibration {
     pub evaluations: usize,
     /// Parameter names, in vector order.
     pub parameters: Vec<String>,
-    /// The best vector.
+    /// The best vector: the lowest-cost member that passed the numerics check.
     pub best: Member,
     /// Its observer gain, tuned on the calibration seeds ([`OBSERVER_K_GRID`]).
     pub observer_gain: f64,
@@ -677,8 +701,12 @@ pub struct Calibration {
     /// The other §7 observations checked on the report seeds but not in the cost
     /// ([`procedure_checks`]).
     pub checks: Vec<ProcedureCheck>,
-    /// The best member of each velocity source that was evaluated ([`BranchBest`]).
+    /// The best member of each velocity source that was evaluated ([`BranchBest`]), members
+    /// the numerics check rejected left out.
     pub branches: Vec<BranchBest>,
+    /// The numerics checks made, in cost order; the last is the best's unless every
+    /// candidate failed (then the best is the lowest-cost member).
+    pub numerics: Vec<NumericsCheck>,
     /// FNV-1a of every evaluated cost's bits, in order.
     pub fingerprint: String,
     /// [`reduced_fingerprint`] of this code (a test checks it is what the code produces).
@@ -926,6 +954,171 @@ pub fn procedure_checks(
     Ok(out)
 }
 
+/// How many distinct candidates the numerics check tries, in cost order.
+pub const NUMERICS_CANDIDATES: usize = 8;
+/// A candidate within this distance (largest unit-coordinate difference) of a rejected
+/// member is not tried: the simplex's near-copies of a member share its numerics.
+pub const NUMERICS_NEIGHBOURHOOD: f64 = 0.05;
+/// The plant sub-steps per sample the numerics check compares with [`crate::lab::SUBSTEPS`].
+pub const NUMERICS_FINE_SUBSTEPS: usize = 4 * crate::lab::SUBSTEPS;
+
+/// One method's runs in the numerics check at one sub-step count.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NumericsRuns {
+    /// Mean `J` of the runs that stayed up (`NaN` if none did).
+    pub mean: f64,
+    /// Its standard error.
+    pub se: f64,
+    /// Runs in which the pendulum fell (or whose identification failed).
+    pub fell: usize,
+}
+
+impl NumericsRuns {
+    fn of(js: &[Option<f64>]) -> Self {
+        let up: Vec<f64> = js.iter().flatten().copied().collect();
+        let n = up.len() as f64;
+        let mean = if up.is_empty() { f64::NAN } else { up.iter().sum::<f64>() / n };
+        let var = up.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        Self { mean, se: (var / n.max(1.0)).sqrt(), fell: js.len() - up.len() }
+    }
+}
+
+/// A member's numerics check ([module docs](self), step 3): its five position-mode methods
+/// on the same seeds at [`crate::lab::SUBSTEPS`] and at [`NUMERICS_FINE_SUBSTEPS`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NumericsCheck {
+    /// The member's cost on the calibration seeds.
+    pub cost: f64,
+    /// The seeds.
+    pub seeds: Vec<u64>,
+    /// Per method ([`THESIS_J`] order), at [`crate::lab::SUBSTEPS`].
+    pub coarse: Vec<NumericsRuns>,
+    /// Per method, at [`NUMERICS_FINE_SUBSTEPS`].
+    pub fine: Vec<NumericsRuns>,
+}
+
+impl NumericsCheck {
+    /// The largest difference of means allowed for a method: 3 combined standard errors
+    /// plus 2 % of the fine mean (the static map's seed distribution has a heavy tail).
+    pub fn tolerance(coarse: &NumericsRuns, fine: &NumericsRuns) -> f64 {
+        3.0 * coarse.se.hypot(fine.se) + 0.02 * fine.mean.abs()
+    }
+
+    /// Passed: no run fell at either sub-step count, and every method's means agree within
+    /// [`NumericsCheck::tolerance`].
+    pub fn passed(&self) -> bool {
+        self.coarse.iter().zip(&self.fine).all(|(a, b)| {
+            a.fell == 0 && b.fell == 0 && (a.mean - b.mean).abs() <= Self::tolerance(a, b)
+        })
+    }
+
+    /// What failed, in words (empty if it passed).
+    pub fn failures(&self) -> String {
+        let n = self.seeds.len();
+        let mut out = Vec::new();
+        for (i, (a, b)) in self.coarse.iter().zip(&self.fine).enumerate() {
+            let stem = THESIS_J.get(i).map_or("?", |t| t.0);
+            if a.fell > 0 || b.fell > 0 {
+                out.push(format!("{stem} fell in {}/{n} and {}/{n} runs", a.fell, b.fell));
+            } else if (a.mean - b.mean).abs() > Self::tolerance(a, b) {
+                out.push(format!("{stem} J {:.3} against {:.3}", a.mean, b.mean));
+            }
+        }
+        out.join("; ")
+    }
+}
+
+/// The numerics check of `member` (cost `cost`, observer gain `k`) on `seeds`: its five
+/// position-mode methods at [`crate::lab::SUBSTEPS`] and at [`NUMERICS_FINE_SUBSTEPS`].
+///
+/// # Errors
+/// As [`run_member`].
+pub fn numerics_check(
+    member: &Member,
+    cost: f64,
+    k: f64,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+) -> Result<NumericsCheck> {
+    let mut jobs = Vec::new();
+    for substeps in [crate::lab::SUBSTEPS, NUMERICS_FINE_SUBSTEPS] {
+        for &seed in seeds {
+            for mut s in member_specs(member, seed, horizon, k)?.into_iter().take(THESIS_J.len()) {
+                s.substeps = Some(substeps);
+                jobs.push(s);
+            }
+        }
+    }
+    let js = map_ordered(&jobs, parallel, |s| {
+        tolerate(crate::scenario::run(s)).map(|r| r.and_then(|r| r.summary.j))
+    })?;
+    let per_count = seeds.len() * THESIS_J.len();
+    let method = |half: &[Option<f64>], i: usize| {
+        NumericsRuns::of(&half.iter().skip(i).step_by(THESIS_J.len()).copied().collect::<Vec<_>>())
+    };
+    let (coarse, fine) = js.split_at(per_count.min(js.len()));
+    Ok(NumericsCheck {
+        cost,
+        seeds: seeds.to_vec(),
+        coarse: (0..THESIS_J.len()).map(|i| method(coarse, i)).collect(),
+        fine: (0..THESIS_J.len()).map(|i| method(fine, i)).collect(),
+    })
+}
+
+/// Step 3 of the [module docs](self): the index into `all` of the lowest-cost member that
+/// passes the numerics check (the lowest-cost member if none of the candidates passes or
+/// there are no numerics seeds), the checks made in order, and the members rejected.
+fn numerics_pick(
+    all: &[Evaluated],
+    settings: &Settings,
+    parallel: bool,
+    progress: &dyn Fn(&str),
+) -> Result<(usize, Vec<NumericsCheck>, Vec<Member>)> {
+    let mut order: Vec<usize> = (0..all.len()).collect();
+    order.sort_by(|&a, &b| all[a].cost.total_cmp(&all[b].cost).then(a.cmp(&b)));
+    let lowest = order.first().copied().unwrap_or(0);
+    if settings.numerics_seeds.is_empty() {
+        return Ok((lowest, Vec::new(), Vec::new()));
+    }
+    let mut checks = Vec::new();
+    let mut rejected: Vec<Member> = Vec::new();
+    for &i in &order {
+        if checks.len() == NUMERICS_CANDIDATES {
+            break;
+        }
+        let e = &all[i];
+        if rejected.iter().any(|r| near(r, &e.member)) {
+            continue;
+        }
+        let check = numerics_check(
+            &e.member,
+            e.cost,
+            e.observer_k,
+            &settings.numerics_seeds,
+            settings.horizon,
+            parallel,
+        )?;
+        let passed = check.passed();
+        progress(&format!(
+            "numerics check of the member of cost {:.3}: {}",
+            e.cost,
+            if passed { "passed".to_owned() } else { check.failures() }
+        ));
+        checks.push(check);
+        if passed {
+            return Ok((i, checks, rejected));
+        }
+        rejected.push(e.member);
+    }
+    Ok((lowest, checks, Vec::new()))
+}
+
+/// Whether `b` is within [`NUMERICS_NEIGHBOURHOOD`] of `a` (unit coordinates).
+fn near(a: &Member, b: &Member) -> bool {
+    a.to_unit().iter().zip(b.to_unit()).all(|(x, y)| (x - y).abs() <= NUMERICS_NEIGHBOURHOOD)
+}
+
 /// Runs the calibration of the [module docs](self); `progress` receives a line per stage.
 ///
 /// # Errors
@@ -962,11 +1155,11 @@ pub fn calibrate(
     for l in logs {
         all.extend(l);
     }
-    let best_i = (0..all.len())
-        .min_by(|&a, &b| all[a].cost.total_cmp(&all[b].cost).then(a.cmp(&b)))
-        .unwrap_or(0);
+    // 3. Numerics check.
+    progress("numerics check");
+    let (best_i, numerics, rejected) = numerics_pick(&all, settings, parallel, progress)?;
     let best = all[best_i].clone();
-    // 4. Held-out check.
+    // 5. Held-out check.
     progress("held-out refinements");
     let held: Vec<usize> = (0..5).collect();
     let held_logs = map_ordered(&held, parallel, |&i| {
@@ -997,7 +1190,7 @@ pub fn calibrate(
     }
     let evaluations = all.len();
     let fp = fingerprint(all.iter().map(|e| e.cost));
-    // 3. Ensemble and spreads.
+    // 4. Ensemble and spreads.
     let consistent: Vec<&Evaluated> = all.iter().filter(|e| e.consistent).collect();
     let ensemble_consistent = !consistent.is_empty();
     let ensemble: Vec<&Evaluated> = if ensemble_consistent {
@@ -1035,7 +1228,7 @@ pub fn calibrate(
             }
         })
         .collect();
-    // 5. Report seeds.
+    // 6. Report seeds.
     progress("report seeds");
     let rep = report(&best.member, best.observer_k, settings, sim_amp, parallel)?;
     let mut held_out = Vec::new();
@@ -1076,9 +1269,12 @@ pub fn calibrate(
     progress("best of each velocity source");
     let mut branches = Vec::new();
     for analog in [false, true] {
+        // A rejected member (or a near-copy) is no branch's best; the best's branch is
+        // then led by the best.
         let pick = all
             .iter()
             .filter(|e| e.member.analog_velocity() == analog)
+            .filter(|e| !rejected.iter().any(|r| near(r, &e.member)))
             .min_by(|a, b| a.cost.total_cmp(&b.cost));
         if let Some(e) = pick {
             branches.push(BranchBest {
@@ -1107,6 +1303,7 @@ pub fn calibrate(
         observer_drift: drift,
         checks,
         branches,
+        numerics,
         fingerprint: fp,
         fingerprint_reduced: String::new(),
     })
@@ -1247,6 +1444,45 @@ pub fn write(
     Ok(())
 }
 
+/// The numerics check's paragraph of [`markdown`].
+fn numerics_markdown(cal: &Calibration) -> String {
+    let Some(last) = cal.numerics.last() else {
+        return "\nNo numerics check was made (no numerics seeds).\n".to_owned();
+    };
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "\nNumerics check (the five position-mode methods on {} seeds at {} and {} plant \
+         sub-steps per sample): ",
+        last.seeds.len(),
+        crate::lab::SUBSTEPS,
+        NUMERICS_FINE_SUBSTEPS
+    );
+    let rejected: Vec<String> = cal
+        .numerics
+        .iter()
+        .filter(|c| !c.passed())
+        .map(|c| format!("cost {:.3} ({})", c.cost, c.failures()))
+        .collect();
+    if last.passed() {
+        let _ = write!(s, "the best member (cost {:.3}) passed", last.cost);
+        if !rejected.is_empty() {
+            let _ =
+                write!(s, "; rejected before it, with their near copies: {}", rejected.join(", "));
+        }
+        s.push_str(
+            ". The ensemble and the profiles are over every evaluated member, rejected ones too.\n",
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "**no candidate passed** ({}); the best member is the lowest-cost one.",
+            rejected.join(", ")
+        );
+    }
+    s
+}
+
 /// Markers around the generated calibration section of the experiments README.
 pub const README_MARKERS: (&str, &str) =
     ("<!-- lab-calibration:begin (cargo xtask calibrate-lab) -->", "<!-- lab-calibration:end -->");
@@ -1380,6 +1616,7 @@ pub fn markdown(cal: &Calibration) -> String {
         if pinned.is_empty() { "none".to_owned() } else { pinned.join(", ") },
         if loose.is_empty() { "none".to_owned() } else { loose.join(", ") }
     );
+    s.push_str(&numerics_markdown(cal));
     let _ = writeln!(
         s,
         "\nThe best member on the {} report seeds (not those it was chosen on):\n",
@@ -1559,5 +1796,42 @@ mod tests {
         assert_eq!(restart_points(&scan, &order, 1), vec![2]);
         // Not enough analog points: the rest from the other branch.
         assert_eq!(restart_points(&scan, &order, 5), vec![2, 1, 4, 3, 0]);
+    }
+
+    #[test]
+    fn the_numerics_check_fails_on_a_fall_or_a_moved_mean() {
+        let runs = |js: &[Option<f64>]| NumericsRuns::of(js);
+        let a = runs(&[Some(1.0), Some(1.2), Some(0.8), Some(1.0)]);
+        assert!((a.mean - 1.0).abs() < 1e-12 && a.fell == 0);
+        // sd = √(0.08/3), se = sd/2.
+        assert!((a.se - (0.08f64 / 3.0).sqrt() / 2.0).abs() < 1e-12);
+        let check = |coarse: NumericsRuns, fine: NumericsRuns| NumericsCheck {
+            cost: 1.0,
+            seeds: vec![0, 1, 2, 3],
+            coarse: vec![coarse; 5],
+            fine: vec![fine; 5],
+        };
+        assert!(check(a, a).passed());
+        assert!(check(a, a).failures().is_empty());
+        let fell = runs(&[Some(1.0), None, Some(0.8), Some(1.2)]);
+        assert_eq!(fell.fell, 1);
+        assert!(!check(a, fell).passed());
+        assert!(check(a, fell).failures().contains("fell in 0/4 and 1/4"));
+        let tol = NumericsCheck::tolerance(&a, &a);
+        let moved = NumericsRuns { mean: a.mean + 1.5 * tol, ..a };
+        assert!(!check(a, moved).passed());
+        let close = NumericsRuns { mean: a.mean + 0.5 * tol, ..a };
+        assert!(check(a, close).passed());
+        assert!(NumericsRuns::of(&[None, None]).mean.is_nan());
+    }
+
+    #[test]
+    fn near_copies_are_within_the_neighbourhood() {
+        let a = Member(TODAY);
+        let mut u = a.to_unit();
+        u[0] += 0.5 * NUMERICS_NEIGHBOURHOOD;
+        assert!(near(&a, &Member::from_unit(&u)));
+        u[0] += NUMERICS_NEIGHBOURHOOD;
+        assert!(!near(&a, &Member::from_unit(&u)));
     }
 }

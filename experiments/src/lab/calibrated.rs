@@ -51,6 +51,8 @@ pub const BEST: [f64; DIM] = [
     1315.2838217226426,
     // disturbance_torque
     0.030222019561372188,
+    // encoder_counts
+    4096.0,
     // analog_velocity
     0.0,
 ];

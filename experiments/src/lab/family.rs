@@ -10,7 +10,7 @@ use crate::spec::{ActuatorSpec, FrictionSpec, SensorSpec, StribeckSpec};
 
 /// Version of the family (bump when a parameter, a bound or the model changes: a stored
 /// calibration of another version is stale).
-pub const FAMILY_VERSION: u32 = 3;
+pub const FAMILY_VERSION: u32 = 4;
 
 /// One parameter of the family.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,8 +53,18 @@ const fn log_p(
     Parameter { name, lower, upper, integer: false, log: true, today, justification }
 }
 
+const fn log_int_p(
+    name: &'static str,
+    lower: f64,
+    upper: f64,
+    today: f64,
+    justification: &'static str,
+) -> Parameter {
+    Parameter { name, lower, upper, integer: true, log: true, today, justification }
+}
+
 /// Number of parameters.
-pub const DIM: usize = 24;
+pub const DIM: usize = 25;
 
 /// The family's parameters, in vector order.
 pub const PARAMETERS: [Parameter; DIM] = [
@@ -213,15 +223,25 @@ pub const PARAMETERS: [Parameter; DIM] = [
         0.0,
         "constant torque on the arm (N·m): the pendulum's signal cables wound on the arm's axis, a base slightly off level, an amplifier offset",
     ),
+    log_int_p(
+        "encoder_counts",
+        1024.0,
+        16384.0,
+        4096.0,
+        "counts per revolution of the θ and φ encoders after quadrature decoding (256- to 4096-line disks read ×4); the thesis does not give the Lund rig's, and a count is the quantum of every differentiated velocity (2π/(counts·h) rad/s)",
+    ),
     p(
         "analog_velocity",
         0.0,
         1.0,
         true,
         1.0,
-        "1: velocities measured as analog signals (tachometers or analog differentiating circuits, read by the A/D converter with its electrical noise), as many teaching rigs of the time had; 0: 10 ms backward differences of the 4096-count encoder angles",
+        "1: velocities measured as analog signals (tachometers or analog differentiating circuits, read by the A/D converter with its electrical noise), as many teaching rigs of the time had; 0: 10 ms backward differences of the encoder angles",
     ),
 ];
+
+/// Index of `encoder_counts` in [`PARAMETERS`].
+pub const ENCODER_COUNTS_INDEX: usize = DIM - 2;
 
 /// Index of `analog_velocity` in [`PARAMETERS`]: the family's one discrete switch of sensing,
 /// which the calibration treats as two branches ([`Member::analog_velocity`]).
@@ -247,22 +267,51 @@ pub const TODAY: [f64; DIM] = {
 /// sub-steps per sample, before the lab moved to [`crate::lab::SUBSTEPS`] (4 significant
 /// digits); the fourth the best of family version 2 at [`crate::lab::SUBSTEPS`], and the
 /// fifth that member with analog velocities (family version 3 added `analog_velocity`; the
-/// earlier members differentiate encoder angles). They are where the search starts, not
-/// results: the calibration evaluates them like any scan point.
-pub const START_POINTS: [[f64; DIM]; 5] = {
+/// earlier members differentiate encoder angles), the sixth the best member of family
+/// version 3 (full precision). Family version 4 added `encoder_counts`; every earlier member
+/// had 4096. They are where the search starts, not results: the calibration evaluates them
+/// like any scan point.
+pub const START_POINTS: [[f64; DIM]; 6] = {
     const V1: [f64; DIM] = [
         0.5139, 0.7743, 1.5671, 0.08753, 0.0306, 2.0, 0.0665, 0.0601, 50.17, 0.5219, 0.00505, 0.0,
-        0.0, 0.0, 0.0, 0.0, 1.0, 0.005785, 0.00291, 0.01248, 0.0008, 20.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 1.0, 0.005785, 0.00291, 0.01248, 0.0008, 20.0, 0.0, 4096.0, 0.0,
     ];
     const V2_AT_40: [f64; DIM] = [
         0.2465, 0.7822, 1.583, 0.09193, 0.04004, 2.0, 0.1653, 0.07268, 42.60, 0.6070, 0.005156,
         0.0001573, 0.01557, 0.0, 0.0003146, 0.02953, 25.0, 0.01523, 0.003696, 0.01295, 0.0008786,
-        1848.0, 0.03028, 0.0,
+        1848.0, 0.03028, 4096.0, 0.0,
     ];
     const V2: [f64; DIM] = [
         0.2462, 0.7834, 1.584, 0.09225, 0.03847, 2.0, 0.1637, 0.07827, 42.74, 0.6072, 0.005125,
         0.0002736, 0.01581, 0.0, 0.0003161, 0.02947, 25.0, 0.01523, 0.003692, 0.01524, 0.0008655,
-        1864.0, 0.03026, 0.0,
+        1864.0, 0.03026, 4096.0, 0.0,
+    ];
+    const V3: [f64; DIM] = [
+        0.24907492151477162,
+        0.7818778893505816,
+        1.5866308067364787,
+        0.09213385815759494,
+        0.03754754563493269,
+        2.0,
+        0.17566096221752303,
+        0.07855510800981413,
+        43.14654753112477,
+        0.6082957468892729,
+        0.004925553157235822,
+        0.00030895195922823896,
+        0.018867382033741643,
+        0.0,
+        0.00038370159524355477,
+        0.029378699040116852,
+        25.0,
+        0.015211693692647563,
+        0.0037308364318472975,
+        0.017033555877684705,
+        0.0008831759796141189,
+        1315.2838217226426,
+        0.030222019561372188,
+        4096.0,
+        0.0,
     ];
     let mut v2_analog = V2;
     v2_analog[ANALOG_VELOCITY] = 1.0;
@@ -274,11 +323,8 @@ pub const START_POINTS: [[f64; DIM]; 5] = {
     explored[17] = 0.015; // pendulum_offset
     explored[21] = 2000.0; // bristle_stiffness
     explored[22] = 0.03; // disturbance_torque
-    [V1, explored, V2_AT_40, V2, v2_analog]
+    [V1, explored, V2_AT_40, V2, v2_analog, V3]
 };
-
-/// Encoder resolution of every family member (counts/rev): the Lund pendulum's.
-pub const ENCODER_COUNTS: u32 = 4096;
 
 impl Parameter {
     /// The unit coordinate of value `x` (clamped to `[0, 1]`).
@@ -356,11 +402,13 @@ impl Member {
         }
     }
 
-    /// The sensors: 4096-count encoders, the bent pendulum, velocity noise.
+    /// The sensors: the member's encoder resolution, the bent pendulum, velocity noise.
     pub fn sensors(&self) -> SensorSpec {
         let n = self.get("velocity_noise");
+        // Rounded by `from_unit`; the clamp keeps a hand-made vector in range.
+        let counts = self.0[ENCODER_COUNTS_INDEX].round().clamp(1024.0, 16384.0) as u32;
         SensorSpec {
-            encoder_counts_per_rev: Some(ENCODER_COUNTS),
+            encoder_counts_per_rev: Some(counts),
             noise_std: [0.0, n, 0.0, n],
             pendulum_angle_offset: self.get("pendulum_offset"),
         }

@@ -15,16 +15,16 @@
 //! - [`calibrated`](mod@calibrated): the stored best vector, which every `lab-*` scenario uses ([`spec`]).
 //!
 //! Fixed for every member: `h` = 10 ms, ZOH + DARE design with the §3.1 `Q`, `R`, the
-//! thesis's feedback factor 2 ([`FEEDBACK_FACTOR`]), 4096-count encoders, LuGre
+//! thesis's feedback factor 2 ([`FEEDBACK_FACTOR`]), LuGre
 //! `σ1 = 0.02` with the viscous levels 0.04/0.05 × the friction scale.
 //!
 //! # The family
 //!
-//! [`family::PARAMETERS`] lists the 24 parameters with their bounds and a physical
+//! [`family::PARAMETERS`] lists the 25 parameters with their bounds and a physical
 //! justification each: friction level, asymmetry, `fs/fc`, Stribeck velocity, bristle
 //! stiffness `σ0`, position ripple and warm-up drift of the friction level, actuator gain,
 //! dead zone, D/A quantisation, fractional and whole-sample delay, current-loop lag,
-//! cogging, a constant disturbance torque, pendulum offset, the velocity source (backward
+//! cogging, a constant disturbance torque, pendulum offset, encoder resolution, the velocity source (backward
 //! differences of the quantised encoder angles, or analog velocity signals), a filter on
 //! the velocities, velocity noise, backlash. The
 //! table with the calibrated values, the ensemble's spreads, the evidence met and missed and
@@ -67,7 +67,8 @@ pub const SAMPLE_PERIOD: f64 = 0.01;
 pub const FEEDBACK_FACTOR: f64 = 2.0;
 /// Delivered torque per commanded torque (the motor constant is lower than assumed).
 pub const ACTUATOR_GAIN: f64 = 0.6;
-/// Encoder resolution on θ and φ (counts per revolution).
+/// Today's lab's encoder resolution on θ and φ (counts per revolution); a family member's is
+/// its `encoder_counts` parameter.
 pub const ENCODER_COUNTS: u32 = 4096;
 /// Noise standard deviations on (θ, θ̇, φ, φ̇): angles are quantised instead.
 pub const NOISE_STD: [f64; 4] = [0.0, 0.01, 0.0, 0.01];
