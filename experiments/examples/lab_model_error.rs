@@ -4,7 +4,7 @@
 //! and the observer use (`ScenarioSpec::model`): the arm inertia or the pendulum's mass
 //! (rod and tip, through `PhysicalParams`: it moves `Jp`, `γ`, `δ` and the arm inertia's
 //! share of the pendulum) 20 % off. Each line gives the five methods' mean
-//! `J` ± standard error on the calibrated member (family version 3) over 16 noise seeds (300–315, disjoint from
+//! `J` ± standard error on the calibrated member (family version 3's best, stored again by version 4) over 16 noise seeds (300–315, disjoint from
 //! the calibration's and the report's), the observer at the calibrated gain, and the ratio
 //! friction feedback / PI ± its first-order standard error (thesis 0.735).
 //!

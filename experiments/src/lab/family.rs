@@ -53,16 +53,6 @@ const fn log_p(
     Parameter { name, lower, upper, integer: false, log: true, today, justification }
 }
 
-const fn log_int_p(
-    name: &'static str,
-    lower: f64,
-    upper: f64,
-    today: f64,
-    justification: &'static str,
-) -> Parameter {
-    Parameter { name, lower, upper, integer: true, log: true, today, justification }
-}
-
 /// Number of parameters.
 pub const DIM: usize = 25;
 
@@ -223,13 +213,16 @@ pub const PARAMETERS: [Parameter; DIM] = [
         0.0,
         "constant torque on the arm (N·m): the pendulum's signal cables wound on the arm's axis, a base slightly off level, an amplifier offset",
     ),
-    log_int_p(
-        "encoder_counts",
-        1024.0,
-        16384.0,
-        4096.0,
-        "counts per revolution of the θ and φ encoders after quadrature decoding (256- to 4096-line disks read ×4); the thesis does not give the Lund rig's, and a count is the quantum of every differentiated velocity (2π/(counts·h) rad/s)",
-    ),
+    Parameter {
+        integer: true,
+        ..log_p(
+            "encoder_counts",
+            1024.0,
+            16384.0,
+            4096.0,
+            "counts per revolution of the θ and φ encoders after quadrature decoding (256- to 4096-line disks read ×4); the thesis does not give the Lund rig's, and a count is the quantum of every differentiated velocity (2π/(counts·h) rad/s)",
+        )
+    },
     p(
         "analog_velocity",
         0.0,
@@ -456,5 +449,25 @@ mod tests {
         assert!(m.analog_velocity() && !m.rig().differentiate);
         m.0[ANALOG_VELOCITY] = 0.0;
         assert!(!m.analog_velocity() && m.rig().differentiate);
+    }
+
+    #[test]
+    fn the_encoder_resolution_is_a_whole_count_on_a_logarithmic_scale() {
+        let p = PARAMETERS[ENCODER_COUNTS_INDEX];
+        assert_eq!(p.name, "encoder_counts");
+        assert!(p.integer && p.log);
+        assert_eq!(Member(TODAY).sensors().encoder_counts_per_rev, Some(4096));
+        let mut u = Member(TODAY).to_unit();
+        // The logarithmic midpoint of 1024 … 16384 is 4096; a quarter is 2048.
+        assert!((u[ENCODER_COUNTS_INDEX] - 0.5).abs() < 1e-12);
+        u[ENCODER_COUNTS_INDEX] = 0.25;
+        let m = Member::from_unit(&u);
+        assert_eq!(m.sensors().encoder_counts_per_rev, Some(2048));
+        u[ENCODER_COUNTS_INDEX] = 0.2501;
+        assert_eq!(Member::from_unit(&u).0[ENCODER_COUNTS_INDEX].fract(), 0.0);
+        // A hand-made vector out of range is clamped.
+        let mut v = Member(TODAY);
+        v.0[ENCODER_COUNTS_INDEX] = 1e9;
+        assert_eq!(v.sensors().encoder_counts_per_rev, Some(16384));
     }
 }
