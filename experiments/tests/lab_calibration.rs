@@ -288,6 +288,8 @@ fn the_stored_best_passed_the_numerics_check() {
     assert_eq!(last.cost, cal.best_cost);
     assert_eq!(last.seeds, cal.settings.numerics_seeds);
     assert!(before.iter().all(|c| !c.passed() && c.cost <= cal.best_cost));
+    // A rejected member is in no ensemble.
+    assert!(cal.ensemble.iter().all(|(_, cost)| before.iter().all(|c| c.cost != *cost)));
 }
 
 #[test]

@@ -685,7 +685,8 @@ pub struct Calibration {
     pub observer_gain: f64,
     /// Its cost on the calibration seeds.
     pub best_cost: f64,
-    /// Whether the ensemble is the consistent set (true) or the near-best set (false).
+    /// Whether the ensemble is the consistent set (true) or the near-best set (false); either
+    /// without the members the numerics check rejected and their near copies.
     pub ensemble_consistent: bool,
     /// The ensemble's vectors with their costs.
     pub ensemble: Vec<(Member, f64)>,
@@ -1191,12 +1192,14 @@ pub fn calibrate(
     let evaluations = all.len();
     let fp = fingerprint(all.iter().map(|e| e.cost));
     // 4. Ensemble and spreads.
-    let consistent: Vec<&Evaluated> = all.iter().filter(|e| e.consistent).collect();
+    // Members the numerics check rejected, and their near copies, are in no ensemble.
+    let kept = |e: &&Evaluated| !rejected.iter().any(|r| near(r, &e.member));
+    let consistent: Vec<&Evaluated> = all.iter().filter(|e| e.consistent).filter(kept).collect();
     let ensemble_consistent = !consistent.is_empty();
     let ensemble: Vec<&Evaluated> = if ensemble_consistent {
         consistent
     } else {
-        all.iter().filter(|e| e.cost <= NEAR_BEST * best.cost).collect()
+        all.iter().filter(|e| e.cost <= NEAR_BEST * best.cost).filter(kept).collect()
     };
     let spreads = PARAMETERS
         .iter()
@@ -1471,7 +1474,8 @@ fn numerics_markdown(cal: &Calibration) -> String {
                 write!(s, "; rejected before it, with their near copies: {}", rejected.join(", "));
         }
         s.push_str(
-            ". The ensemble and the profiles are over every evaluated member, rejected ones too.\n",
+            ". The ensemble leaves rejected members and their near copies out; the profiles are \
+             over every evaluated member.\n",
         );
     } else {
         let _ = writeln!(
