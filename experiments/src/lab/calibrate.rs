@@ -1192,7 +1192,8 @@ pub fn calibrate(
     let evaluations = all.len();
     let fp = fingerprint(all.iter().map(|e| e.cost));
     // 4. Ensemble and spreads.
-    // Members the numerics check rejected, and their near copies, are in no ensemble.
+    // Members the numerics check rejected, and their near copies, are in no ensemble and
+    // lead no branch.
     let kept = |e: &&Evaluated| !rejected.iter().any(|r| near(r, &e.member));
     let consistent: Vec<&Evaluated> = all.iter().filter(|e| e.consistent).filter(kept).collect();
     let ensemble_consistent = !consistent.is_empty();
@@ -1277,7 +1278,7 @@ pub fn calibrate(
         let pick = all
             .iter()
             .filter(|e| e.member.analog_velocity() == analog)
-            .filter(|e| !rejected.iter().any(|r| near(r, &e.member)))
+            .filter(kept)
             .min_by(|a, b| a.cost.total_cmp(&b.cost));
         if let Some(e) = pick {
             branches.push(BranchBest {

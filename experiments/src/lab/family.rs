@@ -399,7 +399,8 @@ impl Member {
     pub fn sensors(&self) -> SensorSpec {
         let n = self.get("velocity_noise");
         // Rounded by `from_unit`; the clamp keeps a hand-made vector in range.
-        let counts = self.0[ENCODER_COUNTS_INDEX].round().clamp(1024.0, 16384.0) as u32;
+        let p = &PARAMETERS[ENCODER_COUNTS_INDEX];
+        let counts = self.0[ENCODER_COUNTS_INDEX].round().clamp(p.lower, p.upper) as u32;
         SensorSpec {
             encoder_counts_per_rev: Some(counts),
             noise_std: [0.0, n, 0.0, n],
