@@ -2,7 +2,7 @@
 //! member, the actuator gain is lowered below the family's bound (0.4) and the friction level
 //! and the disturbance torque re-set, and each point is scored on the two things the thesis
 //! says at once: the bare state feedback (no compensation) falls without the factor
-//! (`calibrate::procedure_checks`, `factor-2`), and with it the five J are the thesis's.
+//! (`calibration::procedure_checks`, `factor-2`), and with it the five J are the thesis's.
 //!
 //! `cargo run --release -p experiments --features parallel --example factor2_probe`
 //!
@@ -10,9 +10,9 @@
 //! error over the seeds at factor 2 with its deviation from the thesis, and the method pairs
 //! in the thesis's order. The observer's gain is tuned over its grid at every point, as in the calibration.
 
+use experiments::calibration::evidence::{mean_j, pairs_in_order};
+use experiments::calibration::{ObserverGain, procedure_checks, run_member};
 use experiments::lab::THESIS_J;
-use experiments::lab::calibrate::{ObserverGain, procedure_checks, run_member};
-use experiments::lab::evidence::{mean_j, pairs_in_order};
 use experiments::lab::family::{Member, PARAMETERS};
 
 const SEEDS: [u64; 4] = [0, 1, 2, 3];

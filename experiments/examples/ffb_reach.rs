@@ -23,8 +23,8 @@ use std::sync::Mutex;
 
 use argmin::core::{CostFunction, Executor};
 use argmin::solver::neldermead::NelderMead;
-use experiments::lab::calibrate::{branch_simplex, member_specs};
-use experiments::lab::evidence::mean_se;
+use experiments::calibration::evidence::mean_se;
+use experiments::calibration::{branch_simplex, member_specs};
 use experiments::lab::family::{ANALOG_VELOCITY, DIM, Member, START_POINTS, TODAY};
 use experiments::runs::map_ordered;
 use rand::{Rng, SeedableRng};
@@ -149,7 +149,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         banded.len(),
         quantiles(banded.iter().map(|(_, j, _)| j[2] / j[0]).collect())
     );
-    let stored = experiments::lab::calibrate::parse(&std::fs::read_to_string(
+    let stored = experiments::calibration::parse(&std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/lab-calibration.json"),
     )?)?;
     let mut starts = vec![("calibrated member", stored.best), ("today's lab", Member(TODAY))];

@@ -7,8 +7,8 @@
 //!
 //! `cargo run --release -p experiments --example ffb_saturation`
 
-use experiments::lab::calibrate::member_specs;
-use experiments::lab::evidence::mean_se;
+use experiments::calibration::evidence::mean_se;
+use experiments::calibration::member_specs;
 use experiments::lab::family::Member;
 use experiments::spec::CompensatorSpec;
 

@@ -10,9 +10,9 @@
 //!
 //! `cargo run --release -p experiments --example lab_model_error`
 
+use experiments::calibration::evidence::mean_se;
+use experiments::calibration::member_specs;
 use experiments::lab::THESIS_J;
-use experiments::lab::calibrate::member_specs;
-use experiments::lab::evidence::mean_se;
 use experiments::lab::family::Member;
 use experiments::spec::PlantSpec;
 use furuta_dynamics::{FurutaParams, LumpedParams, PhysicalParams};

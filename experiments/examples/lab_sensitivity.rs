@@ -6,9 +6,9 @@
 //!
 //! `cargo run --release -p experiments --features parallel --example lab_sensitivity [v1,…,v21]`
 
+use experiments::calibration::evidence::mean_j;
+use experiments::calibration::{ObserverGain, run_member};
 use experiments::lab::THESIS_J;
-use experiments::lab::calibrate::{ObserverGain, run_member};
-use experiments::lab::evidence::mean_j;
 use experiments::lab::family::{DIM, Member, PARAMETERS};
 
 const STEP: f64 = 0.15;

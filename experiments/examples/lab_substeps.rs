@@ -8,7 +8,7 @@
 //! `cargo run --release -p experiments --features parallel --example lab_substeps [SEEDS [N …]]`
 //! (default: 64 seeds from 300 (disjoint from the calibration, report and test seeds), N = 10 20 40 80 160 320; a markdown table).
 
-use experiments::lab::calibrate::member_specs;
+use experiments::calibration::member_specs;
 use experiments::lab::{THESIS_J, calibrated};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -6,9 +6,9 @@
 //!
 //! `cargo run --release -p experiments --features parallel --example member_cost -- analog_velocity=1`
 
+use experiments::calibration::evidence::{Held, cost, evaluate, mean_j};
+use experiments::calibration::{ObserverGain, procedure_checks, run_member_with, sim_amplitude};
 use experiments::lab::THESIS_J;
-use experiments::lab::calibrate::{ObserverGain, procedure_checks, run_member_with, sim_amplitude};
-use experiments::lab::evidence::{Held, cost, evaluate, mean_j};
 use experiments::lab::family::{Member, PARAMETERS};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

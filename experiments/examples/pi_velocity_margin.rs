@@ -1,5 +1,5 @@
 //! Why the lab's PI loses the pendulum in velocity tracking: the largest integral gain `Ki`
-//! for which the linearised velocity-mode PI loop is stable (`lab::margin`), with exact
+//! for which the linearised velocity-mode PI loop is stable (`calibration::margin`), with exact
 //! (analog) velocities and with backward differences of the sampled angles, at arm speeds
 //! 0 … 1 rad/s (the reference's range), and the spectral radius at the thesis's `Ki = 60`;
 //! then the loop gains `f g` at which the bare position-mode state feedback is stable.
@@ -7,7 +7,7 @@
 //! `cargo run --release -p experiments --example pi_velocity_margin [g]` (default: the
 //! calibrated lab's actuator gain)
 
-use experiments::lab::margin::{PiVelocityLoop, PositionLoop, VelocitySource};
+use experiments::calibration::margin::{PiVelocityLoop, PositionLoop, VelocitySource};
 use experiments::lab::{FEEDBACK_FACTOR, SAMPLE_PERIOD, calibrated};
 use furuta_dynamics::FurutaParams;
 

@@ -16,6 +16,8 @@
 //! and the reason in their `cells.csv` rows). A closed standard output (`furuta list | head -1`) ends the
 //! command quietly with 0; any other write error of standard output is an error (exit 1).
 
+pub mod sweep;
+
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -104,7 +106,7 @@ pub enum Command {
     Sweep {
         /// What to do with the sweep.
         #[command(subcommand)]
-        command: crate::sweep::cli::SweepCommand,
+        command: sweep::SweepCommand,
     },
 }
 
@@ -338,7 +340,7 @@ pub fn run_cli_to<W: std::io::Write>(cli: Cli, w: W) -> Result<Outcome> {
             }
             Outcome::Done
         }
-        Command::Sweep { command } => crate::sweep::cli::run(command)?,
+        Command::Sweep { command } => sweep::run(command)?,
         Command::Study { cells, sweep, out: dir, reduced } => {
             let dir = dir.unwrap_or_else(|| {
                 crate::report::workspace_root().join("target").join("study-from-cells")

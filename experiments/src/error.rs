@@ -1,5 +1,7 @@
 //! The crate's error type.
 
+pub mod sweep;
+
 use std::path::PathBuf;
 
 /// Errors of the experiments crate.
@@ -117,7 +119,7 @@ pub enum ExperimentError {
     },
     /// A sweep file, shard, sweep output folder or merge is invalid ([`crate::sweep`]).
     #[error(transparent)]
-    Sweep(#[from] crate::sweep::SweepError),
+    Sweep(#[from] sweep::SweepError),
 }
 
 /// Result alias of the crate.

@@ -84,6 +84,7 @@ pub mod lab;
 pub mod lugre_track;
 pub mod registry;
 // Runs, outputs and the CLI.
+pub mod calibration;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod config;

@@ -46,7 +46,7 @@ pub const SIM_OBSERVER_GAIN: f64 = 50.0;
 pub const TODAY_LAB_OBSERVER_GAIN: f64 = 1.5;
 
 /// Gain `k` of the `lab-dahl-observer` scenarios: the calibrated family member's, tuned over
-/// [`crate::lab::calibrate::OBSERVER_K_GRID`] on the calibration seeds as the thesis tuned
+/// [`crate::calibration::OBSERVER_K_GRID`] on the calibration seeds as the thesis tuned
 /// its correction term ([`crate::lab::calibrated::OBSERVER_GAIN`]).
 pub const LAB_OBSERVER_GAIN: f64 = crate::lab::calibrated::OBSERVER_GAIN;
 

@@ -519,8 +519,8 @@ fn thesis_lab_j(stem: &str) -> Option<f64> {
 /// report seeds, its observer gain `k`), beside the thesis: mean ± s.e., deviation, and the
 /// sentences of [`comparison_sentences`] on the means, then the §7 procedure `checks`.
 pub fn lab_seeds_markdown(
-    rep: &crate::lab::calibrate::Report,
-    checks: &[crate::lab::calibrate::ProcedureCheck],
+    rep: &crate::calibration::Report,
+    checks: &[crate::calibration::ProcedureCheck],
     k: f64,
     seeds: usize,
 ) -> String {
@@ -528,7 +528,7 @@ pub fn lab_seeds_markdown(
     let _ = writeln!(
         md,
         "**Over {seeds} noise seeds** (the calibration's report seeds, none of which it was chosen on; observer gain k = {k}, tuned by the calibration):\n\n{}",
-        crate::lab::calibrate::j_table(&rep.j).trim_end()
+        crate::calibration::j_table(&rep.j).trim_end()
     );
     let means: Vec<(&str, f64, f64)> =
         rep.j.iter().map(|m| (m.method.as_str(), m.thesis, m.mean)).collect();
@@ -567,7 +567,7 @@ pub fn lab_seeds_markdown(
             c.id,
             if in_cost { "also in" } else { "not in" },
             c.observation,
-            crate::lab::calibrate::expectation_words(c.expectation),
+            crate::calibration::expectation_words(c.expectation),
             c.fell_text(),
             if c.met() { "met" } else { "missed" }
         );
@@ -874,17 +874,17 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
         "study-observer/",
     )?;
     // Issue 13: the lab over noise seeds, and the observer across the calibrated ensemble.
-    let cal = crate::lab::calibrate::parse(crate::lab::calibrate::STORED)?;
-    let settings = crate::lab::calibrate::Settings::full(0);
-    let sim_amp = crate::lab::calibrate::sim_amplitude(settings.horizon)?;
-    let lab_rep = crate::lab::calibrate::report(
+    let cal = crate::calibration::parse(crate::calibration::STORED)?;
+    let settings = crate::calibration::Settings::full(0);
+    let sim_amp = crate::calibration::sim_amplitude(settings.horizon)?;
+    let lab_rep = crate::calibration::report(
         &crate::lab::calibrated(),
         crate::lab::calibrated::OBSERVER_GAIN,
         &settings,
         sim_amp,
         !serial,
     )?;
-    let checks = crate::lab::calibrate::procedure_checks(
+    let checks = crate::calibration::procedure_checks(
         &crate::lab::calibrated(),
         crate::lab::calibrated::OBSERVER_GAIN,
         &settings.report_seeds,
@@ -915,7 +915,7 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lab::calibrate::{MethodJ, ProcedureCheck, Report};
+    use crate::calibration::{MethodJ, ProcedureCheck, Report};
 
     #[test]
     fn lab_seeds_markdown_states_the_single_run_spread_and_the_checks() {
@@ -935,7 +935,7 @@ mod tests {
         let check = ProcedureCheck {
             id: "pi-ramp".into(),
             observation: "ramped".into(),
-            expectation: crate::lab::calibrate::Expectation::Falls,
+            expectation: crate::calibration::Expectation::Falls,
             fallen: 3,
             runs: 4,
             fallen_by_method: vec!["lab-pi-pos 3 of 4".into()],

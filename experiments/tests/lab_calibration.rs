@@ -3,13 +3,13 @@
 //! experiments README documents — on runs whose outputs these tests read.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
 
-use experiments::lab::calibrate::{self, Settings};
-use experiments::lab::evidence::{self, Held, ORDER};
+use experiments::calibration::evidence::{self, Held, ORDER};
+use experiments::calibration::{self, Settings};
 use experiments::lab::{self, THESIS_J, calibrated, family};
 use experiments::{registry, scenario};
 
 fn stored() -> serde_json::Value {
-    calibrate::stored().expect("the stored calibration parses and is of this version")
+    calibration::stored().expect("the stored calibration parses and is of this version")
 }
 
 /// The evidence items the calibrated lab misses on the report seeds, as the experiments
@@ -40,7 +40,7 @@ fn stored_best_vector_is_the_compiled_one() {
 
 #[test]
 fn reduced_budget_fingerprint_is_what_the_code_produces() {
-    let got = calibrate::reduced_fingerprint(true).unwrap();
+    let got = calibration::reduced_fingerprint(true).unwrap();
     assert_eq!(v_str(&stored(), "fingerprint_reduced"), got);
 }
 
@@ -65,13 +65,13 @@ fn lab_scenarios_use_the_calibrated_member() {
 #[test]
 fn evidence_on_the_report_seeds_is_as_stored_and_documented() {
     let settings = Settings::full(0);
-    let sim = calibrate::sim_amplitude(settings.horizon).unwrap();
-    let (runs, k) = calibrate::run_member_with(
+    let sim = calibration::sim_amplitude(settings.horizon).unwrap();
+    let (runs, k) = calibration::run_member_with(
         &calibrated(),
         &settings.report_seeds,
         settings.horizon,
         true,
-        calibrate::ObserverGain::Fixed(calibrated::OBSERVER_GAIN),
+        calibration::ObserverGain::Fixed(calibrated::OBSERVER_GAIN),
         settings.velocity_upright_in_cost,
     )
     .unwrap();
@@ -102,7 +102,7 @@ const DOCUMENTED_PROCEDURE_MISSES: &[&str] = &["factor-2", "velocity-upright"];
 #[test]
 fn procedure_checks_on_the_report_seeds_are_as_stored_and_documented() {
     let settings = Settings::full(0);
-    let checks = calibrate::procedure_checks(
+    let checks = calibration::procedure_checks(
         &calibrated(),
         calibrated::OBSERVER_GAIN,
         &settings.report_seeds,
@@ -111,7 +111,7 @@ fn procedure_checks_on_the_report_seeds_are_as_stored_and_documented() {
     )
     .unwrap();
     let v = stored();
-    let stored_checks: Vec<calibrate::ProcedureCheck> =
+    let stored_checks: Vec<calibration::ProcedureCheck> =
         serde_json::from_value(v["checks"].clone()).unwrap();
     assert_eq!(checks, stored_checks);
     let ids: Vec<&str> = checks.iter().map(|c| c.id.as_str()).collect();
@@ -124,12 +124,12 @@ fn procedure_checks_on_the_report_seeds_are_as_stored_and_documented() {
     let missed: Vec<&str> = checks.iter().filter(|c| !c.met()).map(|c| c.id.as_str()).collect();
     assert_eq!(missed, DOCUMENTED_PROCEDURE_MISSES, "the README's list is stale");
     // The ramped PI of the registry stays up on the same seeds: the ramp is what holds it.
-    let (runs, _) = calibrate::run_member(
+    let (runs, _) = calibration::run_member(
         &calibrated(),
         &settings.report_seeds[..2],
         settings.horizon,
         true,
-        calibrate::ObserverGain::Fixed(calibrated::OBSERVER_GAIN),
+        calibration::ObserverGain::Fixed(calibrated::OBSERVER_GAIN),
     )
     .unwrap();
     assert!(runs.iter().all(|r| r.j[2].is_some()), "the ramped PI fell");
@@ -141,12 +141,12 @@ fn tuning_the_observer_gain_lowers_its_j_by_about_a_fifth() {
     // thesis's 1.055; at its tuned gain its J is at least 15 % lower (about a fifth).
     let settings = Settings::full(0);
     let run = |k: f64| {
-        let (runs, _) = calibrate::run_member(
+        let (runs, _) = calibration::run_member(
             &calibrated(),
             &settings.report_seeds,
             settings.horizon,
             true,
-            calibrate::ObserverGain::Fixed(k),
+            calibration::ObserverGain::Fixed(k),
         )
         .unwrap();
         evidence::mean_j(&runs)[4]
@@ -162,9 +162,9 @@ fn tuning_the_observer_gain_lowers_its_j_by_about_a_fifth() {
 
 #[test]
 fn readme_section_is_generated_from_the_stored_calibration() {
-    let cal = calibrate::parse(calibrate::STORED).unwrap();
+    let cal = calibration::parse(calibration::STORED).unwrap();
     let readme = include_str!("../README.md");
-    let regenerated = calibrate::with_readme_section(readme, &cal).expect("markers present");
+    let regenerated = calibration::with_readme_section(readme, &cal).expect("markers present");
     assert!(
         regenerated == readme,
         "experiments/README.md's calibration section is stale: run `cargo xtask calibrate-lab --from experiments/data/lab-calibration.json`"
@@ -249,11 +249,11 @@ fn the_labs_sub_step_count_gives_the_seed_means_of_four_times_as_many() {
     // if it passes this check on its numerics seeds; here on 16 others: no run falls at
     // SUBSTEPS or 4 × SUBSTEPS, and every method's mean J agrees within 3 combined
     // standard errors plus 2 %.
-    let cal = calibrate::parse(calibrate::STORED).unwrap();
+    let cal = calibration::parse(calibration::STORED).unwrap();
     // Disjoint from the calibration's, report and numerics seeds, and from lab_substeps'.
     let seeds: Vec<u64> = (400..416).collect();
     assert!(seeds.iter().all(|s| !cal.settings.numerics_seeds.contains(s)));
-    let check = calibrate::numerics_check(
+    let check = calibration::numerics_check(
         &calibrated(),
         cal.best_cost,
         calibrated::OBSERVER_GAIN,
@@ -272,7 +272,7 @@ fn the_labs_sub_step_count_gives_the_seed_means_of_four_times_as_many() {
             b.mean,
             b.se,
             b.fell,
-            calibrate::NumericsCheck::tolerance(a, b)
+            calibration::NumericsCheck::tolerance(a, b)
         );
     }
     assert!(check.passed(), "{}", check.failures());
@@ -282,7 +282,7 @@ fn the_labs_sub_step_count_gives_the_seed_means_of_four_times_as_many() {
 /// member checked before it failed.
 #[test]
 fn the_stored_best_passed_the_numerics_check() {
-    let cal = calibrate::parse(calibrate::STORED).unwrap();
+    let cal = calibration::parse(calibration::STORED).unwrap();
     let (last, before) = cal.numerics.split_last().expect("a numerics check");
     assert!(last.passed());
     assert_eq!(last.cost, cal.best_cost);
@@ -294,7 +294,7 @@ fn the_stored_best_passed_the_numerics_check() {
 
 #[test]
 fn both_velocity_sources_are_refined_and_reported_as_the_readme_says() {
-    let cal = calibrate::parse(calibrate::STORED).unwrap();
+    let cal = calibration::parse(calibration::STORED).unwrap();
     let sources: Vec<f64> = cal.branches.iter().map(|b| b.analog_velocity).collect();
     assert_eq!(sources, [0.0, 1.0]);
     for b in &cal.branches {
@@ -336,9 +336,9 @@ fn the_identification_share_calibration_is_rendered_from_its_result() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
     let json =
         std::fs::read_to_string(dir.join("lab-calibration-identification-share-0.5.json")).unwrap();
-    let cal = calibrate::parse(&json).unwrap();
+    let cal = calibration::parse(&json).unwrap();
     assert!((cal.settings.identification_share - 0.5).abs() < 1e-15);
-    let md = calibrate::markdown(&cal);
+    let md = calibration::markdown(&cal);
     let path = dir.join("lab-calibration-identification-share-0.5.md");
     if std::env::var_os("WRITE_IDENTIFICATION_SHARE_MD").is_some() {
         std::fs::write(&path, &md).unwrap();
@@ -354,7 +354,7 @@ fn the_identification_share_calibration_is_rendered_from_its_result() {
         cal.report.evidence.iter().filter(|i| !i.met).map(|i| i.id.as_str()).collect();
     assert_eq!(missed, ["j-ffb", "dahl-spread", "velocity-upright"]);
     assert_eq!(cal.report.pairs_in_order, 10);
-    let j = |r: &calibrate::Report, stem: &str| {
+    let j = |r: &calibration::Report, stem: &str| {
         r.j.iter().find(|m| m.method == stem).map_or((f64::NAN, f64::NAN), |m| (m.mean, m.se))
     };
     let (st, obs) = (j(&cal.report, "lab-static"), j(&cal.report, "lab-dahl-observer"));

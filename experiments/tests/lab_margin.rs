@@ -1,8 +1,8 @@
-//! The linear margin of the velocity-mode PI loop (`lab::margin`): a known answer, the shape
+//! The linear margin of the velocity-mode PI loop (`calibration::margin`): a known answer, the shape
 //! of the stable set, and the experiments README's claims about the calibrated lab.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
 
-use experiments::lab::margin::{PiVelocityLoop, VelocitySource};
+use experiments::calibration::margin::{PiVelocityLoop, VelocitySource};
 use experiments::lab::{FEEDBACK_FACTOR, SAMPLE_PERIOD, calibrated};
 use experiments::modes::{VELOCITY_Q, VELOCITY_R};
 use experiments::{registry, scenario};
@@ -130,8 +130,8 @@ fn the_transition_is_one_sample_of_the_sampled_loop() {
     }
 }
 
-fn position_loop(velocities: VelocitySource) -> experiments::lab::margin::PositionLoop {
-    experiments::lab::margin::PositionLoop {
+fn position_loop(velocities: VelocitySource) -> experiments::calibration::margin::PositionLoop {
+    experiments::calibration::margin::PositionLoop {
         params: FurutaParams::lund_2002(),
         sample_period: SAMPLE_PERIOD,
         velocities,

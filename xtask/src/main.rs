@@ -90,8 +90,8 @@ fn workspace() -> PathBuf {
 }
 
 /// Writes `cal` as the stored calibration: the JSON, `calibrated.rs` and the README section.
-fn install_calibration(cal: &experiments::lab::calibrate::Calibration) -> Result<(), String> {
-    use experiments::lab::calibrate;
+fn install_calibration(cal: &experiments::calibration::Calibration) -> Result<(), String> {
+    use experiments::calibration;
     if cal.settings.identification_share != 0.0 {
         return Err(format!(
             "this calibration reads the evidence with identification share {}; the stored \
@@ -102,10 +102,10 @@ fn install_calibration(cal: &experiments::lab::calibrate::Calibration) -> Result
     let root = workspace();
     let json = root.join("experiments/data/lab-calibration.json");
     let rust = root.join("experiments/src/lab/calibrated.rs");
-    calibrate::write(cal, &json, Some(&rust)).map_err(|e| e.to_string())?;
+    calibration::write(cal, &json, Some(&rust)).map_err(|e| e.to_string())?;
     let readme_path = root.join("experiments/README.md");
     let readme = std::fs::read_to_string(&readme_path).map_err(|e| e.to_string())?;
-    let new = calibrate::with_readme_section(&readme, cal)
+    let new = calibration::with_readme_section(&readme, cal)
         .ok_or("experiments/README.md has no lab-calibration markers")?;
     experiments::output::write_atomic(&readme_path, new.as_bytes()).map_err(|e| e.to_string())?;
     println!("installed as {} (+ calibrated.rs, README section)", json.display());
@@ -120,20 +120,20 @@ fn calibrate_lab(
     velocity_upright: bool,
     identification_share: f64,
 ) -> Result<(), String> {
-    use experiments::lab::calibrate;
+    use experiments::calibration;
     let start = Instant::now();
     if let Some(path) = from {
         let text =
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let cal = calibrate::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let cal = calibration::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         return install_calibration(&cal);
     }
     if fingerprint {
-        let fp = calibrate::reduced_fingerprint(true).map_err(|e| e.to_string())?;
+        let fp = calibration::reduced_fingerprint(true).map_err(|e| e.to_string())?;
         println!("reduced fingerprint {fp} in {:.1} s", start.elapsed().as_secs_f64());
         return Ok(());
     }
-    let mut settings = calibrate::Settings::full(budget);
+    let mut settings = calibration::Settings::full(budget);
     settings.velocity_upright_in_cost = velocity_upright;
     settings.identification_share = identification_share;
     if out.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e == "md")) {
@@ -145,14 +145,14 @@ fn calibrate_lab(
             .to_owned());
     }
     let progress = |line: &str| eprintln!("[{:7.1} s] {line}", start.elapsed().as_secs_f64());
-    let mut cal = calibrate::calibrate(&settings, true, &progress).map_err(|e| e.to_string())?;
+    let mut cal = calibration::calibrate(&settings, true, &progress).map_err(|e| e.to_string())?;
     progress("reduced-budget fingerprint");
-    cal.fingerprint_reduced = calibrate::reduced_fingerprint(true).map_err(|e| e.to_string())?;
+    cal.fingerprint_reduced = calibration::reduced_fingerprint(true).map_err(|e| e.to_string())?;
     let json = if let Some(p) = out {
-        calibrate::write(&cal, &p, None).map_err(|e| e.to_string())?;
+        calibration::write(&cal, &p, None).map_err(|e| e.to_string())?;
         // Its tables beside it, as the README's generated section shows the stored one's.
         let md = p.with_extension("md");
-        experiments::output::write_atomic(&md, calibrate::markdown(&cal).as_bytes())
+        experiments::output::write_atomic(&md, calibration::markdown(&cal).as_bytes())
             .map_err(|e| e.to_string())?;
         p
     } else {

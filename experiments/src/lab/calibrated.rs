@@ -58,5 +58,5 @@ pub const BEST: [f64; DIM] = [
 ];
 
 /// Its Dahl observer gain `k` (rad/(s·N·m)), tuned over
-/// [`crate::lab::calibrate::OBSERVER_K_GRID`] on the calibration seeds.
+/// [`crate::calibration::OBSERVER_K_GRID`] on the calibration seeds.
 pub const OBSERVER_GAIN: f64 = 15.0;

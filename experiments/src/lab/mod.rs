@@ -5,14 +5,13 @@
 //!   vector into a scenario's friction, sensors, actuator and [`RigSpec`];
 //! - [`rig`]: [`LabRig`], the plant of a family member (D/A step, transport delay, motor lag,
 //!   dead zone, cogging, position-dependent and drifting friction);
-//! - [`margin`]: linear margins for each velocity source: the velocity-mode PI loop's largest
-//!   stable `Ki`, the bare position feedback's stable loop gains (the factor 2);
 //! - [`sensors`](mod@sensors): [`LabSensors`], encoders with a seeded count phase, backlash and
 //!   velocities from backward differences of the quantised angles or analog signals;
-//! - [`evidence`]: the §7 evidence items, their statistics and weights;
-//! - [`calibrate`]: the cost, the global scan and argmin Nelder–Mead restarts, the ensemble,
-//!   spreads and profiles, the five held-out predictions (`cargo xtask calibrate-lab`);
 //! - [`calibrated`](mod@calibrated): the stored best vector, which every `lab-*` scenario uses ([`spec`]).
+//!
+//! The calibration that found it is an application above the pipeline: [`crate::calibration`]
+//! (the cost, the scan and restarts, the ensemble, the held-out predictions; its
+//! [`evidence`](crate::calibration::evidence) and [`margin`](crate::calibration::margin)).
 //!
 //! Fixed for every member: `h` = 10 ms, ZOH + DARE design with the §3.1 `Q`, `R`, the
 //! thesis's feedback factor 2 ([`FEEDBACK_FACTOR`]), LuGre
@@ -29,7 +28,7 @@
 //! the velocities, velocity noise, backlash. The
 //! table with the calibrated values, the ensemble's spreads, the evidence met and missed and
 //! the held-out predictions is generated from the stored calibration into the experiments
-//! README ([`calibrate::markdown`]; a test keeps it equal to the stored result).
+//! README ([`crate::calibration::markdown`]; a test keeps it equal to the stored result).
 //!
 //! On a family rig, a negative identified Dahl viscous level is projected onto 0
 //! (`estimation::DahlIdentifier::with_viscous_projection`): stiff bristles and cogging leave
@@ -45,11 +44,8 @@
 //! states), so every statistic is a mean over noise seeds: the calibration
 //! uses 4 seeds and reports on 8 others (experiments README, virtual lab).
 
-pub mod calibrate;
 pub mod calibrated;
-pub mod evidence;
 pub mod family;
-pub mod margin;
 pub mod rig;
 pub mod sensors;
 
@@ -162,7 +158,7 @@ pub fn spec(
     mode: ModeSpec,
 ) -> ScenarioSpec {
     let mut s = spec_with_scale(stem, description, compensator, mode, FRICTION_SCALE);
-    calibrate::apply(&calibrated(), &mut s);
+    crate::calibration::apply(&calibrated(), &mut s);
     s
 }
 

@@ -17,10 +17,10 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use super::stats::Estimate;
+use crate::calibration::evidence::pairs_in_order;
+use crate::calibration::{self as calibrate, Calibration, ObserverGain, Settings};
 use crate::error::Result;
 use crate::lab::THESIS_J;
-use crate::lab::calibrate::{self, Calibration, ObserverGain, Settings};
-use crate::lab::evidence::pairs_in_order;
 
 /// Largest number of ensemble members run.
 pub const MEMBERS: usize = 8;

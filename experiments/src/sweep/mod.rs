@@ -62,9 +62,6 @@
 //! rest. A folder of another sweep (a changed file: another hash), another shard or another
 //! tool version is refused.
 
-#[cfg(feature = "cli")]
-pub mod cli;
-pub mod error;
 pub mod merge;
 pub mod output;
 pub mod run;
@@ -76,7 +73,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use toml::{Spanned, Table, Value};
 
-pub use error::SweepError;
+pub use crate::error::sweep::SweepError;
 pub use output::{Manifest, read_cells, read_manifest};
 pub use run::{RunOptions, RunReport, Shard, run_shard};
 

@@ -5,9 +5,9 @@ use std::time::Duration;
 
 use clap::Subcommand;
 
-use super::{RunOptions, Shard, Sweep};
 use crate::cli::Outcome;
 use crate::error::{ExperimentError, Result};
+use crate::sweep::{RunOptions, Shard, Sweep};
 
 /// `furuta sweep …`.
 #[derive(Debug, Subcommand)]
@@ -102,7 +102,7 @@ pub fn run(command: SweepCommand) -> Result<Outcome> {
                 progress: !quiet,
                 ..RunOptions::new(shard, out.clone())
             };
-            let report = super::run_shard(&sweep, &options)?;
+            let report = crate::sweep::run_shard(&sweep, &options)?;
             println!(
                 "sweep {} shard {shard}: {} of {} cells done ({} skipped, {} run, {} failed) in \
                  {:.1} s{}; outputs in {}",
@@ -119,7 +119,7 @@ pub fn run(command: SweepCommand) -> Result<Outcome> {
             Ok(if report.failed > 0 { Outcome::SomeFailed } else { Outcome::Done })
         }
         SweepCommand::Merge { dirs, out } => {
-            let report = super::merge::merge(&dirs, &out)?;
+            let report = crate::sweep::merge::merge(&dirs, &out)?;
             println!(
                 "merged {} shard(s), {} cells, into {}",
                 report.shards,

@@ -1,4 +1,4 @@
-//! Calibration of the virtual-lab family against the §7 evidence ([`super::evidence`]).
+//! Calibration of the virtual-lab family against the §7 evidence ([`evidence`]).
 //!
 //! 1. **Global scan** (a third of the budget): the family's today's-lab point, its fixed
 //!    [`START_POINTS`] and seeded uniform points of the unit cube of [`PARAMETERS`], each
@@ -28,6 +28,9 @@
 //! Everything is a deterministic function of [`Settings`]: evaluations are independent runs
 //! collected in order ([`crate::runs::map_ordered`]), so thread count changes no byte.
 
+pub mod evidence;
+pub mod margin;
+
 use std::fmt::Write as _;
 use std::sync::Mutex;
 
@@ -39,11 +42,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ExperimentError, Result};
 use crate::lab::THESIS_J;
-use crate::lab::evidence::{self, Held, ItemOutcome, SeedRuns, TraceStats};
 use crate::lab::family::{ANALOG_VELOCITY, DIM, FAMILY_VERSION, Member, PARAMETERS, START_POINTS};
 use crate::result::ScenarioResult;
 use crate::runs::map_ordered;
 use crate::spec::{CompensatorSpec, ScenarioSpec};
+use evidence::{Held, ItemOutcome, SeedRuns, TraceStats};
 
 /// Version of the stored calibration's format.
 pub const FORMAT_VERSION: u32 = 5;
@@ -1421,7 +1424,7 @@ pub fn calibrated_source(best: &Member, observer_gain: f64) -> String {
     let _ = write!(
         s,
         "\n/// Its Dahl observer gain `k` (rad/(s·N·m)), tuned over\n\
-         /// [`crate::lab::calibrate::OBSERVER_K_GRID`] on the calibration seeds.\n\
+         /// [`crate::calibration::OBSERVER_K_GRID`] on the calibration seeds.\n\
          pub const OBSERVER_GAIN: f64 = {observer_gain:?};\n"
     );
     s
