@@ -45,12 +45,13 @@ pub enum Command {
     List,
     /// Run scenarios: prints a J table, writes CSV, summary.json and figures.
     Run {
-        /// Scenario ids (see `furuta list`).
+        /// Scenario ids (see `furuta list`); at least one, or a --config.
+        #[arg(required_unless_present = "config")]
         ids: Vec<String>,
         /// User-defined scenarios in TOML (see experiments/configs/example.toml); repeatable.
         #[arg(long)]
         config: Vec<PathBuf>,
-        /// Output folder (default: target/furuta-run in the workspace).
+        /// Output folder (default: target/furuta-run in the working directory).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not draw figures.
@@ -90,10 +91,10 @@ pub enum Command {
         #[arg(long)]
         cells: PathBuf,
         /// The sweep file the cells were run from (default:
-        /// experiments/sweeps/observer-study.toml in the workspace).
+        /// experiments/sweeps/observer-study.toml in the working directory).
         #[arg(long)]
         sweep: Option<PathBuf>,
-        /// Output folder (default: target/study-from-cells in the workspace).
+        /// Output folder (default: target/study-from-cells in the working directory).
         #[arg(long)]
         out: Option<PathBuf>,
         /// The design is the reduced one with this horizon (s) instead of the full study.
@@ -117,9 +118,10 @@ pub enum DesignMode {
     Velocity,
 }
 
-/// The default output folder of `furuta run`: `target/furuta-run` in the workspace.
+/// The default output folder of `furuta run`: `target/furuta-run` in the working directory
+/// (not a path baked in at build time: a copied binary must not write into its build tree).
 pub fn default_out_dir() -> PathBuf {
-    crate::report::workspace_root().join("target").join("furuta-run")
+    PathBuf::from("target").join("furuta-run")
 }
 
 /// An LQ design as printed by `furuta design --json`.
@@ -338,17 +340,17 @@ pub fn run_cli_to<W: std::io::Write>(cli: Cli, w: W) -> Result<Outcome> {
             }
             Outcome::Done
         }
-        Command::Sweep { command } => crate::sweep::cli::run(command)?,
+        Command::Sweep { command } => crate::sweep::cli::run(command, &mut out.w)?,
         Command::Study { cells, sweep, out: dir, reduced } => {
-            let dir = dir.unwrap_or_else(|| {
-                crate::report::workspace_root().join("target").join("study-from-cells")
-            });
-            let sweep = sweep.unwrap_or_else(|| {
-                crate::report::workspace_root().join("experiments/sweeps/observer-study.toml")
-            });
-            let text = study_from_cells(&cells, &sweep, &dir, reduced)?;
+            let dir = dir.unwrap_or_else(|| PathBuf::from("target").join("study-from-cells"));
+            let sweep =
+                sweep.unwrap_or_else(|| PathBuf::from("experiments/sweeps/observer-study.toml"));
+            // Checked and locked before the cells are read; replaced whole at the end.
+            let staged = crate::outdir::OutputDir::prepare(&dir)?;
+            let text = study_from_cells(&cells, &sweep, staged.path(), reduced)?;
+            let target = staged.commit()?;
             out.line(format_args!("{}", text.trim_end()))?;
-            out.line(format_args!("outputs in {}", dir.display()))?;
+            out.line(format_args!("outputs in {}", target.display()))?;
             Outcome::Done
         }
         Command::Run { ids, config, out: dir, no_figures, progress } => {

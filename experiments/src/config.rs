@@ -21,6 +21,86 @@ pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// Line starts of a text, for many [`line_column`] look-ups in `O(log n)` each (a sweep file
+/// of 100 000 levels).
+pub(crate) struct LineIndex<'t> {
+    text: &'t str,
+    starts: Vec<usize>,
+}
+
+impl<'t> LineIndex<'t> {
+    pub(crate) fn new(text: &'t str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(text.bytes().enumerate().filter(|&(_, b)| b == b'\n').map(|(i, _)| i + 1))
+            .collect();
+        Self { text, starts }
+    }
+
+    /// 1-based (line, column) of byte offset `at`, as [`line_column`].
+    pub(crate) fn at(&self, at: usize) -> (usize, usize) {
+        let at = at.min(self.text.len());
+        let line = self.starts.partition_point(|&s| s <= at).max(1);
+        let start = self.starts.get(line - 1).copied().unwrap_or(0);
+        let column = self.text.get(start..at).map_or(0, |s| s.chars().count()) + 1;
+        (line, column)
+    }
+}
+
+/// Every key path of a TOML table with the byte offset of its key, in document order.
+pub(crate) fn key_offsets(table: &toml::de::DeTable<'_>) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    key_paths(table, "", &mut out);
+    out
+}
+
+/// The key path whose key starts at 1-based (`line`, `column`) of `text`, if any.
+pub(crate) fn key_at(text: &str, line: usize, column: usize) -> Option<String> {
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    let index = LineIndex::new(text);
+    key_offsets(doc.get_ref())
+        .into_iter()
+        .find(|(_, at)| index.at(*at) == (line, column))
+        .map(|(p, _)| p)
+}
+
+/// Reads at most [`MAX_CONFIG_BYTES`] + 1 bytes of a file (`--config /dev/zero` fails at
+/// once) as UTF-8 text.
+///
+/// # Errors
+/// [`ExperimentError::Io`] if it cannot be read, [`ExperimentError::Config`] if it is larger
+/// than the limit or not UTF-8.
+pub fn read_capped(path: &Path) -> Result<String> {
+    use std::io::Read as _;
+    let io = |source| ExperimentError::Io { path: path.to_path_buf(), source };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(MAX_CONFIG_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    let refuse = |reason: String| ExperimentError::Config {
+        file: path.to_path_buf(),
+        line: 0,
+        column: 0,
+        reason,
+    };
+    if bytes.len() > MAX_CONFIG_BYTES {
+        return Err(refuse(format!("file larger than {MAX_CONFIG_BYTES} bytes")));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        refuse(format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()))
+    })
+}
+
+/// `file:line:column: reason`, or `file: reason` where the position is unknown (0).
+pub(crate) fn located(file: &Path, line: usize, column: usize, reason: &str) -> String {
+    if line == 0 {
+        format!("{}: {reason}", file.display())
+    } else {
+        format!("{}:{line}:{column}: {reason}", file.display())
+    }
+}
+
 /// Every key path of a TOML document (`friction.sigma0`, `a[0].b`) with the byte offset of
 /// its key, in document order.
 fn key_paths(table: &toml::de::DeTable<'_>, prefix: &str, out: &mut Vec<(String, usize)>) {
@@ -162,8 +242,7 @@ pub fn parse(text: &str, file: &Path) -> Result<ScenarioSpec> {
 /// # Errors
 /// [`ExperimentError::Io`] if the file cannot be read, else as [`parse`].
 pub fn load(path: &Path) -> Result<ScenarioSpec> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| ExperimentError::Io { path: path.to_path_buf(), source })?;
+    let text = read_capped(path)?;
     parse(&text, path)
 }
 
@@ -186,6 +265,20 @@ mod tests {
         assert_eq!(line_column(t, 0), (1, 1));
         assert_eq!(line_column(t, 6), (2, 1));
         assert_eq!(line_column(t, 9), (2, 4));
+    }
+
+    #[test]
+    fn line_index_agrees_with_line_column() {
+        let t = "a = 1\nbb = \"é\"\n\nccc = 3";
+        let index = LineIndex::new(t);
+        for at in 0..=t.len() + 2 {
+            if t.is_char_boundary(at.min(t.len())) {
+                assert_eq!(index.at(at), line_column(t, at), "{at}");
+            }
+        }
+        assert_eq!(key_at(t, 4, 1).as_deref(), Some("ccc"));
+        assert_eq!(located(Path::new("big50.toml"), 0, 0, "too big"), "big50.toml: too big");
+        assert_eq!(located(Path::new("f.toml"), 2, 3, "bad"), "f.toml:2:3: bad");
     }
 
     #[test]

@@ -71,7 +71,7 @@ pub enum ExperimentError {
         id: String,
     },
     /// A scenario configuration file could not be read or parsed.
-    #[error("{file}:{line}:{column}: {reason}")]
+    #[error("{}", crate::config::located(file, *line, *column, reason))]
     Config {
         /// The file.
         file: PathBuf,

@@ -22,8 +22,35 @@ pub fn ensure_dir(dir: &Path) -> Result<()> {
     fs::create_dir_all(dir).map_err(io_error(dir))
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder, flushed and
-/// synced, then renamed over `path`.
+/// The suffix of our temporary files ([`temp_in`]).
+const TEMP_SUFFIX: &str = ".furuta-tmp";
+
+/// Whether a file name is one of [`temp_in`]'s.
+pub(crate) fn is_temp_name(name: &str) -> bool {
+    name.starts_with('.') && name.ends_with(TEMP_SUFFIX)
+}
+
+/// A new temporary file in `dir` named `.NAME.RANDOM.furuta-tmp`, created exclusively
+/// (`O_CREAT | O_EXCL`: an existing file or a planted link of that name makes it pick
+/// another name, never write through it), with the permissions `File::create` gives.
+///
+/// # Errors
+/// [`ExperimentError::Io`] if it cannot be created.
+pub(crate) fn temp_in(dir: &Path, name: &str) -> Result<tempfile::NamedTempFile> {
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(TEMP_SUFFIX);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        builder.permissions(fs::Permissions::from_mode(0o666));
+    }
+    builder.tempfile_in(dir).map_err(io_error(dir))
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file created exclusively in the same
+/// folder ([`temp_in`]), flushed and synced, then renamed over `path` (a link at `path` is
+/// replaced, not written through).
 ///
 /// # Errors
 /// [`ExperimentError::Io`] naming the file that failed.
@@ -34,19 +61,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     };
     ensure_dir(&dir)?;
     let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    // The process id keeps two writers of the same folder (parallel test binaries) apart.
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = fs::File::create(&tmp).map_err(io_error(&tmp))?;
-        f.write_all(bytes).map_err(io_error(&tmp))?;
-        f.sync_all().map_err(io_error(&tmp))?;
-        fs::rename(&tmp, path).map_err(io_error(path))
-    })();
-    if result.is_err() {
-        // Best effort: do not leave the temporary behind; the first error is the one reported.
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    // Dropped on an error: the temporary is removed.
+    let mut tmp = temp_in(&dir, &name)?;
+    tmp.write_all(bytes).map_err(io_error(tmp.path()))?;
+    tmp.as_file().sync_all().map_err(io_error(tmp.path()))?;
+    tmp.persist(path).map_err(|e| io_error(path)(e.error))?;
+    Ok(())
 }
 
 /// A sampled time series with named columns of equal length, written as CSV.
@@ -178,6 +198,18 @@ mod tests {
         let leftovers: Vec<_> =
             fs::read_dir(&dir).unwrap().filter_map(std::result::Result::ok).collect();
         assert_eq!(leftovers.len(), 1);
+        // A planted link is replaced, never written through.
+        #[cfg(unix)]
+        {
+            let victim = dir.join("victim");
+            fs::write(&victim, b"keep").unwrap();
+            let link = dir.join("b.txt");
+            std::os::unix::fs::symlink(&victim, &link).unwrap();
+            write_atomic(&link, b"new").unwrap();
+            assert_eq!(fs::read(&victim).unwrap(), b"keep");
+            assert_eq!(fs::read(&link).unwrap(), b"new");
+            assert!(!fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        }
         fs::remove_dir_all(&dir).unwrap();
     }
 }

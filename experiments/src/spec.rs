@@ -39,7 +39,9 @@ pub const MAX_ID_LEN: usize = 100;
 
 /// Checks that `id` is one safe file-name component: 1 to [`MAX_ID_LEN`] ASCII letters,
 /// digits, `-`, `_` or `.`, starting with a letter or digit (so no `..`, no path separator,
-/// no hidden or absolute name). The id names the scenario's output files.
+/// no hidden or absolute name). The id names the scenario's output files: `ID.csv`,
+/// `ID-identification.csv` ([`IDENTIFICATION_SUFFIX`]), `ID.png`, `ID.svg`; an id ending in
+/// that suffix is refused, so that no scenario's files can be another's.
 ///
 /// # Errors
 /// [`crate::ExperimentError::InvalidId`].
@@ -54,10 +56,20 @@ pub fn check_id(id: &str) -> crate::Result<()> {
     if !id.as_bytes().first().is_some_and(u8::is_ascii_alphanumeric) {
         return bad("must start with a letter or a digit");
     }
+    if id.to_ascii_lowercase().ends_with(IDENTIFICATION_SUFFIX) {
+        return bad(
+            "must not end in `-identification`: `X-identification.csv` is the identification \
+             trace of scenario `X`",
+        );
+    }
     Ok(())
 }
 
-/// Checks that the ids of one run are valid and distinct.
+/// The suffix of a scenario's identification-trace file stem (`ID-identification.csv`).
+pub const IDENTIFICATION_SUFFIX: &str = "-identification";
+
+/// Checks that the ids of one run are valid and distinct, also when letter case is ignored
+/// (`A.csv` and `a.csv` are one file on a case-insensitive file system).
 ///
 /// # Errors
 /// [`crate::ExperimentError::InvalidId`] or [`crate::ExperimentError::DuplicateId`].
@@ -65,7 +77,7 @@ pub fn check_ids<'a>(ids: impl IntoIterator<Item = &'a str>) -> crate::Result<()
     let mut seen = std::collections::BTreeSet::new();
     for id in ids {
         check_id(id)?;
-        if !seen.insert(id) {
+        if !seen.insert(id.to_ascii_lowercase()) {
             return Err(crate::ExperimentError::DuplicateId { id: id.to_owned() });
         }
     }

@@ -142,9 +142,14 @@ impl TraceRecorder {
         let name = path
             .file_name()
             .map_or_else(|| "trace.csv".into(), |n| n.to_string_lossy().into_owned());
-        let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-        let file = fs::File::create(&tmp)
-            .map_err(|source| ExperimentError::Io { path: tmp.clone(), source })?;
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        // Created exclusively (never through a planted link); kept until `finish` renames it.
+        let (file, tmp) = crate::output::temp_in(dir, &name)?
+            .keep()
+            .map_err(|e| ExperimentError::Io { path: path.to_path_buf(), source: e.error })?;
         let mut writer = csv::Writer::from_writer(BufWriter::new(file));
         writer.write_record(TRACE_COLUMNS).map_err(|e| serialise(&e))?;
         Ok(Self {

@@ -89,6 +89,74 @@ fn workspace() -> PathBuf {
         .map_or_else(|| PathBuf::from("."), PathBuf::from)
 }
 
+/// Largest calibration file read by `--from` (bytes; the stored one is about 0.4 MB).
+const MAX_CALIBRATION_BYTES: u64 = 64 << 20;
+
+/// Checks a calibration before it is installed, as a config is checked before it runs: the
+/// family's parameter names in order, every vector (the best and the ensemble's) finite and
+/// within its parameter's bounds (integers integral), the observer gain finite and > 0, the
+/// costs finite.
+fn check_calibration(cal: &experiments::lab::calibrate::Calibration) -> Result<(), String> {
+    use experiments::lab::family::{DIM, PARAMETERS};
+    let names: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
+    if cal.parameters.len() != DIM || cal.parameters.iter().zip(&names).any(|(a, b)| a != b) {
+        return Err(format!(
+            "`parameters` lists {} names ({}), the family has {DIM} ({})",
+            cal.parameters.len(),
+            cal.parameters.join(", "),
+            names.join(", ")
+        ));
+    }
+    let check_member = |what: &str, m: &experiments::lab::family::Member| -> Result<(), String> {
+        for (x, p) in m.0.iter().zip(PARAMETERS.iter()) {
+            let integral = !p.integer || x.fract() == 0.0;
+            if !(x.is_finite() && (p.lower..=p.upper).contains(x) && integral) {
+                return Err(format!(
+                    "{what}: parameter `{}` = {x:e} is outside its bounds [{}, {}]{}",
+                    p.name,
+                    p.lower,
+                    p.upper,
+                    if p.integer { " or not an integer" } else { "" }
+                ));
+            }
+        }
+        Ok(())
+    };
+    check_member("best", &cal.best)?;
+    for (i, (m, cost)) in cal.ensemble.iter().enumerate() {
+        check_member(&format!("ensemble member {i}"), m)?;
+        if !cost.is_finite() {
+            return Err(format!("ensemble member {i}: cost {cost} is not finite"));
+        }
+    }
+    if !(cal.observer_gain.is_finite() && cal.observer_gain > 0.0) {
+        return Err(format!("observer_gain {:e} must be finite and > 0", cal.observer_gain));
+    }
+    if !cal.best_cost.is_finite() {
+        return Err(format!("best_cost {} is not finite", cal.best_cost));
+    }
+    Ok(())
+}
+
+/// Reads and checks a calibration file for `--from` (read capped before parsing).
+fn read_calibration(
+    path: &std::path::Path,
+) -> Result<experiments::lab::calibrate::Calibration, String> {
+    use std::io::Read as _;
+    let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_CALIBRATION_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| at(&e))?;
+    if bytes.len() as u64 > MAX_CALIBRATION_BYTES {
+        return Err(at(&format!("larger than {MAX_CALIBRATION_BYTES} bytes")));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| at(&e))?;
+    let cal = experiments::lab::calibrate::parse(&text).map_err(|e| at(&e))?;
+    check_calibration(&cal).map_err(|e| at(&e))?;
+    Ok(cal)
+}
+
 /// Writes `cal` as the stored calibration: the JSON, `calibrated.rs` and the README section.
 fn install_calibration(cal: &experiments::lab::calibrate::Calibration) -> Result<(), String> {
     use experiments::lab::calibrate;
@@ -123,10 +191,7 @@ fn calibrate_lab(
     use experiments::lab::calibrate;
     let start = Instant::now();
     if let Some(path) = from {
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let cal = calibrate::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        return install_calibration(&cal);
+        return install_calibration(&read_calibration(&path)?);
     }
     if fingerprint {
         let fp = calibrate::reduced_fingerprint(true).map_err(|e| e.to_string())?;
@@ -148,6 +213,7 @@ fn calibrate_lab(
     let mut cal = calibrate::calibrate(&settings, true, &progress).map_err(|e| e.to_string())?;
     progress("reduced-budget fingerprint");
     cal.fingerprint_reduced = calibrate::reduced_fingerprint(true).map_err(|e| e.to_string())?;
+    check_calibration(&cal)?;
     let json = if let Some(p) = out {
         calibrate::write(&cal, &p, None).map_err(|e| e.to_string())?;
         // Its tables beside it, as the README's generated section shows the stored one's.
@@ -215,6 +281,51 @@ fn write_observer_sweep(out: Option<PathBuf>, check: bool) -> Result<(), String>
     std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("{} cells ({}) written to {}", sweep.len(), sweep.hash(), path.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stored_calibration_passes_and_tampered_ones_are_refused() {
+        use experiments::lab::calibrate;
+        let cal = calibrate::parse(calibrate::STORED).unwrap();
+        check_calibration(&cal).unwrap();
+        let mut bad = cal.clone();
+        bad.best.0[0] = -1e300;
+        assert!(check_calibration(&bad).unwrap_err().contains("outside its bounds"));
+        let mut bad = cal.clone();
+        bad.best.0[3] = f64::NAN;
+        assert!(check_calibration(&bad).is_err());
+        let mut bad = cal.clone();
+        bad.observer_gain = -5.0;
+        assert!(check_calibration(&bad).unwrap_err().contains("observer_gain"));
+        let mut bad = cal.clone();
+        bad.parameters.truncate(2);
+        assert!(check_calibration(&bad).unwrap_err().contains("2 names"));
+        let mut bad = cal.clone();
+        if let Some((m, _)) = bad.ensemble.first_mut() {
+            m.0[1] = 1e300;
+            assert!(check_calibration(&bad).unwrap_err().contains("ensemble member 0"));
+        }
+        // Read capped and checked: a file that is not a calibration, or too large.
+        let dir = std::env::temp_dir().join(format!("xtask-cal-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("cal.json");
+        let stored = calibrate::STORED;
+        let i = stored.find("\"best\": [").unwrap() + 9;
+        let j = i + stored[i..].find(',').unwrap();
+        std::fs::write(&f, format!("{} -1e300{}", &stored[..i], &stored[j..])).unwrap();
+        assert!(read_calibration(&f).unwrap_err().contains("outside its bounds"));
+        std::fs::write(&f, stored).unwrap();
+        assert!(read_calibration(&f).is_ok());
+        #[cfg(target_os = "linux")]
+        assert!(
+            read_calibration(std::path::Path::new("/dev/zero")).unwrap_err().contains("larger")
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
 
 fn main() {

@@ -1,10 +1,12 @@
 //! `furuta sweep plan | run | merge` (the subcommand of [`crate::cli`]).
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
 
 use clap::Subcommand;
 
+use super::run::MAX_THREADS;
 use super::{RunOptions, Shard, Sweep};
 use crate::cli::Outcome;
 use crate::error::{ExperimentError, Result};
@@ -32,10 +34,10 @@ pub enum SweepCommand {
         /// Stop after running this many cells (a rerun resumes).
         #[arg(long)]
         max_cells: Option<usize>,
-        /// Worker threads (default: all cores).
+        /// Worker threads, 1 to 1024 (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
-        /// Seconds between checkpoints of cells.csv and the manifest.
+        /// Seconds between checkpoints of cells.csv and the manifest (0 to 86400).
         #[arg(long, default_value_t = 2.0)]
         checkpoint_secs: f64,
         /// No progress on stderr.
@@ -53,19 +55,53 @@ pub enum SweepCommand {
     },
 }
 
-/// Runs a `furuta sweep` subcommand; [`Outcome::SomeFailed`] when a shard ran cells whose
-/// run failed (their rows say `failed` and why; exit code 3).
+/// Longest `--checkpoint-secs` (one day).
+pub const MAX_CHECKPOINT_SECS: f64 = 86_400.0;
+
+fn stdout_error(source: std::io::Error) -> ExperimentError {
+    ExperimentError::Io { path: PathBuf::from("<stdout>"), source }
+}
+
+/// Checks `--threads` and `--checkpoint-secs` (before any work).
 ///
 /// # Errors
-/// Any error of the sweep module.
-pub fn run(command: SweepCommand) -> Result<Outcome> {
+/// [`ExperimentError::InvalidParameter`] for 0 or more than [`MAX_THREADS`] threads, or a
+/// checkpoint period that is not finite, negative or above [`MAX_CHECKPOINT_SECS`].
+pub fn check_run_numbers(threads: Option<usize>, checkpoint_secs: f64) -> Result<Duration> {
+    if let Some(t) = threads {
+        if t == 0 || t > MAX_THREADS {
+            return Err(ExperimentError::InvalidParameter {
+                name: "threads",
+                value: t as f64,
+                reason: "must be 1 to 1024",
+            });
+        }
+    }
+    if !(checkpoint_secs.is_finite() && (0.0..=MAX_CHECKPOINT_SECS).contains(&checkpoint_secs)) {
+        return Err(ExperimentError::InvalidParameter {
+            name: "checkpoint-secs",
+            value: checkpoint_secs,
+            reason: "must be 0 to 86400 seconds",
+        });
+    }
+    Ok(Duration::from_secs_f64(checkpoint_secs))
+}
+
+/// Runs a `furuta sweep` subcommand, printing to `w`; [`Outcome::SomeFailed`] when a shard
+/// ran cells whose run failed (their rows say `failed` and why; exit code 3). A closed `w`
+/// is an error of path `<stdout>` (the caller ends quietly on a broken pipe).
+///
+/// # Errors
+/// Any error of the sweep module, and write errors of `w`.
+pub fn run<W: Write>(command: SweepCommand, w: &mut W) -> Result<Outcome> {
     match command {
         SweepCommand::Plan { file } => {
             let sweep = Sweep::load(&file)?;
             sweep.validate()?;
             let levels: Vec<String> =
                 sweep.factors.iter().map(|f| f.levels.len().to_string()).collect();
-            eprintln!(
+            let _ = writeln!(
+                std::io::stderr(),
                 "sweep {}: {} factor(s) [{}] x {} seed(s) = {} cells; {}",
                 sweep.name,
                 sweep.factors.len(),
@@ -75,18 +111,12 @@ pub fn run(command: SweepCommand) -> Result<Outcome> {
                 sweep.hash()
             );
             let csv = sweep.plan_csv()?;
-            print!("{}", String::from_utf8_lossy(&csv));
+            w.write_all(&csv).and_then(|()| w.flush()).map_err(stdout_error)?;
             Ok(Outcome::Done)
         }
         SweepCommand::Run { file, shard, out, max_cells, threads, checkpoint_secs, quiet } => {
+            let checkpoint_every = check_run_numbers(threads, checkpoint_secs)?;
             let sweep = Sweep::load(&file)?;
-            if !(checkpoint_secs.is_finite() && checkpoint_secs >= 0.0) {
-                return Err(ExperimentError::InvalidParameter {
-                    name: "checkpoint-secs",
-                    value: checkpoint_secs,
-                    reason: "must be finite and non-negative",
-                });
-            }
             let out = out.unwrap_or_else(|| {
                 let base = PathBuf::from("target").join("sweeps").join(&sweep.name);
                 if shard == Shard::ALL {
@@ -98,12 +128,13 @@ pub fn run(command: SweepCommand) -> Result<Outcome> {
             let options = RunOptions {
                 max_cells,
                 threads,
-                checkpoint_every: Duration::from_secs_f64(checkpoint_secs),
+                checkpoint_every,
                 progress: !quiet,
                 ..RunOptions::new(shard, out.clone())
             };
             let report = super::run_shard(&sweep, &options)?;
-            println!(
+            writeln!(
+                w,
                 "sweep {} shard {shard}: {} of {} cells done ({} skipped, {} run, {} failed) in \
                  {:.1} s{}; outputs in {}",
                 sweep.name,
@@ -115,18 +146,24 @@ pub fn run(command: SweepCommand) -> Result<Outcome> {
                 report.elapsed_s,
                 if report.complete { "" } else { " (incomplete: rerun to resume)" },
                 out.display()
-            );
+            )
+            .and_then(|()| w.flush())
+            .map_err(stdout_error)?;
             Ok(if report.failed > 0 { Outcome::SomeFailed } else { Outcome::Done })
         }
         SweepCommand::Merge { dirs, out } => {
             let report = super::merge::merge(&dirs, &out)?;
-            println!(
-                "merged {} shard(s), {} cells, into {}",
+            writeln!(
+                w,
+                "merged {} shard(s), {} cells ({} failed), into {}",
                 report.shards,
                 report.cells,
+                report.failed,
                 out.display()
-            );
-            Ok(Outcome::Done)
+            )
+            .and_then(|()| w.flush())
+            .map_err(stdout_error)?;
+            Ok(if report.failed > 0 { Outcome::SomeFailed } else { Outcome::Done })
         }
     }
 }

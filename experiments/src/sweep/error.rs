@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum SweepError {
     /// The sweep file is malformed (syntax, unknown key, wrong type, bad value).
-    #[error("{file}:{line}:{column}: {reason}")]
+    #[error("{}", crate::config::located(file, *line, *column, reason))]
     File {
         /// The sweep file.
         file: PathBuf,
@@ -19,7 +19,10 @@ pub enum SweepError {
         reason: String,
     },
     /// One cell's scenario is invalid (found when every cell is checked before running).
-    #[error("{file}:{line}:{column}: cell {index} ({levels}): {reason}")]
+    #[error(
+        "{}",
+        crate::config::located(file, *line, *column, &format!("cell {index} ({levels}): {reason}"))
+    )]
     Cell {
         /// The sweep file.
         file: PathBuf,

@@ -69,11 +69,9 @@ pub mod merge;
 pub mod output;
 pub mod run;
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 use toml::{Spanned, Table, Value};
 
 pub use error::SweepError;
@@ -88,7 +86,7 @@ use crate::spec::ScenarioSpec;
 pub const MAX_CELLS: usize = 100_000;
 
 /// The format tag of a manifest.
-pub const FORMAT: &str = "furuta-sweep/1";
+pub const FORMAT: &str = "furuta-sweep/2";
 
 /// The outputs a sweep may collect, besides `identified.NAME` (fields of
 /// [`crate::result::ScenarioSummary`]; its `wall_time_s` is not deterministic and not offered).
@@ -98,6 +96,13 @@ pub const OUTPUTS: [&str; 9] =
 /// The result columns every `cells.csv` has, listed as outputs or not
 /// ([`Sweep::result_columns`]).
 pub const ALWAYS_COLUMNS: [&str; 2] = ["status", "reason"];
+
+/// Column names a factor cannot have: `cell`, `seed`, every output a sweep may collect and
+/// the columns every `cells.csv` has (a factor `status` would duplicate the column and hide
+/// failed cells).
+pub fn is_reserved_column(name: &str) -> bool {
+    name == "cell" || name == "seed" || OUTPUTS.contains(&name) || ALWAYS_COLUMNS.contains(&name)
+}
 
 /// The default outputs.
 pub const DEFAULT_OUTPUTS: [&str; 2] = ["status", "J"];
@@ -195,6 +200,9 @@ pub struct Sweep {
     /// The outputs collected per cell.
     pub outputs: Vec<String>,
     template_at: (usize, usize),
+    /// Byte offsets of the keys written in the file's `[template]`, by dotted path.
+    template_keys: Vec<(String, (usize, usize))>,
+    canonical: String,
     hash: String,
     total: usize,
 }
@@ -309,8 +317,7 @@ impl Sweep {
     /// # Errors
     /// [`ExperimentError::Io`] if it cannot be read, else as [`Sweep::parse`].
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ExperimentError::Io { path: path.to_path_buf(), source })?;
+        let text = crate::config::read_capped(path)?;
         Self::parse(&text, path)
     }
 
@@ -325,8 +332,36 @@ impl Sweep {
             let (line, column) = at.map_or((0, 0), |s| line_column(text, s.start));
             SweepError::File { file: file.to_path_buf(), line, column, reason }.into()
         };
+        if text.len() > crate::config::MAX_CONFIG_BYTES {
+            return Err(err(
+                None,
+                format!("file larger than {} bytes", crate::config::MAX_CONFIG_BYTES),
+            ));
+        }
         let raw: RawFile =
             toml::from_str(text).map_err(|e| err(e.span(), e.message().trim().to_owned()))?;
+        // Cells counted before any level is looked at (labels, spans, scenarios): a factor of
+        // 200 000 levels is refused at once.
+        let seed_count = match raw.sweep.seeds.as_ref().map(Spanned::get_ref) {
+            Some(Value::Array(a)) => a.len(),
+            _ => 1, // `{ first, count }` checks its count against the limit itself
+        };
+        let total = raw
+            .factor
+            .iter()
+            .map(|f| f.levels.get_ref().len())
+            .chain(std::iter::once(seed_count))
+            .try_fold(1usize, usize::checked_mul)
+            .unwrap_or(usize::MAX);
+        if total > MAX_CELLS {
+            return Err(SweepError::TooLarge {
+                file: file.to_path_buf(),
+                cells: total,
+                limit: MAX_CELLS,
+            }
+            .into());
+        }
+        let lines = crate::config::LineIndex::new(text);
         let name = raw.sweep.name.get_ref().clone();
         if !is_name(&name) {
             return Err(err(
@@ -335,7 +370,8 @@ impl Sweep {
             ));
         }
         let template_span = raw.template.span();
-        let template_at = line_column(text, template_span.start);
+        let template_at = lines.at(template_span.start);
+        let template_keys = template_key_positions(text, &lines);
         let template = resolve_template(raw.template.into_inner()).map_err(|reason| {
             err(Some(scenario_key(text, template_span.clone()).unwrap_or(template_span)), reason)
         })?;
@@ -385,13 +421,15 @@ impl Sweep {
         let mut factors: Vec<Factor> = Vec::new();
         for f in raw.factor {
             let fname = f.name.get_ref().clone();
-            let reserved = fname == "cell" || fname == "seed" || outputs.contains(&fname);
+            let reserved = is_reserved_column(&fname);
             if !is_name(&fname) || reserved || factors.iter().any(|g| g.name == fname) {
                 return Err(err(
                     Some(f.name.span()),
                     format!(
-                        "factor name `{fname}` must be of [A-Za-z0-9_-], unique, and not `cell`, \
-                         `seed` or an output"
+                        "factor name `{fname}` must be of [A-Za-z0-9_-], unique, and not a \
+                         column of cells.csv (`cell`, `seed`, `status`, `reason` or an output: \
+                         {})",
+                        OUTPUTS.join(", ")
                     ),
                 ));
             }
@@ -423,7 +461,7 @@ impl Sweep {
                 return Err(err(Some(levels_span), format!("factor `{fname}` has no levels")));
             }
             let spans: Vec<(usize, usize)> =
-                levels.iter().map(|l| line_column(text, l.span().start)).collect();
+                levels.iter().map(|l| lines.at(l.span().start)).collect();
             let values: Vec<Value> = levels.into_iter().map(Spanned::into_inner).collect();
             let labels = match f.labels {
                 None => values.iter().map(level_label).collect(),
@@ -441,8 +479,9 @@ impl Sweep {
                     l.into_inner()
                 }
             };
+            let mut seen = std::collections::BTreeSet::new();
             for (i, label) in labels.iter().enumerate() {
-                if labels.get(..i).is_some_and(|before| before.contains(label)) {
+                if !seen.insert(label.as_str()) {
                     let (line, column) = spans.get(i).copied().unwrap_or((0, 0));
                     return Err(SweepError::File {
                         file: file.to_path_buf(),
@@ -480,15 +519,18 @@ impl Sweep {
             identification_horizon: raw.sweep.identification_horizon.map(Spanned::into_inner),
             outputs,
             template_at,
+            template_keys,
+            canonical: String::new(),
             hash: String::new(),
             total,
         };
-        sweep.hash = sweep.compute_hash()?;
+        sweep.canonical = sweep.canonical_toml()?;
+        sweep.hash = output::sha256_hex(sweep.canonical.as_bytes());
         sweep.check_levels()?;
         Ok(sweep)
     }
 
-    fn compute_hash(&self) -> Result<String> {
+    fn canonical_toml(&self) -> Result<String> {
         let canonical = Canonical {
             format: FORMAT,
             name: &self.name,
@@ -508,17 +550,15 @@ impl Sweep {
                 })
                 .collect(),
         };
-        let text = toml::to_string(&canonical).map_err(|e| ExperimentError::Serialise {
+        toml::to_string(&canonical).map_err(|e| ExperimentError::Serialise {
             what: "canonical sweep TOML",
             reason: e.to_string(),
-        })?;
-        let digest = Sha256::digest(text.as_bytes());
-        let mut hex = String::with_capacity(71);
-        hex.push_str("sha256:");
-        for b in digest {
-            let _ = write!(hex, "{b:02x}");
-        }
-        Ok(hex)
+        })
+    }
+
+    /// The canonical TOML whose SHA-256 is [`Sweep::hash`] (see the module docs).
+    pub fn canonical(&self) -> &str {
+        &self.canonical
     }
 
     /// The sweep's hash, `sha256:<hex>` of its canonical TOML (see the module docs).
@@ -564,17 +604,8 @@ impl Sweep {
 
     /// Cell `index` (1-based), or `None` past the end.
     pub fn cell(&self, index: usize) -> Option<Cell> {
-        if index == 0 || index > self.total {
-            return None;
-        }
-        let mut rest = index - 1;
-        let seed = *self.seeds.get(rest % self.seeds.len())?;
-        rest /= self.seeds.len();
-        let mut levels = vec![0; self.factors.len()];
-        for (slot, f) in levels.iter_mut().zip(&self.factors).rev() {
-            *slot = rest % f.levels.len();
-            rest /= f.levels.len();
-        }
+        let counts: Vec<usize> = self.factors.iter().map(|f| f.levels.len()).collect();
+        let (levels, seed) = decompose(index, &counts, &self.seeds)?;
         let width = self.total.to_string().len().max(4);
         Some(Cell { index, id: format!("{}-cell{index:0width$}", self.name), levels, seed })
     }
@@ -641,7 +672,7 @@ impl Sweep {
     }
 
     fn spec_of(&self, table: &Table, cell: &Cell, at: (usize, usize)) -> Result<ScenarioSpec> {
-        let fail = |reason: String| -> ExperimentError {
+        let fail = |at: (usize, usize), reason: String| -> ExperimentError {
             SweepError::Cell {
                 file: self.file.clone(),
                 line: at.0,
@@ -652,10 +683,21 @@ impl Sweep {
             }
             .into()
         };
-        let text = toml::to_string(table).map_err(|e| fail(e.to_string()))?;
+        let text = toml::to_string(table).map_err(|e| fail(at, e.to_string()))?;
         crate::config::parse(&text, Path::new(&cell.id)).map_err(|e| match e {
-            ExperimentError::Config { reason, .. } => fail(reason),
-            other => fail(other.to_string()),
+            ExperimentError::Config { reason, line, column, .. } => {
+                // The key the scenario's check names, where the sweep file writes it (an
+                // unknown template key at its own line, not at the `[template]` header).
+                let key = crate::config::key_at(&text, line, column);
+                let here = key
+                    .and_then(|k| {
+                        self.template_keys.iter().find(|(p, _)| *p == k).map(|(_, at)| *at)
+                    })
+                    .filter(|_| at == self.template_at)
+                    .unwrap_or(at);
+                fail(here, reason)
+            }
+            other => fail(at, other.to_string()),
         })
     }
 
@@ -740,6 +782,42 @@ impl Sweep {
             reason: e.to_string(),
         })
     }
+}
+
+/// `(levels, seed)` of cell `index` (1-based) of a plan with these level counts and seeds, in
+/// the documented order (the first factor slowest, the seed innermost); `None` past the end.
+pub(crate) fn decompose(
+    index: usize,
+    level_counts: &[usize],
+    seeds: &[u64],
+) -> Option<(Vec<usize>, u64)> {
+    let total = level_counts
+        .iter()
+        .chain(std::iter::once(&seeds.len()))
+        .try_fold(1usize, |a, &b| a.checked_mul(b))?;
+    if index == 0 || index > total {
+        return None;
+    }
+    let mut rest = index - 1;
+    let seed = *seeds.get(rest % seeds.len())?;
+    rest /= seeds.len();
+    let mut levels = vec![0; level_counts.len()];
+    for (slot, &n) in levels.iter_mut().zip(level_counts).rev() {
+        *slot = rest % n;
+        rest /= n;
+    }
+    Some((levels, seed))
+}
+
+/// The keys written in the file's `[template]` table, by dotted path, with their position.
+fn template_key_positions(
+    text: &str,
+    lines: &crate::config::LineIndex,
+) -> Vec<(String, (usize, usize))> {
+    let Ok(doc) = toml::de::DeTable::parse(text) else { return Vec::new() };
+    let Some(template) = doc.get_ref().get("template") else { return Vec::new() };
+    let toml::de::DeValue::Table(t) = template.get_ref() else { return Vec::new() };
+    crate::config::key_offsets(t).into_iter().map(|(p, at)| (p, lines.at(at))).collect()
 }
 
 /// The span of the `scenario = …` value of the template table starting at `span`, if it is

@@ -67,6 +67,9 @@ impl FromStr for Shard {
     }
 }
 
+/// Most worker threads of a shard run.
+pub const MAX_THREADS: usize = 1024;
+
 /// How to run a shard.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
@@ -76,8 +79,8 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Stop after running this many cells (the rest is left for a rerun to resume).
     pub max_cells: Option<usize>,
-    /// Worker threads (default: rayon's, i.e. the available cores; one without the
-    /// `parallel` feature).
+    /// Worker threads, 1 to [`MAX_THREADS`] (default: rayon's, i.e. the available cores; one
+    /// without the `parallel` feature).
     pub threads: Option<usize>,
     /// Write `cells.csv` and the manifest at least this often while running.
     pub checkpoint_every: Duration,
@@ -328,17 +331,30 @@ fn existing_rows(sweep: &Sweep, shard: Shard, dir: &Path) -> Result<Rows> {
 }
 
 /// Runs shard `options.shard` of `sweep` into `options.out`, skipping the cells already
-/// there (resume). Every cell of the sweep is validated first. `cells.csv` and the manifest
-/// are written at the start, every `checkpoint_every` while running and at the end.
+/// there (resume). The folder is checked first ([`crate::outdir::check_out`]), then every
+/// cell of the sweep is validated, then the folder is locked for the whole run
+/// ([`crate::outdir::OwnedDir`]: a second shard into the same folder is refused while this
+/// one runs). `cells.csv` and the manifest are written at the start, every
+/// `checkpoint_every` while running and at the end.
 ///
 /// # Errors
-/// An invalid cell (before anything runs), an output folder of another sweep or shard, I/O,
+/// An output folder that is not ours or is locked, an invalid cell (before anything runs),
+/// a folder of another sweep or shard, a thread count outside 1 ..= [`MAX_THREADS`], I/O,
 /// or a cell whose run failed (after checkpointing the cells that finished).
 pub fn run_shard(sweep: &Sweep, options: &RunOptions) -> Result<RunReport> {
     let start = Instant::now();
     let shard = options.shard;
+    if let Some(t) = options.threads.filter(|&t| t == 0 || t > MAX_THREADS) {
+        return Err(ExperimentError::InvalidParameter {
+            name: "threads",
+            value: t as f64,
+            reason: "must be 1 to 1024",
+        });
+    }
+    crate::outdir::check_out(&options.out)?;
     sweep.validate()?;
-    let dir = options.out.as_path();
+    let owned = crate::outdir::OwnedDir::open(&options.out)?;
+    let dir = owned.path();
     let mut rows = existing_rows(sweep, shard, dir)?;
     let skipped = rows.len();
     let shard_cells = shard.cell_count(sweep.len());
@@ -361,7 +377,7 @@ pub fn run_shard(sweep: &Sweep, options: &RunOptions) -> Result<RunReport> {
     let pool = {
         let mut builder = rayon::ThreadPoolBuilder::new();
         if let Some(t) = options.threads {
-            builder = builder.num_threads(t.max(1));
+            builder = builder.num_threads(t);
         }
         builder.build().map_err(|_| ExperimentError::InvalidParameter {
             name: "threads",
