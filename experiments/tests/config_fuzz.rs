@@ -253,3 +253,134 @@ fn rss_kib() -> Option<u64> {
 fn peak_rss_kib() -> Option<u64> {
     status_kib("VmHWM:")
 }
+
+/// Sweep files (issue 26): mutations of every sweep file in the repository are refused with
+/// a typed error or accepted, never a panic; an accepted one's cells all build or are
+/// refused by `validate`.
+#[test]
+fn mutated_sweep_files_are_refused_or_valid_never_panic() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+    let bases: Vec<String> = ["smoke.toml", "lab-methods.toml"]
+        .iter()
+        .map(|f| std::fs::read_to_string(dir.join(f)).unwrap())
+        .collect();
+    let mut runner = TestRunner::new(Config {
+        cases: 400,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(2026),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Off)),
+        ..Config::default()
+    });
+    let accepted = std::cell::Cell::new(0usize);
+    runner
+        .run(&(0..bases.len(), prop::collection::vec(mutation(), 1..4)), |(b, mutations)| {
+            let text = apply(&bases[b], &mutations);
+            let parsed = std::panic::catch_unwind(|| {
+                experiments::sweep::Sweep::parse(&text, Path::new("fuzz.toml"))
+                    .and_then(|s| s.validate().map(|()| s.len()))
+            });
+            let Ok(parsed) = parsed else {
+                return Err(TestCaseError::fail(format!("sweep parse panicked on:\n{text}")));
+            };
+            if let Ok(n) = parsed {
+                prop_assert!(n >= 1 && n <= experiments::sweep::MAX_CELLS);
+                accepted.set(accepted.get() + 1);
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(accepted.get() > 20, "{} accepted", accepted.get());
+}
+
+/// Merges (issue 26): a shard whose `cells.csv` is edited (a key or status field replaced by
+/// a hostile value, a row deleted or repeated), with or without its manifest's checksum
+/// redone, is refused, or the merge is byte for byte the unsharded run. (A result value
+/// edited and resealed cannot be told from a computed one without rerunning the cell; the
+/// checksum refuses it unless it is redone.)
+#[test]
+fn merges_of_edited_shards_are_refused_or_exact() {
+    use experiments::sweep::{RunOptions, Sweep, merge::merge, run_shard};
+    let root = std::env::temp_dir().join(format!("furuta-fuzz-merge-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let file = root.join("tiny.toml");
+    std::fs::write(
+        &file,
+        "[sweep]\nname = \"tiny\"\nseeds = [1, 2]\nhorizon = 0.2\nidentification_horizon = 0.2\n\
+         [template]\nscenario = \"sim-nofric-pos\"\n[[factor]]\nname = \"h\"\n\
+         path = \"sample_period\"\nlevels = [0.005, 0.01]\n",
+    )
+    .unwrap();
+    let sweep = Sweep::load(&file).unwrap();
+    let full = root.join("full");
+    run_shard(&sweep, &RunOptions::new("1/1".parse().unwrap(), &full)).unwrap();
+    let shards: Vec<PathBuf> = (1..=2).map(|k| root.join(format!("s{k}"))).collect();
+    for (k, d) in shards.iter().enumerate() {
+        run_shard(&sweep, &RunOptions::new(format!("{}/2", k + 1).parse().unwrap(), d)).unwrap();
+    }
+    let expected = std::fs::read(full.join("cells.csv")).unwrap();
+    let original = std::fs::read_to_string(shards[0].join("cells.csv")).unwrap();
+    let manifest = std::fs::read_to_string(shards[0].join("manifest.json")).unwrap();
+    let fields = ["", "01", "+1", "7", "0.0050", "banana", "ok", "failed", "1e309", "\"a,b\""];
+    let strategy = (any::<usize>(), any::<usize>(), 0..fields.len(), 0..3u8, any::<bool>());
+    let mut runner = TestRunner::new(Config {
+        cases: 150,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(26),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Off)),
+        ..Config::default()
+    });
+    let (refused, exact) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    let bad = root.join("bad");
+    let out = root.join("merged");
+    runner
+        .run(&strategy, |(row, col, with, op, reseal)| {
+            let mut lines: Vec<String> = original.lines().map(str::to_owned).collect();
+            let r = 1 + row % (lines.len() - 1);
+            match op {
+                0 => {
+                    let mut cells: Vec<String> = lines[r].split(',').map(str::to_owned).collect();
+                    // cell, h, seed, status
+                    let c = col % 4;
+                    cells[c] = fields[with].to_owned();
+                    lines[r] = cells.join(",");
+                }
+                1 => {
+                    lines.remove(r);
+                }
+                _ => {
+                    let l = lines[r].clone();
+                    lines.insert(r, l);
+                }
+            }
+            let cells = format!("{}\n", lines.join("\n"));
+            let _ = std::fs::remove_dir_all(&bad);
+            std::fs::create_dir_all(&bad).unwrap();
+            std::fs::write(bad.join("cells.csv"), &cells).unwrap();
+            let mut m: serde_json::Value = serde_json::from_str(&manifest).unwrap();
+            if reseal {
+                m["cells_sha256"] = experiments::sweep::output::sha256_hex(cells.as_bytes()).into();
+            }
+            std::fs::write(
+                bad.join("manifest.json"),
+                format!("{}\n", serde_json::to_string_pretty(&m).unwrap()),
+            )
+            .unwrap();
+            let _ = std::fs::remove_dir_all(&out);
+            match merge(&[bad.clone(), shards[1].clone()], &out) {
+                Err(_) => refused.set(refused.get() + 1),
+                Ok(_) => {
+                    prop_assert_eq!(
+                        std::fs::read(out.join("cells.csv")).unwrap(),
+                        expected.clone()
+                    );
+                    exact.set(exact.get() + 1);
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    eprintln!("{} refused, {} exact", refused.get(), exact.get());
+    assert!(refused.get() > 100, "{} refused", refused.get());
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -100,7 +100,8 @@ fn check_same(
 }
 
 /// Merges the shard folders `dirs` into `out` (`cells.csv` and `manifest.json` with shard
-/// `1/1`). `out` may be one of `dirs`; it is checked and locked before any shard is read.
+/// `1/1`). `out` may be one of `dirs`; it is checked before any shard is read, and locked
+/// while it is written.
 ///
 /// # Errors
 /// [`SweepError::Mismatch`] for shards of different sweeps, [`SweepError::Overlap`] for a
@@ -108,7 +109,7 @@ fn check_same(
 /// damaged or edited folder (checksum, a row that is not the plan's), an output folder that
 /// is not ours or is locked, I/O errors.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport> {
-    let owned = crate::outdir::OwnedDir::open(out)?;
+    crate::outdir::check_out(out)?;
     let shards: Vec<ShardOutput> =
         dirs.iter().map(|d| output::read_shard(d)).collect::<Result<_>>()?;
     let Some(first) = shards.first() else {
@@ -196,6 +197,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport> {
         cells_sha256: String::new(),
         sweep_canonical: m.sweep_canonical.clone(),
     };
+    // Locked for the write (a shard still running into `out` holds it: refused).
+    let owned = crate::outdir::OwnedDir::open(out)?;
     output::write_outputs(owned.path(), &manifest, &rows)?;
     Ok(MergeReport { shards: shards.len(), cells: total, failed })
 }

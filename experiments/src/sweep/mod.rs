@@ -688,12 +688,17 @@ impl Sweep {
             ExperimentError::Config { reason, line, column, .. } => {
                 // The key the scenario's check names, where the sweep file writes it (an
                 // unknown template key at its own line, not at the `[template]` header).
-                let key = crate::config::key_at(&text, line, column);
+                // A key a factor's level wrote stays at the level.
+                let key = crate::config::key_at(&text, line, column).filter(|k| {
+                    !self
+                        .factors
+                        .iter()
+                        .any(|f| k == &f.path || k.starts_with(&format!("{}.", f.path)))
+                });
                 let here = key
                     .and_then(|k| {
                         self.template_keys.iter().find(|(p, _)| *p == k).map(|(_, at)| *at)
                     })
-                    .filter(|_| at == self.template_at)
                     .unwrap_or(at);
                 fail(here, reason)
             }

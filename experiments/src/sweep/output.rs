@@ -160,6 +160,7 @@ fn read_cells_bytes(dir: &Path, columns: &[String]) -> Result<Option<(Rows, Vec<
     let path = dir.join(CELLS_CSV);
     let Some(bytes) = read_capped(&path, MAX_CELLS_BYTES, dir)? else { return Ok(None) };
     let status_at = columns.iter().position(|c| c == "status");
+    let reason_at = columns.iter().position(|c| c == "reason");
     let bad = |reason: String| output_error(dir, format!("{CELLS_CSV}: {reason}"));
     let mut r = csv::ReaderBuilder::new().has_headers(false).from_reader(bytes.as_slice());
     let mut records = r.records();
@@ -190,6 +191,11 @@ fn read_cells_bytes(dir: &Path, columns: &[String]) -> Result<Option<(Rows, Vec<
                     "cell {index} has status `{status}`, not one of {}",
                     STATUSES.join(", ")
                 )));
+            }
+            // A run that diverged or failed always says why.
+            let reason = reason_at.and_then(|i| fields.get(i));
+            if status != "ok" && reason.is_some_and(String::is_empty) {
+                return Err(bad(format!("cell {index} has status `{status}` but no reason")));
             }
         }
         if rows.insert(index, fields).is_some() {
