@@ -220,7 +220,7 @@ impl Display {
         let Ok(mut last) = self.last_line.lock() else { return };
         if last.elapsed() >= LINE_EVERY && done < self.total {
             *last = Instant::now();
-            eprintln!("{}", self.line(done));
+            stderr_line(format_args!("{}", self.line(done)));
         }
     }
 
@@ -234,7 +234,7 @@ impl Display {
     fn finish(&self, done: u64) {
         match &self.bar {
             Some(bar) => bar.finish_and_clear(),
-            None => eprintln!("{}", self.line(done)),
+            None => stderr_line(format_args!("{}", self.line(done))),
         }
     }
 }
@@ -282,4 +282,10 @@ impl RunProgress {
             d.finish(self.counter.get());
         }
     }
+}
+
+/// A line on stderr; a closed or broken stderr is ignored (`eprintln!` would panic).
+fn stderr_line(text: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{text}");
 }

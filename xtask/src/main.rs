@@ -278,7 +278,7 @@ fn write_observer_sweep(out: Option<PathBuf>, check: bool) -> Result<(), String>
     }
     // Checked before it is written: the file must be a valid sweep of valid cells.
     let sweep = experiments::sweep::Sweep::parse(&text, &path).map_err(|e| e.to_string())?;
-    std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
+    experiments::output::write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
     println!("{} cells ({}) written to {}", sweep.len(), sweep.hash(), path.display());
     Ok(())
 }

@@ -56,7 +56,13 @@
 //! ([`Manifest`]): the sweep's name, file name and hash (SHA-256 of the canonical TOML of the
 //! resolved sweep: the template expanded from the registry, the factors, seeds, horizons and
 //! outputs; not comments, layout or the description), the tool version, the shard, the
-//! total and the cell indices done. Both are written atomically and checkpointed while the
+//! total, the cell indices done, the SHA-256 of the `cells.csv` written with it and the
+//! canonical TOML itself (so a merge can check every row against the plan without the sweep
+//! file). Factor names cannot be columns of `cells.csv` (`cell`, `seed`, `status`, `reason`,
+//! any output: [`is_reserved_column`]); the cell count is computed, and a sweep over
+//! [`MAX_CELLS`] refused, before any level is looked at. The output folder follows
+//! [`crate::outdir`]'s discipline (ours by marker, locked for the whole shard run: a second
+//! shard into the same folder is refused). Both are written atomically and checkpointed while the
 //! shard runs (`cells.csv` first), so a killed shard resumes where it stopped: a rerun
 //! takes the rows of `cells.csv` as done (after checking them against the plan) and runs the
 //! rest. A folder of another sweep (a changed file: another hash), another shard or another

@@ -256,7 +256,7 @@ impl Progress {
         let Ok(mut last) = self.last_line.lock() else { return };
         if last.elapsed() >= Duration::from_secs(5) && done < self.total {
             *last = Instant::now();
-            eprintln!("{}", self.line(done));
+            stderr_line(format_args!("{}", self.line(done)));
         }
     }
 
@@ -266,7 +266,10 @@ impl Progress {
             bar.finish_and_clear();
         }
         if self.enabled {
-            eprintln!("{}: {message}", self.line(self.done.load(Ordering::Relaxed)));
+            stderr_line(format_args!(
+                "{}: {message}",
+                self.line(self.done.load(Ordering::Relaxed))
+            ));
         }
     }
 }
@@ -436,6 +439,12 @@ pub fn run_shard(sweep: &Sweep, options: &RunOptions) -> Result<RunReport> {
         complete,
         elapsed_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// A line on stderr; a closed or broken stderr is ignored (`eprintln!` would panic).
+fn stderr_line(text: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{text}");
 }
 
 #[cfg(test)]
