@@ -264,14 +264,9 @@ fn falls(spec: &ScenarioSpec) -> Result<bool> {
     tolerate(crate::scenario::run(spec)).map(|r| r.is_none_or(|r| r.summary.j.is_none()))
 }
 
-/// Puts `member`'s friction, sensors, actuator and rig into `spec`.
-pub fn apply(member: &Member, spec: &mut ScenarioSpec) {
-    spec.friction = member.friction();
-    spec.sensors = member.sensors();
-    spec.actuator = member.actuator();
-    spec.rig = Some(member.rig());
-    spec.substeps = Some(crate::lab::SUBSTEPS);
-}
+/// Puts `member`'s friction, sensors, actuator and rig into `spec` (defined in the lab
+/// component, which uses it for every `lab-*` scenario; re-exported here).
+pub use crate::lab::apply;
 
 /// Index of the observer among [`member_specs`].
 const OBSERVER: usize = 4;

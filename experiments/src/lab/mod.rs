@@ -158,8 +158,18 @@ pub fn spec(
     mode: ModeSpec,
 ) -> ScenarioSpec {
     let mut s = spec_with_scale(stem, description, compensator, mode, FRICTION_SCALE);
-    crate::calibration::apply(&calibrated(), &mut s);
+    apply(&calibrated(), &mut s);
     s
+}
+
+/// Puts `member`'s friction, sensors, actuator and rig into `spec`, at the lab's
+/// [`SUBSTEPS`].
+pub fn apply(member: &family::Member, spec: &mut ScenarioSpec) {
+    spec.friction = member.friction();
+    spec.sensors = member.sensors();
+    spec.actuator = member.actuator();
+    spec.rig = Some(member.rig());
+    spec.substeps = Some(SUBSTEPS);
 }
 
 /// The thesis's lab `J` (position mode, SPEC §5.2), by scenario stem.
