@@ -7,10 +7,14 @@
 //! `serde` feature), so the parameter sets are declared once: `LumpedParams`, `DahlParams`,
 //! `CoulombViscousParams`.
 
+pub mod rig;
+
 use friction_models::{CoulombViscousParams, DahlParams, LuGreParams, MicroDamping};
 use furuta_dynamics::LumpedParams;
 use observers::Gain;
 use serde::{Deserialize, Serialize};
+
+pub use rig::RigSpec;
 
 fn default_horizon() -> f64 {
     20.0
@@ -122,7 +126,7 @@ pub struct ScenarioSpec {
     /// friction ripple and drift, differentiated encoder velocities, backlash. None: the
     /// plain plant behind the actuator with the sensor spec's sensors.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rig: Option<crate::lab::rig::RigSpec>,
+    pub rig: Option<RigSpec>,
     /// The pendulum model the controller knows: the LQ design, the friction estimate of
     /// SPEC §4.1 and the disturbance observer's inertia use it, while `plant` is the pendulum
     /// that is simulated. None: the plant itself (no model error). The staged LuGre

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::lab::rig::RigSpec;
+use crate::spec::RigSpec;
 use crate::spec::{ActuatorSpec, FrictionSpec, SensorSpec, StribeckSpec};
 
 /// Version of the family (bump when a parameter, a bound or the model changes: a stored

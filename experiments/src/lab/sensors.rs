@@ -20,8 +20,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{ExperimentError, Result};
-use crate::lab::rig::RigSpec;
 use crate::sim::MeasurementModel;
+use crate::spec::RigSpec;
 
 /// The lab's sensors (see the [module docs](self)).
 #[derive(Debug, Clone)]
