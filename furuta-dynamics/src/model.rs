@@ -34,21 +34,8 @@ pub const DEFAULT_MAX_SUBSTEP: f64 = 2.5e-4;
 pub const NONSTIFF_MAX_SUBSTEP: f64 = 1e-3;
 
 impl<F: FrictionModel> Furuta<F> {
-    /// A pendulum with arm friction `friction` and no pendulum-joint damping.
-    ///
-    /// The default largest sub-step ([`Furuta::max_substep`]) is [`NONSTIFF_MAX_SUBSTEP`] if
-    /// the friction is smooth and non-stiff at that sub-step (probed here, see the
-    /// [module docs](crate::sim)), [`DEFAULT_MAX_SUBSTEP`] otherwise.
-    pub fn new(params: FurutaParams, friction: F) -> Self {
-        let survey = crate::sim::survey(&params, &friction);
-        Self {
-            params,
-            friction,
-            pendulum_damping: 0.0,
-            max_substep: survey.max_substep,
-            stiffness_floor: survey.stiffness_floor,
-        }
-    }
+    // `Furuta::new` is in `crate::sim`: its default sub-step is the simulator's stiffness
+    // rule (the survey), which builds on this module, not the other way round.
 
     /// Adds viscous damping `bp ≥ 0` (N·m·s/rad) in the pendulum joint: torque `−bp θ̇`.
     ///

@@ -666,6 +666,24 @@ fn local_rest<F: FrictionModel>(
     }
 }
 
+impl<F: FrictionModel> Furuta<F> {
+    /// A pendulum with arm friction `friction` and no pendulum-joint damping.
+    ///
+    /// The default largest sub-step ([`Furuta::max_substep`]) is [`NONSTIFF_MAX_SUBSTEP`](crate::NONSTIFF_MAX_SUBSTEP) if
+    /// the friction is smooth and non-stiff at that sub-step (probed here, see the
+    /// [module docs](self)), [`DEFAULT_MAX_SUBSTEP`](crate::DEFAULT_MAX_SUBSTEP) otherwise.
+    pub fn new(params: crate::params::FurutaParams, friction: F) -> Self {
+        let survey = survey(&params, &friction);
+        Self {
+            params,
+            friction,
+            pendulum_damping: 0.0,
+            max_substep: survey.max_substep,
+            stiffness_floor: survey.stiffness_floor,
+        }
+    }
+}
+
 /// What [`Furuta::new`] learns about the friction model once (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct FrictionSurvey {
