@@ -82,7 +82,11 @@ fn is_token(s: &str) -> bool {
 /// The check of a marker's token: the first 16 hex digits of SHA-256(`MAGIC TOKEN`).
 fn token_check(token: &str) -> String {
     let digest = Sha256::digest(format!("{MARKER_MAGIC} {token}").as_bytes());
-    digest.iter().take(8).map(|b| format!("{b:02x}")).collect()
+    digest.iter().take(8).fold(String::with_capacity(16), |mut s, b| {
+        use std::fmt::Write as _;
+        let _ = write!(s, "{b:02x}");
+        s
+    })
 }
 
 fn marker_text(token: &str) -> String {
@@ -421,23 +425,19 @@ impl OutputDir {
     /// rename fails (the previous outputs are then kept, or restored).
     pub fn commit(mut self) -> Result<PathBuf> {
         let target = self.target.clone();
-        let old = match fs::symlink_metadata(&target) {
-            Err(_) => None,
-            Ok(_) => {
-                check_ours(&target)?;
-                match marker_token(&target) {
-                    Some(token) => {
-                        let old = sibling(&target, &format!(".old-{token}"));
-                        fs::rename(&target, &old).map_err(io(&target))?;
-                        Some(old)
-                    }
-                    // Empty: `remove_dir` removes nothing else.
-                    None => {
-                        fs::remove_dir(&target).map_err(io(&target))?;
-                        None
-                    }
-                }
+        let old = if fs::symlink_metadata(&target).is_ok() {
+            check_ours(&target)?;
+            if let Some(token) = marker_token(&target) {
+                let old = sibling(&target, &format!(".old-{token}"));
+                fs::rename(&target, &old).map_err(io(&target))?;
+                Some(old)
+            } else {
+                // Empty: `remove_dir` removes nothing else.
+                fs::remove_dir(&target).map_err(io(&target))?;
+                None
             }
+        } else {
+            None
         };
         if let Err(e) = fs::rename(&self.staging, &target) {
             if let Some(old) = &old {

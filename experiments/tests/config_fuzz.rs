@@ -283,7 +283,7 @@ fn mutated_sweep_files_are_refused_or_valid_never_panic() {
                 return Err(TestCaseError::fail(format!("sweep parse panicked on:\n{text}")));
             };
             if let Ok(n) = parsed {
-                prop_assert!(n >= 1 && n <= experiments::sweep::MAX_CELLS);
+                prop_assert!((1..=experiments::sweep::MAX_CELLS).contains(&n));
                 accepted.set(accepted.get() + 1);
             }
             Ok(())
@@ -367,15 +367,11 @@ fn merges_of_edited_shards_are_refused_or_exact() {
             )
             .unwrap();
             let _ = std::fs::remove_dir_all(&out);
-            match merge(&[bad.clone(), shards[1].clone()], &out) {
-                Err(_) => refused.set(refused.get() + 1),
-                Ok(_) => {
-                    prop_assert_eq!(
-                        std::fs::read(out.join("cells.csv")).unwrap(),
-                        expected.clone()
-                    );
-                    exact.set(exact.get() + 1);
-                }
+            if merge(&[bad.clone(), shards[1].clone()], &out).is_ok() {
+                prop_assert_eq!(std::fs::read(out.join("cells.csv")).unwrap(), expected.clone());
+                exact.set(exact.get() + 1);
+            } else {
+                refused.set(refused.get() + 1);
             }
             Ok(())
         })

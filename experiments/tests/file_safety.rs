@@ -87,6 +87,9 @@ fn edit(path: &Path, from: &str, to: &str) {
     fs::write(path, text.replacen(from, to, 1)).unwrap();
 }
 
+/// An edit of a shard's copy, whether its checksum is redone, the words of the refusal.
+type Case = (fn(&Path), bool, &'static str);
+
 #[test]
 fn tampered_shards_are_refused_and_true_ones_merge_to_the_unsharded_bytes() {
     let root = tmp("tamper");
@@ -98,8 +101,7 @@ fn tampered_shards_are_refused_and_true_ones_merge_to_the_unsharded_bytes() {
     run(&sweep, "2/2", &s2).unwrap();
     let bad = root.join("bad");
     // (edit of the copy of shard 1, reseal the checksum?, expected words of the refusal)
-    type Tamper = fn(&Path);
-    let cases: [(Tamper, bool, &str); 6] = [
+    let cases: [Case; 6] = [
         (|d| edit(&d.join("cells.csv"), "\n1,0.005,1,", "\n1,0.0050,1,"), false, "checksum"),
         (|d| edit(&d.join("cells.csv"), "\n1,0.005,1,", "\n1,0.0050,1,"), true, "not the plan's"),
         (|d| edit(&d.join("cells.csv"), "\n1,0.005,1,", "\n1,0.005,7,"), true, "not the plan's"),

@@ -283,51 +283,6 @@ fn write_observer_sweep(out: Option<PathBuf>, check: bool) -> Result<(), String>
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_stored_calibration_passes_and_tampered_ones_are_refused() {
-        use experiments::lab::calibrate;
-        let cal = calibrate::parse(calibrate::STORED).unwrap();
-        check_calibration(&cal).unwrap();
-        let mut bad = cal.clone();
-        bad.best.0[0] = -1e300;
-        assert!(check_calibration(&bad).unwrap_err().contains("outside its bounds"));
-        let mut bad = cal.clone();
-        bad.best.0[3] = f64::NAN;
-        assert!(check_calibration(&bad).is_err());
-        let mut bad = cal.clone();
-        bad.observer_gain = -5.0;
-        assert!(check_calibration(&bad).unwrap_err().contains("observer_gain"));
-        let mut bad = cal.clone();
-        bad.parameters.truncate(2);
-        assert!(check_calibration(&bad).unwrap_err().contains("2 names"));
-        let mut bad = cal.clone();
-        if let Some((m, _)) = bad.ensemble.first_mut() {
-            m.0[1] = 1e300;
-            assert!(check_calibration(&bad).unwrap_err().contains("ensemble member 0"));
-        }
-        // Read capped and checked: a file that is not a calibration, or too large.
-        let dir = std::env::temp_dir().join(format!("xtask-cal-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let f = dir.join("cal.json");
-        let stored = calibrate::STORED;
-        let i = stored.find("\"best\": [").unwrap() + 9;
-        let j = i + stored[i..].find(',').unwrap();
-        std::fs::write(&f, format!("{} -1e300{}", &stored[..i], &stored[j..])).unwrap();
-        assert!(read_calibration(&f).unwrap_err().contains("outside its bounds"));
-        std::fs::write(&f, stored).unwrap();
-        assert!(read_calibration(&f).is_ok());
-        #[cfg(target_os = "linux")]
-        assert!(
-            read_calibration(std::path::Path::new("/dev/zero")).unwrap_err().contains("larger")
-        );
-        let _ = std::fs::remove_dir_all(&dir);
-    }
-}
-
 fn main() {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -415,5 +370,51 @@ fn main() {
                 std::process::exit(1);
             }
         }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stored_calibration_passes_and_tampered_ones_are_refused() {
+        use experiments::lab::calibrate;
+        let cal = calibrate::parse(calibrate::STORED).unwrap();
+        check_calibration(&cal).unwrap();
+        let mut bad = cal.clone();
+        bad.best.0[0] = -1e300;
+        assert!(check_calibration(&bad).unwrap_err().contains("outside its bounds"));
+        let mut bad = cal.clone();
+        bad.best.0[3] = f64::NAN;
+        assert!(check_calibration(&bad).is_err());
+        let mut bad = cal.clone();
+        bad.observer_gain = -5.0;
+        assert!(check_calibration(&bad).unwrap_err().contains("observer_gain"));
+        let mut bad = cal.clone();
+        bad.parameters.truncate(2);
+        assert!(check_calibration(&bad).unwrap_err().contains("2 names"));
+        let mut bad = cal.clone();
+        if let Some((m, _)) = bad.ensemble.first_mut() {
+            m.0[1] = 1e300;
+            assert!(check_calibration(&bad).unwrap_err().contains("ensemble member 0"));
+        }
+        // Read capped and checked: a file that is not a calibration, or too large.
+        let dir = std::env::temp_dir().join(format!("xtask-cal-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("cal.json");
+        let stored = calibrate::STORED;
+        let i = stored.find("\"best\": [").unwrap() + 9;
+        let j = i + stored[i..].find(',').unwrap();
+        std::fs::write(&f, format!("{} -1e300{}", &stored[..i], &stored[j..])).unwrap();
+        assert!(read_calibration(&f).unwrap_err().contains("outside its bounds"));
+        std::fs::write(&f, stored).unwrap();
+        assert!(read_calibration(&f).is_ok());
+        #[cfg(target_os = "linux")]
+        assert!(
+            read_calibration(std::path::Path::new("/dev/zero")).unwrap_err().contains("larger")
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
