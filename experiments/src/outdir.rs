@@ -612,6 +612,21 @@ mod tests {
         let _ = fs::remove_dir_all(&base);
     }
 
+    #[test]
+    fn a_lock_is_released_only_by_its_owner() {
+        let base = scratch("owner");
+        let target = base.join("out");
+        let lock = OutputLock::take(&target).unwrap();
+        // Someone replaced the lock file meanwhile: dropping ours must not remove theirs.
+        let path = sibling(&target, ".lock");
+        fs::remove_file(&path).unwrap();
+        let theirs = format!("{LOCK_MAGIC}\npid 1\ntoken {}\n", new_token());
+        fs::write(&path, &theirs).unwrap();
+        drop(lock);
+        assert_eq!(fs::read_to_string(&path).unwrap(), theirs);
+        let _ = fs::remove_dir_all(&base);
+    }
+
     #[cfg(unix)]
     #[test]
     fn a_stale_lock_is_taken_over_by_exactly_one_of_many_racing_runs() {

@@ -286,6 +286,10 @@ fn run_keeps_a_users_look_alike_folders() {
         assert_eq!(code, 0, "{err}");
     }
     assert!(old.join("notes.txt").exists() && staging.exists());
+    // The default folder is the working directory's, not a path baked in at build time.
+    let (code, stdout, err) = furuta_in(&root, &["run", "sim-nofric-pos", "--no-figures"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(root.join("target/furuta-run/sim-nofric-pos.csv").exists(), "{stdout}");
     // A folder holding a summary.json beside the user's thesis is not ours.
     let thesis = root.join("thesis");
     fs::create_dir_all(thesis.join("src")).unwrap();
@@ -322,7 +326,7 @@ fn every_subcommand_ends_quietly_on_a_closed_pipe() {
     let f = file.to_str().unwrap();
     let full = root.join("full");
     let merged = root.join("m");
-    let cases: [Vec<&str>; 5] = [
+    let cases: [Vec<&str>; 6] = [
         vec!["sweep", "plan", f],
         vec!["sweep", "run", f, "--quiet", "--out", full.to_str().unwrap()],
         vec![
@@ -335,6 +339,7 @@ fn every_subcommand_ends_quietly_on_a_closed_pipe() {
         ],
         vec!["list"],
         vec!["design", "--mode", "position"],
+        vec!["spec", "sim-nofric-pos"],
     ];
     for args in cases {
         // The reader exits before the command writes (it sleeps first), so every write of

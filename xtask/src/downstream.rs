@@ -54,17 +54,26 @@ fn scratch_package(root: &Path, workspace: &Path, krate: &str) -> Result<String,
          [dependencies]\n{krate} = {{ path = {:?} }}\nnalgebra = \"{USER_NALGEBRA}\"\n",
         workspace.join(krate).display().to_string()
     );
-    std::fs::write(dir.join("Cargo.toml"), manifest).map_err(|e| e.to_string())?;
-    std::fs::write(dir.join("src").join("main.rs"), code).map_err(|e| e.to_string())?;
+    write(&dir.join("Cargo.toml"), &manifest)?;
+    write(&dir.join("src").join("main.rs"), &code)?;
     Ok(name)
 }
 
-/// Generates the scratch workspace under `root`, builds and runs every package.
+/// Writes a scratch file atomically (never through a planted link).
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    experiments::output::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+}
+
+/// Generates the scratch workspace under `root`, builds and runs every package. `root` is an
+/// output folder of ours ([`experiments::outdir::OwnedDir`]: checked, locked, absent, empty
+/// or carrying our marker), so `--dir ~/project` cannot overwrite a user's `Cargo.toml`.
 ///
 /// # Errors
-/// A README without an example, a failed build or a failed run, with cargo's output.
+/// A README without an example, a failed build or a failed run, with cargo's output; a
+/// `root` that is not ours.
 pub fn check(workspace: &Path, root: &Path) -> Result<Vec<String>, String> {
-    std::fs::create_dir_all(root).map_err(|e| format!("{}: {e}", root.display()))?;
+    let owned = experiments::outdir::OwnedDir::open(root).map_err(|e| e.to_string())?;
+    let root = owned.path();
     let mut members = Vec::new();
     for krate in CRATES {
         members.push(scratch_package(root, workspace, krate)?);
@@ -74,7 +83,7 @@ pub fn check(workspace: &Path, root: &Path) -> Result<Vec<String>, String> {
         let _ = write!(manifest, "\"{m}\", ");
     }
     manifest.push_str("]\n");
-    std::fs::write(root.join("Cargo.toml"), manifest).map_err(|e| e.to_string())?;
+    write(&root.join("Cargo.toml"), &manifest)?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let run = |args: &[&str]| -> Result<String, String> {
         let out = Command::new(&cargo)

@@ -91,6 +91,10 @@ use crate::spec::ScenarioSpec;
 /// The largest sweep accepted (cells).
 pub const MAX_CELLS: usize = 100_000;
 
+/// The most factors a sweep may have (17 factors of two levels already exceed
+/// [`MAX_CELLS`]).
+pub const MAX_FACTORS: usize = 64;
+
 /// The format tag of a manifest.
 pub const FORMAT: &str = "furuta-sweep/2";
 
@@ -346,6 +350,12 @@ impl Sweep {
         }
         let raw: RawFile =
             toml::from_str(text).map_err(|e| err(e.span(), e.message().trim().to_owned()))?;
+        if raw.factor.len() > MAX_FACTORS {
+            return Err(err(
+                None,
+                format!("{} factors: more than the limit of {MAX_FACTORS}", raw.factor.len()),
+            ));
+        }
         // Cells counted before any level is looked at (labels, spans, scenarios): a factor of
         // 200 000 levels is refused at once.
         let seed_count = match raw.sweep.seeds.as_ref().map(Spanned::get_ref) {
@@ -901,10 +911,9 @@ fn parse_seeds(v: &Value) -> core::result::Result<Vec<u64>, String> {
     if seeds.iter().any(|&s| i64::try_from(s).is_err()) {
         return Err("seeds above i64::MAX cannot be written to TOML".to_owned());
     }
-    for (i, s) in seeds.iter().enumerate() {
-        if seeds.get(..i).is_some_and(|b| b.contains(s)) {
-            return Err(format!("seed {s} is repeated"));
-        }
+    let mut seen = std::collections::BTreeSet::new();
+    if let Some(s) = seeds.iter().find(|&&s| !seen.insert(s)) {
+        return Err(format!("seed {s} is repeated"));
     }
     Ok(seeds)
 }
