@@ -87,6 +87,9 @@ fn edit(path: &Path, from: &str, to: &str) {
     fs::write(path, text.replacen(from, to, 1)).unwrap();
 }
 
+/// An edit of a shard's copy, whether its checksum is redone, the words of the refusal.
+type Case = (fn(&Path), bool, &'static str);
+
 #[test]
 fn tampered_shards_are_refused_and_true_ones_merge_to_the_unsharded_bytes() {
     let root = tmp("tamper");
@@ -98,8 +101,7 @@ fn tampered_shards_are_refused_and_true_ones_merge_to_the_unsharded_bytes() {
     run(&sweep, "2/2", &s2).unwrap();
     let bad = root.join("bad");
     // (edit of the copy of shard 1, reseal the checksum?, expected words of the refusal)
-    type Tamper = fn(&Path);
-    let cases: [(Tamper, bool, &str); 6] = [
+    let cases: [Case; 6] = [
         (|d| edit(&d.join("cells.csv"), "\n1,0.005,1,", "\n1,0.0050,1,"), false, "checksum"),
         (|d| edit(&d.join("cells.csv"), "\n1,0.005,1,", "\n1,0.0050,1,"), true, "not the plan's"),
         (|d| edit(&d.join("cells.csv"), "\n1,0.005,1,", "\n1,0.005,7,"), true, "not the plan's"),
@@ -284,6 +286,10 @@ fn run_keeps_a_users_look_alike_folders() {
         assert_eq!(code, 0, "{err}");
     }
     assert!(old.join("notes.txt").exists() && staging.exists());
+    // The default folder is the working directory's, not a path baked in at build time.
+    let (code, stdout, err) = furuta_in(&root, &["run", "sim-nofric-pos", "--no-figures"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(root.join("target/furuta-run/sim-nofric-pos.csv").exists(), "{stdout}");
     // A folder holding a summary.json beside the user's thesis is not ours.
     let thesis = root.join("thesis");
     fs::create_dir_all(thesis.join("src")).unwrap();
@@ -320,7 +326,7 @@ fn every_subcommand_ends_quietly_on_a_closed_pipe() {
     let f = file.to_str().unwrap();
     let full = root.join("full");
     let merged = root.join("m");
-    let cases: [Vec<&str>; 5] = [
+    let cases: [Vec<&str>; 6] = [
         vec!["sweep", "plan", f],
         vec!["sweep", "run", f, "--quiet", "--out", full.to_str().unwrap()],
         vec![
@@ -333,6 +339,7 @@ fn every_subcommand_ends_quietly_on_a_closed_pipe() {
         ],
         vec!["list"],
         vec!["design", "--mode", "position"],
+        vec!["spec", "sim-nofric-pos"],
     ];
     for args in cases {
         // The reader exits before the command writes (it sleeps first), so every write of
