@@ -79,7 +79,51 @@ pub enum EstimationError {
         /// What went wrong.
         reason: &'static str,
     },
-    /// An error of the plant simulation.
+    /// A sample of a log is unusable (non-finite, time not increasing).
+    #[error("log sample {index} (0-based), column `{column}` = {value}: {reason}")]
+    InvalidLog {
+        /// The sample's index (0-based, the header not counted).
+        index: usize,
+        /// The column (`t`, `u`, `x`, `v`).
+        column: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// The log's velocity column is not the derivative of its position column (a unit
+    /// mistake such as degrees against radians, rpm against rad/s, or a wrong column).
+    #[error(
+        "the velocity column is not the derivative of the position column: ∫v dt = {scale:.4} × Δx          over the log (largest mismatch in the window starting at sample {index}); check the units          and the column mapping"
+    )]
+    VelocityNotDerivative {
+        /// Least-squares scale of the integrated velocity against the position increments (1
+        /// for a consistent log).
+        scale: f64,
+        /// First sample of the window with the largest mismatch.
+        index: usize,
+    },
+    /// The data cannot determine what was asked (too few distinct velocity levels, no
+    /// acceleration content for the inertia, ...).
+    #[error("{what}: {reason}")]
+    NotIdentifiable {
+        /// What could not be identified.
+        what: &'static str,
+        /// Why, in the data's terms.
+        reason: String,
+    },
+    /// A fit's design matrix is singular or too ill-conditioned to solve.
+    #[error("{what}: singular design (condition number {condition:e}): {reason}")]
+    SingularDesign {
+        /// The fit.
+        what: &'static str,
+        /// Condition number of the (scaled) design.
+        condition: f64,
+        /// Which parameters cannot be separated.
+        reason: &'static str,
+    },
+    /// An error of the plant simulation (feature `furuta`).
+    #[cfg(feature = "furuta")]
     #[error(transparent)]
     Dynamics(#[from] furuta_dynamics::DynamicsError),
     /// An error of the friction models.

@@ -14,7 +14,9 @@
 //! τ = γ c θ̈ + (Ja + Jp s²) φ̈ + 2 Jp s c θ̇ φ̇ − γ s θ̇²,
 //! ```
 //!
-//! and the friction estimate is `F̂ = u − τ`.
+//! and the friction estimate is `F̂ = u − τ`: the single-axis estimate `F̂ = u − J â` of
+//! [`crate::axis_estimate`] with `J â` replaced by the torque received through the
+//! pendulum's coupling, passed through the same [`EstimateFilter`].
 //!
 //! # Numerical differentiation and timing
 //!
@@ -40,6 +42,7 @@
 use furuta_dynamics::FurutaParams;
 use nalgebra::Vector4;
 
+use crate::axis_estimate::EstimateFilter;
 use crate::error::{EstimationError, Result, finite_data};
 
 /// Samples with `|cos θ|` below this give no estimate (see the module docs).
@@ -77,9 +80,8 @@ pub struct FrictionEstimator {
     delta: f64,
     pendulum_damping: f64,
     h: f64,
-    /// `1 − exp(−h/T)` of the pre-filter, if any.
-    filter_gain: Option<f64>,
-    filtered: Option<f64>,
+    /// Saturation and pre-filter (none by default).
+    filter: EstimateFilter,
     previous: Option<Vector4<f64>>,
     velocity: f64,
 }
@@ -98,8 +100,7 @@ impl FrictionEstimator {
             delta: params.delta(),
             pendulum_damping: 0.0,
             h,
-            filter_gain: None,
-            filtered: None,
+            filter: EstimateFilter::new(),
             previous: None,
             velocity: 0.0,
         })
@@ -110,8 +111,17 @@ impl FrictionEstimator {
     /// # Errors
     /// [`EstimationError::InvalidParameter`] unless `time_constant` is positive and finite.
     pub fn with_prefilter(mut self, time_constant: f64) -> Result<Self> {
-        crate::error::positive("time_constant", time_constant)?;
-        self.filter_gain = Some(-(-self.h / time_constant).exp_m1());
+        self.filter = self.filter.with_low_pass(time_constant)?;
+        Ok(self)
+    }
+
+    /// Clips the raw estimate to `[−limit, limit]` before the pre-filter (the thesis's
+    /// "saturation followed by a low pass filter", §6–7).
+    ///
+    /// # Errors
+    /// [`EstimationError::InvalidParameter`] unless `limit` is positive and finite.
+    pub fn with_saturation(mut self, limit: f64) -> Result<Self> {
+        self.filter = self.filter.with_saturation(limit)?;
         Ok(self)
     }
 
@@ -180,16 +190,12 @@ impl FrictionEstimator {
             + 2.0 * jsc * theta_dot * phi_dot
             - self.gamma * s * theta_dot * theta_dot;
         let raw = u_prev - tau;
-        let f = match (self.filter_gain, self.filtered) {
-            (Some(g), Some(prev_f)) => prev_f + g * (raw - prev_f),
-            _ => raw,
-        };
-        if !f.is_finite() {
+        let kept = self.filter.state();
+        let f = self.filter.apply(raw, self.h);
+        if !(raw.is_finite() && f.is_finite()) {
             self.previous = Some(prev);
+            self.filter.set_state(kept);
             return Err(EstimationError::NumericalBreakdown { what: "friction estimate" });
-        }
-        if self.filter_gain.is_some() {
-            self.filtered = Some(f);
         }
         self.velocity = phi_dot;
         Ok(Ok(f))
@@ -202,8 +208,7 @@ impl FrictionEstimator {
 
     /// The lag of the estimate behind the latest sample: `h/2`, plus `T` with a pre-filter.
     pub fn lag(&self) -> f64 {
-        let filter = self.filter_gain.map_or(0.0, |g| -self.h / (1.0 - g).ln());
-        0.5 * self.h + filter
+        0.5 * self.h + self.filter.lag()
     }
 
     /// The sample period.
@@ -214,7 +219,7 @@ impl FrictionEstimator {
     /// Forgets the history (e.g. after a gap in the data); the filter restarts too.
     pub fn restart(&mut self) {
         self.previous = None;
-        self.filtered = None;
+        self.filter.reset();
     }
 }
 

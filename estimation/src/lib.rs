@@ -55,9 +55,14 @@
 #![deny(missing_docs)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod axis_estimate;
+pub mod axis_log;
 pub mod dahl_id;
 pub mod error;
+#[cfg(feature = "furuta")]
 pub mod friction_estimate;
+pub mod identify;
+#[cfg(feature = "furuta")]
 pub mod lugre_id;
 pub mod nls;
 pub mod rls;
@@ -66,25 +71,34 @@ pub mod static_id;
 /// The friction-models crate this one builds on, re-exported so that a user depending on
 /// `estimation` alone names the same models.
 pub use friction_models;
-/// The plant crate this one builds on, re-exported so that a user depending on `estimation`
-/// alone names the same simulator.
+/// The plant crate the Furuta-specific parts build on (feature `furuta`), re-exported so that
+/// a user depending on `estimation` alone names the same simulator.
+#[cfg(feature = "furuta")]
 pub use furuta_dynamics;
 /// The linear-algebra crate of the public API (regressors, measurement vectors), re-exported
 /// so that users name the same version (`estimation::nalgebra::Vector2`).
 pub use nalgebra;
 
+pub use axis_estimate::{AxisFrictionEstimator, EstimateFilter};
+pub use axis_log::AxisLog;
 pub use dahl_id::{
     DahlEstimate, DahlIdentification, DahlIdentifier, DahlRegression, DahlRegressionEstimate,
     ViscousRecovery,
 };
 pub use error::{EstimationError, Result};
+#[cfg(feature = "furuta")]
 pub use friction_estimate::{FrictionEstimator, NoEstimate};
+pub use identify::{
+    FitQuality, FrictionIdentification, FrictionModelKind, IdentifiedParameter, IdentifyOptions,
+    Inertia, identify_friction, identify_friction_with,
+};
+#[cfg(feature = "furuta")]
 pub use lugre_id::{IdentificationPlan, LuGreEstimate, LuGreIdentification, SpeedLoop};
 pub use nls::{FitReport, StribeckFit, fit_lugre_dynamics, fit_presliding_stiffness, fit_stribeck};
 pub use rls::{RecursiveEstimator, Rls, RlsParams};
 pub use static_id::{CoulombViscousEstimate, StaticEstimate, StaticIdentifier};
 
 /// The README's examples, compiled and run as doctests.
-#[cfg(doctest)]
+#[cfg(all(doctest, feature = "furuta"))]
 #[doc = include_str!("../README.md")]
 struct ReadmeDoctests;

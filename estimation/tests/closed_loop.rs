@@ -3,6 +3,7 @@
 //! in position mode (the limit cycle under the thesis's LQ gain) and velocity tracking of
 //! `φ̇_ref = sin(−πt/10)`.
 
+#![cfg(feature = "furuta")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;

@@ -1,4 +1,5 @@
 //! Staged LuGre identification on the simulated pendulum (SPEC §4.4), noise-free.
+#![cfg(feature = "furuta")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use estimation::{IdentificationPlan, LuGreIdentification};
