@@ -166,6 +166,13 @@ impl IdentificationPlan {
     }
 }
 
+/// Why a constant-velocity run failed when its loop did not hold the speed.
+const STICK_SLIP: &str = "the speed loop did not hold a steady velocity (stick-slip?)";
+
+/// How often [`LuGreIdentification::run`] doubles the speed loop's gains for a set point the
+/// loop did not hold (up to 2⁴ = 16 times the plan's gains).
+pub const SPEED_LOOP_RETRIES: usize = 4;
+
 /// One point of the steady-state friction curve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SteadyPoint {
@@ -256,7 +263,7 @@ pub fn constant_velocity_run<F: FrictionModel>(
         return Err(EstimationError::ExperimentFailed {
             experiment: EXPERIMENT,
             time: n_total as f64 * h,
-            reason: "the speed loop did not hold a steady velocity (stick-slip?)",
+            reason: STICK_SLIP,
         });
     }
     Ok(SteadyPoint { set_point: speed, velocity, velocity_std, friction: sf / n })
@@ -411,11 +418,30 @@ impl LuGreIdentification {
         let plant = Furuta::new(plant_params, friction);
         let mut sensors = plan.sensors.check()?;
 
-        // Stage 1: steady-state curve.
+        // Stage 1: steady-state curve. A speed loop too soft for the curve's negative slope
+        // stick-slips at low speed (kp must exceed about 0.86 (fs − fc)/vs: 3.4 for
+        // fs/fc = 5, vs = 0.1); the plan cannot know the slope before this stage, so a run
+        // that did not hold its speed is repeated with the gains doubled, up to
+        // `SPEED_LOOP_RETRIES` times.
         let steady_points = plan
             .speeds
             .iter()
-            .map(|&v| constant_velocity_run(&plant, plan, v, &mut sensors))
+            .map(|&v| {
+                let mut stiffer = plan.clone();
+                let mut attempt = 0;
+                loop {
+                    match constant_velocity_run(&plant, &stiffer, v, &mut sensors) {
+                        Err(EstimationError::ExperimentFailed { reason, .. })
+                            if reason == STICK_SLIP && attempt < SPEED_LOOP_RETRIES =>
+                        {
+                            attempt += 1;
+                            stiffer.speed_loop.kp *= 2.0;
+                            stiffer.speed_loop.ki *= 2.0;
+                        }
+                        other => break other,
+                    }
+                }
+            })
             .collect::<Result<Vec<_>>>()?;
         let v: Vec<f64> = steady_points.iter().map(|p| p.velocity).collect();
         let f: Vec<f64> = steady_points.iter().map(|p| p.friction).collect();

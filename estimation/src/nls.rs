@@ -248,13 +248,29 @@ fn stribeck_linear(v: &[f64], f: &[f64], vs: f64) -> Option<(Vector3<f64>, f64)>
 /// # Ok::<(), estimation::EstimationError>(())
 /// ```
 ///
+/// The fit refuses what the data cannot determine: fewer than [`MIN_STRIBECK_SPEEDS`]
+/// distinct speeds (two speed levels once gave `fc = −0.21`, `fs = 1406` with `Ok`), a
+/// singular design, and a result that is not a Stribeck curve (`fc ≤ 0`, `fs < fc`, `σ2 < 0`,
+/// non-finite).
+///
 /// # Errors
 /// [`EstimationError::LengthMismatch`], [`EstimationError::InsufficientData`] (fewer than 5
 /// points), [`EstimationError::NonFiniteData`], [`EstimationError::InvalidParameter`] for a
-/// zero velocity, [`EstimationError::FitFailed`].
+/// zero velocity, [`EstimationError::NotIdentifiable`] for too few distinct speeds,
+/// [`EstimationError::SingularDesign`], [`EstimationError::Unphysical`],
+/// [`EstimationError::FitFailed`].
 pub fn fit_stribeck(velocities: &[f64], forces: &[f64]) -> Result<StribeckFit> {
     const WHAT: &str = "Stribeck fit";
     check_pairs(WHAT, velocities, forces, 5)?;
+    let distinct = distinct_speeds(velocities);
+    if distinct < MIN_STRIBECK_SPEEDS {
+        return Err(EstimationError::NotIdentifiable {
+            what: WHAT,
+            reason: format!(
+                "{distinct} distinct speeds in the data; the curve's four parameters need at least                  {MIN_STRIBECK_SPEEDS} (well below and well above the Stribeck velocity)"
+            ),
+        });
+    }
     let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
     for &v in velocities {
         if v == 0.0 {
@@ -278,7 +294,11 @@ pub fn fit_stribeck(velocities: &[f64], forces: &[f64]) -> Result<StribeckFit> {
         }
     }
     let Some((x0, _, vs0)) = best else {
-        return Err(EstimationError::FitFailed { what: WHAT, reason: "singular linear start" });
+        return Err(EstimationError::SingularDesign {
+            what: WHAT,
+            condition: f64::INFINITY,
+            reason: "no Stribeck velocity in the data's range separates fc, fs and σ2",
+        });
     };
     let problem = StribeckProblem {
         v: velocities,
@@ -305,7 +325,68 @@ pub fn fit_stribeck(velocities: &[f64], forces: &[f64]) -> Result<StribeckFit> {
         &residuals,
         report.number_of_evaluations,
     );
+    for (name, value) in [
+        ("coulomb", coulomb),
+        ("stiction", stiction),
+        ("stribeck_velocity", stribeck_velocity),
+        ("viscous", viscous),
+    ] {
+        if !value.is_finite() {
+            return Err(EstimationError::Unphysical { name, value, reason: "non-finite fit" });
+        }
+    }
+    if coulomb <= 0.0 {
+        return Err(EstimationError::Unphysical {
+            name: "coulomb",
+            value: coulomb,
+            reason: "the Coulomb level must be positive",
+        });
+    }
+    if stiction < coulomb {
+        return Err(EstimationError::Unphysical {
+            name: "stiction",
+            value: stiction,
+            reason: "the stiction level must be at least the Coulomb level",
+        });
+    }
+    if viscous < 0.0 {
+        return Err(EstimationError::Unphysical {
+            name: "viscous",
+            value: viscous,
+            reason: "the viscous coefficient must be non-negative",
+        });
+    }
+    let condition = report.condition_number();
+    if !(condition < MAX_CONDITION) {
+        return Err(EstimationError::SingularDesign {
+            what: WHAT,
+            condition,
+            reason: "the data do not separate the curve's parameters (e.g. vs on a flat curve)",
+        });
+    }
     Ok(StribeckFit { coulomb, stiction, stribeck_velocity, viscous, report })
+}
+
+/// Fewest distinct speeds [`fit_stribeck`] accepts (one more than its four parameters).
+pub const MIN_STRIBECK_SPEEDS: usize = 5;
+
+/// Largest condition number of a fit's relative-sensitivity Jacobian that is still solved.
+pub const MAX_CONDITION: f64 = 1e10;
+
+/// Distinct `|v|` (closer than 1e-3 of the largest count once).
+fn distinct_speeds(velocities: &[f64]) -> usize {
+    let mut v: Vec<f64> = velocities.iter().map(|v| v.abs()).collect();
+    v.sort_by(f64::total_cmp);
+    let resolution = 1e-3 * v.last().copied().unwrap_or(0.0);
+    let mut count = 0;
+    let mut last = f64::NEG_INFINITY;
+    for x in v {
+        if x - last > resolution {
+            count += 1;
+            last = x;
+        }
+    }
+    count
 }
 
 /// The presliding stiffness `σ0` from a slow monotone loading that starts at rest with an
@@ -613,6 +694,27 @@ mod tests {
         assert!((s0 / 20.0 - 1.0).abs() < 1e-6, "{s0} {rep:?}");
         assert!((s1 / 0.05 - 1.0).abs() < 1e-6, "{s1} {rep:?}");
         assert!(rep.condition_number().is_finite());
+    }
+
+    #[test]
+    fn fits_refuse_what_the_data_cannot_determine() {
+        // Two speed levels, repeated: the issue's case (fc = −0.21, fs = 1406 with Ok before).
+        let v = [0.5, 0.5, 0.5, 1.0, 1.0, 1.0, -0.5, -1.0];
+        let f: Vec<f64> = v.iter().map(|&v| stribeck(0.1, 0.15, 0.1, 0.04, v)).collect();
+        let e = fit_stribeck(&v, &f).unwrap_err();
+        assert!(matches!(e, EstimationError::NotIdentifiable { .. }), "{e}");
+        assert!(e.to_string().contains("2 distinct speeds"), "{e}");
+        // A curve that rises with falling speed has no positive Coulomb level... a negative
+        // friction (the force along the motion) is refused as unphysical.
+        let v = speeds();
+        let f: Vec<f64> = v.iter().map(|&v| -stribeck(0.1, 0.15, 0.1, 0.04, v)).collect();
+        assert!(matches!(fit_stribeck(&v, &f), Err(EstimationError::Unphysical { .. })));
+        // fs < fc (a curve rising towards its Coulomb level) is refused too.
+        let f: Vec<f64> = v.iter().map(|&v| stribeck(0.15, 0.1, 0.1, 0.04, v)).collect();
+        assert!(matches!(
+            fit_stribeck(&v, &f),
+            Err(EstimationError::Unphysical { name: "stiction", .. })
+        ));
     }
 
     #[test]

@@ -82,6 +82,30 @@ fn flat_curve_leaves_the_stribeck_velocity_undetermined() {
     }
 }
 
+/// Strong stiction, fs/fc = 5: the default loop (kp = 1) stick-slips below the Stribeck
+/// velocity, and the run doubles its gains until it holds every speed.
+#[test]
+fn strong_stiction_is_identified() {
+    let truth = LuGreParams { stiction: 0.5, ..truth() };
+    let est = LuGreIdentification::run(
+        FurutaParams::lund_2002(),
+        truth.check().unwrap(),
+        &IdentificationPlan::default(),
+    )
+    .unwrap();
+    let e = est.relative_errors(&truth);
+    eprintln!("fs/fc = 5: {:?} {e:?}", est.params);
+    // Measured: fc, fs, vs, σ2 within 0.35 %, σ0 +0.55 %, σ1 −1.1 % (without the retries
+    // the 0.01 rad/s run fails: "the speed loop did not hold a steady velocity").
+    for (name, err) in
+        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
+    {
+        assert!(err.abs() < 1e-2, "{name}: {err}");
+    }
+    assert!(e.sigma0.abs() < 0.02, "sigma0: {}", e.sigma0);
+    assert!(e.sigma1.abs() < 0.05, "sigma1: {}", e.sigma1);
+}
+
 /// The same plan with measurement noise (1e-4 rad on the angles, 1e-3 rad/s on the
 /// velocities, seeded).
 #[test]
