@@ -357,7 +357,7 @@ pub fn fit_stribeck(velocities: &[f64], forces: &[f64]) -> Result<StribeckFit> {
         });
     }
     let condition = report.condition_number();
-    if !(condition < MAX_CONDITION) {
+    if condition.is_nan() || condition >= MAX_CONDITION {
         return Err(EstimationError::SingularDesign {
             what: WHAT,
             condition,
