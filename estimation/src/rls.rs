@@ -225,6 +225,16 @@ impl<const N: usize> Rls<N> {
         if !healthy {
             return Err(EstimationError::NumericalBreakdown { what: "RLS UD update" });
         }
+        // Forgetting without excitation (a zero regressor) divides D by λ every step: without
+        // a trace bound P grows geometrically and would overflow to ∞ (then NaN in P = UDUᵀ)
+        // after some thousand steps. Refuse that step, before the state becomes non-finite
+        // (issue 26: it returned Ok and left P NaN).
+        let bounded = d.iter().all(|&x| x < f64::MAX / N as f64);
+        if !bounded || !covariance_trace(&u, &d).is_finite() {
+            return Err(EstimationError::NumericalBreakdown {
+                what: "RLS covariance (wind-up without excitation; set max_trace)",
+            });
+        }
         self.theta = theta;
         self.u = u;
         self.d = d;
@@ -245,15 +255,7 @@ impl<const N: usize> Rls<N> {
 
     /// `tr P = Σ_j D_j Σ_i U_ij²`.
     pub fn trace(&self) -> f64 {
-        let mut trace = 0.0;
-        for j in 0..N {
-            let mut col = 1.0;
-            for i in 0..j {
-                col += self.u[(i, j)] * self.u[(i, j)];
-            }
-            trace += self.d[j] * col;
-        }
-        trace
+        covariance_trace(&self.u, &self.d)
     }
 
     /// The covariance `P = U D Uᵀ` (scaled by the noise variance it is the parameter
@@ -293,6 +295,19 @@ impl<const N: usize> Rls<N> {
     }
 }
 
+/// `tr(U D Uᵀ) = Σ_j D_j Σ_i U_ij²` with `U` unit upper triangular (strict upper part used).
+fn covariance_trace<const N: usize>(u: &SMatrix<f64, N, N>, d: &SVector<f64, N>) -> f64 {
+    let mut trace = 0.0;
+    for j in 0..N {
+        let mut col = 1.0;
+        for i in 0..j {
+            col += u[(i, j)] * u[(i, j)];
+        }
+        trace += d[j] * col;
+    }
+    trace
+}
+
 impl<const N: usize> RecursiveEstimator for Rls<N> {
     type Regressor = SVector<f64, N>;
     type Param = SVector<f64, N>;
@@ -310,7 +325,7 @@ impl<const N: usize> RecursiveEstimator for Rls<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Matrix4, Vector4};
+    use nalgebra::{Matrix4, Vector2, Vector4};
     use proptest::prelude::*;
 
     /// The textbook covariance recursion, for comparison.
@@ -392,6 +407,40 @@ mod tests {
             prop_assert!(est[1] == 0.0 && est[2] == 0.0 && est[3] == 0.0);
             prop_assert!(last_error < 0.1, "estimate {}", est[0]);
         }
+    }
+
+    /// Issue 26: forgetting 0.9 with a zero regressor returned Ok and left P NaN. Every Ok
+    /// now leaves a finite covariance; the step that would overflow is an error that leaves
+    /// the estimator unchanged.
+    #[test]
+    fn wind_up_to_overflow_is_refused_at_its_step() {
+        let mut rls = RlsParams::<2> { forgetting: 0.9, ..RlsParams::default() }.check().unwrap();
+        let zero = Vector2::zeros();
+        let mut refused = None;
+        for k in 0..10_000 {
+            let before = rls.clone();
+            match rls.update(&zero, 1.0) {
+                Ok(()) => assert!(rls.covariance().iter().all(|p| p.is_finite()), "step {k}"),
+                Err(e) => {
+                    assert!(matches!(e, EstimationError::NumericalBreakdown { .. }), "{e}");
+                    assert_eq!(rls, before);
+                    refused = Some(k);
+                    break;
+                }
+            }
+        }
+        // D = 1e6 / 0.9^k reaches f64::MAX / 2 after about 6600 steps.
+        let k = refused.expect("never refused");
+        assert!((6000..7000).contains(&k), "{k}");
+        // With a trace bound the same data are fine for ever.
+        let mut bounded =
+            RlsParams::<2> { forgetting: 0.9, max_trace: Some(1e6), ..RlsParams::default() }
+                .check()
+                .unwrap();
+        for _ in 0..10_000 {
+            bounded.update(&zero, 1.0).unwrap();
+        }
+        assert!(bounded.trace() <= 1e6 * (1.0 + 1e-12));
     }
 
     #[test]

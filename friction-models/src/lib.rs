@@ -79,6 +79,7 @@ pub mod any;
 pub mod asymmetric;
 pub mod bristle;
 mod check;
+pub use check::{MAX_MAGNITUDE, MIN_MAGNITUDE};
 pub mod dahl;
 pub mod directional;
 pub mod error;

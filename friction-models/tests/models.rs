@@ -680,3 +680,65 @@ impl FrictionModel for Hidden {
         true
     }
 }
+
+/// Issue 26: parameters whose model output under- or overflows are refused by `check()`
+/// (LuGre `σ0 = 5e-324` and Dahl `σ0 = 1e-310` passed and gave NaN/∞ before).
+#[test]
+fn parameters_that_under_or_overflow_are_refused() {
+    let lugre = LuGreParams { sigma0: 5e-324, ..LuGreParams::canudas_1995() };
+    assert!(matches!(
+        lugre.check(),
+        Err(friction_models::FrictionError::InvalidParameter { name: "sigma0", .. })
+    ));
+    let dahl = DahlParams { sigma0: 1e-310, coulomb: 0.1, viscous: 0.04 };
+    assert!(matches!(
+        dahl.check(),
+        Err(friction_models::FrictionError::InvalidParameter { name: "sigma0", .. })
+    ));
+    assert!(DahlParams { sigma0: 1e200, coulomb: 0.1, viscous: 0.04 }.check().is_err());
+    assert!(
+        LuGreParams { stribeck_velocity: 1e-150, ..LuGreParams::canudas_1995() }.check().is_err()
+    );
+    // The limits themselves are accepted.
+    assert!(
+        DahlParams { sigma0: friction_models::MAX_MAGNITUDE, coulomb: 0.1, viscous: 0.0 }
+            .check()
+            .is_ok()
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(2026),
+        ..ProptestConfig::with_cases(256)
+    })]
+
+    /// Any LuGre or Dahl set `check()` accepts gives a finite state and force for velocities
+    /// up to 1e3 and steps up to 1 s, from rest and from the steady state.
+    #[test]
+    fn accepted_parameters_give_finite_outputs(
+        ls0 in -120.0f64..120.0, ls1 in -120.0f64..120.0, lfc in -120.0f64..120.0,
+        ratio in 1.0f64..10.0, lvs in -120.0f64..120.0, lf2 in -120.0f64..120.0,
+        v in -1e3f64..1e3, ldt in -9.0f64..0.0,
+    ) {
+        let p = |l: f64| 10f64.powf(l);
+        let dt = p(ldt);
+        let lugre = LuGreParams {
+            sigma0: p(ls0), sigma1: p(ls1), sigma2: p(lf2), coulomb: p(lfc),
+            stiction: p(lfc) * ratio, stribeck_velocity: p(lvs), micro_damping: MicroDamping::Constant,
+        };
+        if let Ok(m) = lugre.check() {
+            for z0 in [0.0, m.steady_state(-v)] {
+                let (z, f) = m.advance_with_force(v, z0, dt);
+                prop_assert!(z.is_finite() && f.is_finite(), "{lugre:?} v={v} z0={z0}: {z} {f}");
+            }
+        }
+        let dahl = DahlParams { sigma0: p(ls0), coulomb: p(lfc), viscous: p(lf2) };
+        if let Ok(m) = dahl.check() {
+            for z0 in [0.0, m.steady_state(-v)] {
+                let (z, f) = m.advance_with_force(v, z0, dt);
+                prop_assert!(z.is_finite() && f.is_finite(), "{dahl:?} v={v}: {z} {f}");
+            }
+        }
+    }
+}

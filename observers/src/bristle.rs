@@ -70,7 +70,7 @@ impl<M: BristleModel> BristleObserver<M> {
 
     /// [`BristleObserver::new`] with the observer's name for error messages.
     pub(crate) fn named(model: M, gain: Gain, name: &'static str) -> Result<Self> {
-        let gain = gain.check(name)?;
+        let gain = gain.check_for(name, model.stiffness())?;
         Ok(Self { model, gain, z: 0.0, name })
     }
 

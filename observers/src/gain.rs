@@ -60,6 +60,36 @@ impl Gain {
         Ok(self)
     }
 
+    /// [`Gain::check`], and the bound of the update's finiteness for a model of stiffness
+    /// `sigma0`. Theorems 3.1/3.2 ask only `ρ > 0`, `k > 0`; but the correction integrates
+    /// at the rate `σ0 k` (1/s) or scales the passive output by `σ0/ρ`, and beyond
+    /// [`friction_models::MAX_MAGNITUDE`] (1e100) one ordinary input makes the update ∞
+    /// (issue 26: a Dahl observer gain `k = 1e300` was accepted). So `k`, `ρ` and those
+    /// products must lie within `[1e-100, 1e100]`, the range of the friction models' own
+    /// parameters.
+    ///
+    /// # Errors
+    /// [`crate::ObserverError::InvalidParameter`] naming `k` or `rho`.
+    pub fn check_for(self, observer: &'static str, sigma0: f64) -> Result<Self> {
+        use friction_models::{MAX_MAGNITUDE, MIN_MAGNITUDE};
+        let gain = self.check(observer)?;
+        let (name, value, rate) = match gain {
+            Gain::None => return Ok(gain),
+            Gain::PassiveOutput { rho } => ("rho", rho, sigma0 / rho),
+            Gain::Control { k } => ("k", k, sigma0 * k),
+        };
+        let range = MIN_MAGNITUDE..=MAX_MAGNITUDE;
+        if !(range.contains(&value) && range.contains(&rate)) {
+            return Err(crate::ObserverError::InvalidParameter {
+                observer,
+                name,
+                value,
+                reason: "the gain and its rate (σ0·k, σ0/ρ) must lie within 1e-100 … 1e100,                          beyond which one ordinary input makes the observer's update overflow",
+            });
+        }
+        Ok(gain)
+    }
+
     /// The gain correction factor of Theorems 3.1/3.2 for a bristle model at velocity `v`
     /// with level `level = g(v)`: `1 − σ1(v)|v|/g(v)` (exactly 1 for Dahl, `σ1 = 0`).
     ///

@@ -156,7 +156,7 @@ fn non_finite_states_are_errors() {
 
     let mut lugre = LuGreObserverParams {
         friction: LuGreParams::canudas_1995(),
-        gain: Gain::PassiveOutput { rho: 1e-300 },
+        gain: Gain::PassiveOutput { rho: 1e-95 },
     }
     .check()
     .unwrap();
@@ -164,7 +164,38 @@ fn non_finite_states_are_errors() {
         lugre.set_state(f64::NAN),
         Err(ObserverError::NonFiniteState { observer: "LuGreObserver", .. })
     ));
-    let huge = ObserverInput { velocity: 1e-9, passive_output: 1e10, ..ObserverInput::default() };
+    let huge = ObserverInput { velocity: 1e-9, passive_output: 1e300, ..ObserverInput::default() };
     assert!(matches!(lugre.update(&huge, 1.0), Err(ObserverError::NonFiniteState { .. })));
     assert_eq!(lugre.state(), 0.0);
+}
+
+/// Issue 26: a Dahl observer gain of 1e300 was accepted. Gains whose update overflows for
+/// ordinary inputs (k, ρ or the rates σ0·k, σ0/ρ beyond 1e100) are refused by `check()`;
+/// the thesis's gains are far inside.
+#[test]
+fn gains_whose_update_overflows_are_refused() {
+    let friction = DahlParams { sigma0: 2.0, coulomb: 0.1, viscous: 0.04 };
+    for gain in [
+        Gain::Control { k: 1e300 },
+        Gain::Control { k: 1e99 }, // σ0 k = 2e99 is fine, but …
+        Gain::PassiveOutput { rho: 1e-300 },
+        Gain::Control { k: 1e-200 },
+    ] {
+        let r = DahlObserverParams { friction, gain }.check();
+        match gain {
+            Gain::Control { k } if k == 1e99 => assert!(r.is_ok(), "{r:?}"),
+            _ => assert!(
+                matches!(r, Err(ObserverError::InvalidParameter { observer: "DahlObserver", .. })),
+                "{gain:?}: {r:?}"
+            ),
+        }
+    }
+    // … at σ0 = 1e5 (Canudas) the rate σ0 k = 1e104 overflows the bound.
+    let r = LuGreObserverParams {
+        friction: LuGreParams::canudas_1995(),
+        gain: Gain::Control { k: 1e99 },
+    }
+    .check();
+    assert!(matches!(r, Err(ObserverError::InvalidParameter { name: "k", .. })), "{r:?}");
+    assert!(DahlObserverParams { friction, gain: Gain::Control { k: 50.0 } }.check().is_ok());
 }
