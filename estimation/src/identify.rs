@@ -11,7 +11,7 @@
 //!
 //! | model | stage | parameters |
 //! | --- | --- | --- |
-//! | coulomb-viscous | linear least squares on block means, per direction | `positive.coulomb`, `positive.viscous`, `negative.coulomb`, `negative.viscous` |
+//! | coulomb-viscous | linear least squares on block means, symmetric and per direction | `coulomb`, `viscous` (and, as comments, `positive.coulomb`, `positive.viscous`, `negative.coulomb`, `negative.viscous`) |
 //! | stribeck | variable-projection start, Levenberg–Marquardt on block means | `coulomb`, `stiction`, `stribeck_velocity`, `viscous` |
 //! | dahl | Coulomb–viscous start on block means, then output error on every interval (model driven by the measured velocity) | `sigma0`, `coulomb`, `viscous` |
 //! | lugre | Stribeck stage, then output error on every interval for the dynamics | `sigma0`, `sigma1`, `coulomb`, `stiction`, `stribeck_velocity`, `viscous` |
@@ -75,7 +75,7 @@ pub enum Inertia {
 /// The friction model to fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FrictionModelKind {
-    /// `fc sgn(v) + fv v` with its own `fc`, `fv` per direction of motion.
+    /// `fc sgn(v) + fv v`, symmetric, with the levels per direction of motion in the report.
     CoulombViscous,
     /// `sgn(v) (fc + (fs − fc) e^{−(v/vs)²}) + fv v`.
     Stribeck,
@@ -182,6 +182,10 @@ pub struct FrictionIdentification {
     pub parameters: Vec<IdentifiedParameter>,
     /// Fit quality of the final stage.
     pub fit: FitQuality,
+    /// Coulomb–viscous only: the levels per direction of motion (`positive.coulomb`,
+    /// `positive.viscous`, `negative.coulomb`, `negative.viscous`, magnitudes), rendered as
+    /// comments (a scenario's `coulomb-viscous` friction is symmetric).
+    pub per_direction: Vec<IdentifiedParameter>,
     /// Samples of the log.
     pub samples: usize,
 }
@@ -189,7 +193,7 @@ pub struct FrictionIdentification {
 impl FrictionIdentification {
     /// The parameter named `name`.
     pub fn parameter(&self, name: &str) -> Option<&IdentifiedParameter> {
-        self.parameters.iter().find(|p| p.name == name)
+        self.parameters.iter().chain(&self.per_direction).find(|p| p.name == name)
     }
 
     /// The identified value of `name` (`None` if unknown or not identified).
@@ -284,6 +288,21 @@ impl FrictionIdentification {
                         p.std_error,
                         100.0 * rel
                     );
+                }
+                (None, reason) => {
+                    let _ = writeln!(
+                        s,
+                        "# {} = ?  # not identified: {}",
+                        p.name,
+                        reason.as_deref().unwrap_or("undetermined")
+                    );
+                }
+            }
+        }
+        for p in &self.per_direction {
+            match (p.value, &p.not_identified) {
+                (Some(v), _) => {
+                    let _ = writeln!(s, "# {} = {}  # ± {:.2e}", p.name, num(v), p.std_error);
                 }
                 (None, reason) => {
                     let _ = writeln!(
@@ -452,6 +471,7 @@ impl Context<'_> {
             inertia,
             parameters,
             fit,
+            per_direction: Vec::new(),
             samples: self.samples,
         }
     }
@@ -684,54 +704,90 @@ fn coulomb_viscous(
 ) -> Result<FrictionIdentification> {
     const WHAT: &str = "Coulomb–viscous fit";
     let resolution = 0.01 * ctx.vmax;
+    let got = levels(blocks.iter().map(|b| b.v.abs()), resolution);
+    if got < 2 {
+        return Err(EstimationError::NotIdentifiable {
+            what: WHAT,
+            reason: format!(
+                "{got} distinct steady speed level(s) in the log; fc and fv need at least 2"
+            ),
+        });
+    }
+    // Symmetric: columns (sgn v, v [, ā]).
+    let with_j = inertia == Inertia::Identify;
+    let j_known = if let Inertia::Known(j) = inertia { j } else { 0.0 };
+    let design = |rows: &[&Block], columns: &dyn Fn(&Block) -> Vec<f64>| {
+        let n = columns(rows[0]).len() + usize::from(with_j);
+        let a = DMatrix::from_row_iterator(
+            rows.len(),
+            n,
+            rows.iter().flat_map(|b| {
+                let mut r = columns(b);
+                if with_j {
+                    r.push(b.a);
+                }
+                r
+            }),
+        );
+        let y = DVector::from_iterator(rows.len(), rows.iter().map(|b| b.u - j_known * b.a));
+        (a, y)
+    };
+    let all: Vec<&Block> = blocks.iter().collect();
+    let (a, y) = design(&all, &|b| vec![sgn(b.v), b.v]);
+    let fit = linear_ls(WHAT, &a, &y)?;
+    let j = if with_j { identified_inertia(ctx, fit.x[2], fit.std[2])? } else { known_inertia(j_known) };
+    let mut parameters = Vec::new();
+    for (k, name) in ["coulomb", "viscous"].into_iter().enumerate() {
+        if fit.x[k] < 0.0 {
+            return Err(unphysical(name, fit.x[k], "friction levels and coefficients must be ≥ 0"));
+        }
+        parameters.push(ctx.parameter(name, fit.x[k], fit.std[k]));
+    }
+    let jv = j.value.unwrap_or(j_known);
+    let targets: Vec<f64> = all.iter().map(|b| b.u - jv * b.a).collect();
+    let residuals: Vec<f64> = (0..all.len()).map(|i| (a.row(i) * &fit.x)[0] - y[i]).collect();
+    let quality = quality(&residuals, &targets, "block means");
+    // Per direction, with the inertia held: `F = ±fc± + fv± v`.
+    let mut per_direction = Vec::new();
     for (s, dir) in [(1.0, "positive"), (-1.0, "negative")] {
-        let got = levels(blocks.iter().filter(|b| sgn(b.v) == s).map(|b| b.v), resolution);
-        if got < 2 {
-            return Err(EstimationError::NotIdentifiable {
-                what: WHAT,
-                reason: format!(
-                    "{got} distinct steady velocity level(s) in the {dir} direction; fc and fv \
-                     per direction need at least 2"
-                ),
+        let rows: Vec<&Block> = blocks.iter().filter(|b| sgn(b.v) == s).collect();
+        let names: [&'static str; 2] = if s > 0.0 {
+            ["positive.coulomb", "positive.viscous"]
+        } else {
+            ["negative.coulomb", "negative.viscous"]
+        };
+        let dir_levels = levels(rows.iter().map(|b| b.v), resolution);
+        let fitted = (dir_levels >= 2)
+            .then(|| {
+                let a = DMatrix::from_row_iterator(rows.len(), 2, rows.iter().flat_map(|b| [s, b.v]));
+                let y = DVector::from_iterator(rows.len(), rows.iter().map(|b| b.u - jv * b.a));
+                linear_ls(WHAT, &a, &y).ok()
+            })
+            .flatten();
+        for (k, name) in names.into_iter().enumerate() {
+            per_direction.push(match &fitted {
+                Some(f) if f.x[k] >= 0.0 => ctx.parameter(name, f.x[k], f.std[k]),
+                Some(f) => IdentifiedParameter {
+                    name,
+                    value: None,
+                    std_error: f.std[k],
+                    not_identified: Some(format!("fitted {:.3e} < 0: not physical", f.x[k])),
+                },
+                None => IdentifiedParameter {
+                    name,
+                    value: None,
+                    std_error: f64::INFINITY,
+                    not_identified: Some(format!(
+                        "{dir_levels} distinct steady velocity level(s) in the {dir} direction; \
+                         needs at least 2"
+                    )),
+                },
             });
         }
     }
-    let extra = usize::from(inertia == Inertia::Identify);
-    let mut a = DMatrix::zeros(blocks.len(), 4 + extra);
-    let mut y = DVector::zeros(blocks.len());
-    for (i, b) in blocks.iter().enumerate() {
-        let col = if b.v > 0.0 { 0 } else { 2 };
-        a[(i, col)] = sgn(b.v);
-        a[(i, col + 1)] = b.v;
-        match inertia {
-            Inertia::Known(j) => y[i] = b.u - j * b.a,
-            Inertia::Identify => {
-                a[(i, 4)] = b.a;
-                y[i] = b.u;
-            }
-        }
-    }
-    let fit = linear_ls(WHAT, &a, &y)?;
-    let j = match inertia {
-        Inertia::Known(j) => known_inertia(j),
-        Inertia::Identify => identified_inertia(ctx, fit.x[4], fit.std[4])?,
-    };
-    let names = ["positive.coulomb", "positive.viscous", "negative.coulomb", "negative.viscous"];
-    let mut parameters = Vec::new();
-    for (k, name) in names.into_iter().enumerate() {
-        let value = fit.x[k];
-        if value < 0.0 {
-            return Err(unphysical(name, value, "friction levels and coefficients must be ≥ 0"));
-        }
-        parameters.push(ctx.parameter(name, value, fit.std[k]));
-    }
-    let targets: Vec<f64> = (0..blocks.len())
-        .map(|i| y[i] - if extra == 1 { fit.x[4] * a[(i, 4)] } else { 0.0 })
-        .collect();
-    let residuals: Vec<f64> = (0..blocks.len()).map(|i| (a.row(i) * &fit.x)[0] - y[i]).collect();
-    let _ = fit.rss;
-    let fit = quality(&residuals, &targets, "block means");
-    Ok(ctx.finish(FrictionModelKind::CoulombViscous, j, parameters, fit))
+    let mut id = ctx.finish(FrictionModelKind::CoulombViscous, j, parameters, quality);
+    id.per_direction = per_direction;
+    Ok(id)
 }
 
 /// A Levenberg–Marquardt problem over a dynamic parameter vector with a residual closure and

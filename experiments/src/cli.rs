@@ -7,6 +7,7 @@
 //! furuta design --mode position|velocity [--omega0 W] [--sample H] [--json]
 //! furuta sweep plan FILE | run FILE [--shard K/N] [--out DIR] | merge DIR… --out DIR
 //! furuta study --cells DIR [--sweep FILE] [--out DIR]  # the study from a merged sweep
+//! furuta identify LOG.csv --model coulomb-viscous|stribeck|dahl|lugre [--columns t=time,u=torque,x=angle] [--inertia J] [--out FILE]
 //! ```
 //!
 //! Exit codes: 0 success; 1 an error (one line on stderr: a config's `file:line:column:
@@ -100,6 +101,10 @@ pub enum Command {
         #[arg(long)]
         reduced: Option<f64>,
     },
+    /// Identify a friction model from a CSV log of your own axis; prints (or writes with
+    /// --out) the `[friction]` table a scenario config accepts, with standard errors and the
+    /// fit quality as comments (see experiments/src/axis_identify.rs).
+    Identify(crate::axis_identify::IdentifyArgs),
     /// Declarative sweeps: plan, run a shard (resumable), merge shards.
     Sweep {
         /// What to do with the sweep.
@@ -339,6 +344,10 @@ pub fn run_cli_to<W: std::io::Write>(cli: Cli, w: W) -> Result<Outcome> {
             Outcome::Done
         }
         Command::Sweep { command } => crate::sweep::cli::run(command)?,
+        Command::Identify(args) => {
+            out.line(format_args!("{}", crate::axis_identify::run_identify(&args)?.trim_end()))?;
+            Outcome::Done
+        }
         Command::Study { cells, sweep, out: dir, reduced } => {
             let dir = dir.unwrap_or_else(|| {
                 crate::report::workspace_root().join("target").join("study-from-cells")

@@ -14,6 +14,7 @@
 //! | run, evaluate | [`scenario`], [`sim`], [`metric`] | → [`sim::RunOutcome`] → [`result::ScenarioSummary`] (`J`, `J_state`, `J_control`) |
 //! | run sets | [`runs`] | specs → results, each identification once, in parallel |
 //! | write | [`output`], `report`, `plot` (feature `plot`) | results → CSV, `summary.json`, figures, `report.md` |
+//! | a user's log | [`axis_identify`] | CSV log of an axis → `estimation::identify_friction` → `[friction]` table (`furuta identify`) |
 //!
 //! [`sim::ClosedLoop`] is the generic sampled-data loop (timing in its docs), built with
 //! defaults (no compensation, no observer, ideal sensors) and generic over the plant
@@ -84,6 +85,7 @@ pub mod lab;
 pub mod lugre_track;
 pub mod registry;
 // Runs, outputs and the CLI.
+pub mod axis_identify;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod config;
