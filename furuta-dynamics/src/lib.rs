@@ -100,6 +100,7 @@
 //! using `|a z| ≤ |v| fs/fc` on the invariant set `|z| ≤ fs/σ0`.
 #![deny(missing_docs)]
 
+pub mod axis;
 pub mod dopri;
 pub mod error;
 pub mod linear;
@@ -116,6 +117,7 @@ pub use friction_models;
 /// that users name the same version (`furuta_dynamics::nalgebra::Vector4`).
 pub use nalgebra;
 
+pub use axis::{Axis, AxisParams, AxisState};
 pub use dopri::{DoPriOptions, DoPriStats};
 pub use error::DynamicsError;
 pub use linear::{LinearModel, linearize_position, linearize_velocity};

@@ -340,8 +340,9 @@ impl<F: FrictionModel> Furuta<F> {
         let v0 = x.phi_dot;
         let z0 = x.friction_state;
         let b = start.phi_per_torque;
-        let (mut blend, slope, f_start) = self.probe(v0, z0, dt, b, applied);
-        let mut solved = self.held_friction(v0, z0, dt, alpha, b, applied, blend, slope, f_start);
+        let fr = &self.friction;
+        let (mut blend, slope, f_start) = probe(fr, v0, z0, dt, b, applied);
+        let mut solved = held_friction(fr, v0, z0, dt, alpha, b, applied, blend, slope, f_start);
         // The probe sees the stiffness at the start velocity only. A sub-step whose arm
         // velocity reaches or crosses zero may end in sticking (a jump of a static map, or the
         // stiff bristle spring): re-solve it with the weight of the stiffness met there, so
@@ -349,14 +350,14 @@ impl<F: FrictionModel> Furuta<F> {
         let (met, met_slope) = if solved.jump {
             (1.0, f64::INFINITY)
         } else if solved.velocity * v0 <= 0.0 {
-            let (w, s, _) = self.probe(solved.velocity, z0, dt, b, applied);
+            let (w, s, _) = probe(fr, solved.velocity, z0, dt, b, applied);
             (w, s)
         } else {
             (blend, slope)
         };
         if met > blend + 0.05 {
             blend = met;
-            solved = self.held_friction(v0, z0, dt, alpha, b, applied, blend, met_slope, f_start);
+            solved = held_friction(fr, v0, z0, dt, alpha, b, applied, blend, met_slope, f_start);
         }
         let held = solved.force;
 
@@ -396,163 +397,168 @@ impl<F: FrictionModel> Furuta<F> {
         let (s, c) = rotate(s, c, d);
         self.accel_terms(s, c, theta_dot, phi_dot).accelerations(tau)
     }
+}
 
-    /// The friction force held over a sub-step of length `dt` with `v` held from `z0`: for a
-    /// dynamic model the mean of the force along the state's exact solution,
-    /// [`FrictionModel::advance_with_mean_force`] (by the
-    /// [`FrictionModel::force_with_applied`] contract dynamic models ignore `applied`); for a
-    /// static law `force_with_applied(v, z0, applied)`.
-    #[inline]
-    fn held_force(&self, v: f64, z0: f64, dt: f64, applied: f64) -> f64 {
-        if self.friction.is_dynamic() {
-            self.friction.advance_with_mean_force(v, z0, dt).1
-        } else {
-            self.friction.force_with_applied(v, z0, applied)
+/// The friction force held over a sub-step of length `dt` with `v` held from `z0`: for a
+/// dynamic model the mean of the force along the state's exact solution,
+/// [`FrictionModel::advance_with_mean_force`] (by the
+/// [`FrictionModel::force_with_applied`] contract dynamic models ignore `applied`); for a
+/// static law `force_with_applied(v, z0, applied)`.
+#[inline]
+pub(crate) fn held_force<F: FrictionModel>(fr: &F, v: f64, z0: f64, dt: f64, applied: f64) -> f64 {
+    if fr.is_dynamic() {
+        fr.advance_with_mean_force(v, z0, dt).1
+    } else {
+        fr.force_with_applied(v, z0, applied)
+    }
+}
+
+/// The slope `∂F/∂v` over a sub-step (one-sided difference, which also sees a jump at
+/// `v = 0` from `v0 ∈ [−ε, 0]`) and the implicit weight `ϑ = ½ + ½ κ²/(1+κ²)`,
+/// `κ = Δ b ∂F/∂v` (see the module docs).
+#[inline]
+pub(crate) fn probe<F: FrictionModel>(
+    fr: &F,
+    v0: f64,
+    z0: f64,
+    dt: f64,
+    b: f64,
+    applied: f64,
+) -> (f64, f64, f64) {
+    let eps = STIFFNESS_PROBE * (1.0 + v0.abs());
+    let f = |v: f64| held_force(fr, v, z0, dt, applied);
+    let at_v0 = f(v0);
+    let mut slope = (f(v0 + eps) - at_v0) / eps;
+    if v0 <= 0.0 && v0 + eps > 0.0 {
+        // The probe straddles v = 0. A jump of the force itself (Coulomb, Karnopp) is
+        // sticking, handled as infinite stiffness. A jump of the state update only (a
+        // filtered map) is no stiffness: take the slope beside the origin instead.
+        let instant =
+            fr.force_with_applied(v0 + eps, z0, applied) - fr.force_with_applied(v0, z0, applied);
+        if instant.abs() <= 0.5 * (slope * eps).abs() {
+            slope = (f(v0 + 2.0 * eps) - f(v0 + eps)) / eps;
         }
     }
+    (weight(dt * b * slope), slope, at_v0)
+}
 
-    /// The slope `∂F/∂v` over a sub-step (one-sided difference, which also sees a jump at
-    /// `v = 0` from `v0 ∈ [−ε, 0]`) and the implicit weight `ϑ = ½ + ½ κ²/(1+κ²)`,
-    /// `κ = Δ b ∂F/∂v` (see the module docs).
-    #[inline]
-    fn probe(&self, v0: f64, z0: f64, dt: f64, b: f64, applied: f64) -> (f64, f64, f64) {
-        let eps = STIFFNESS_PROBE * (1.0 + v0.abs());
-        let f = |v: f64| self.held_force(v, z0, dt, applied);
-        let at_v0 = f(v0);
-        let mut slope = (f(v0 + eps) - at_v0) / eps;
-        if v0 <= 0.0 && v0 + eps > 0.0 {
-            // The probe straddles v = 0. A jump of the force itself (Coulomb, Karnopp) is
-            // sticking, handled as infinite stiffness. A jump of the state update only (a
-            // filtered map) is no stiffness: take the slope beside the origin instead.
-            let instant = self.friction.force_with_applied(v0 + eps, z0, applied)
-                - self.friction.force_with_applied(v0, z0, applied);
-            if instant.abs() <= 0.5 * (slope * eps).abs() {
-                slope = (f(v0 + 2.0 * eps) - f(v0 + eps)) / eps;
+/// Solves the held-force equation of the module docs by a bracketed secant method.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn held_friction<F: FrictionModel>(
+    fr: &F,
+    v0: f64,
+    z0: f64,
+    dt: f64,
+    alpha: f64,
+    b: f64,
+    applied: f64,
+    blend: f64,
+    slope: f64,
+    f_start: f64,
+) -> Held {
+    // alpha here is the arm acceleration with τ = u (friction-free).
+    let force = |v1: f64| {
+        let v_bar = (1.0 - blend) * v0 + blend * v1;
+        held_force(fr, v_bar, z0, dt, applied)
+    };
+    let residual = |v1: f64, f: f64| v1 - v0 - dt * (alpha - b * f);
+    let tol = 1e-13 * (1e-3 + v0.abs() + dt * alpha.abs());
+
+    // `f_start` is the probe's force at `v0` over the full sub-step: only a first guess.
+    // Newton-like start with the probed slope dF̄/dv₁ ≈ ϑ ∂F/∂v (clamped: a falling
+    // Stribeck branch or a jump gives no useful linear model).
+    let gain = 1.0 + dt * b * blend * if slope.is_finite() { slope.clamp(0.0, 1e12) } else { 0.0 };
+    let mut xa = v0 + dt * (alpha - b * f_start) / gain;
+    let fa = force(xa);
+    let mut ga = residual(xa, fa);
+    if !ga.is_finite() {
+        // Propagated so that `step` reports the non-finite state instead of hiding it.
+        return Held { force: f64::NAN, velocity: f64::NAN, jump: false };
+    }
+    let noise = |x: f64, f: f64| {
+        RESIDUAL_TOLERANCE * (v0.abs() + x.abs() + dt * (alpha.abs() + b * f.abs()))
+    };
+    if ga.abs() <= noise(xa, fa) {
+        return Held { force: fa, velocity: xa, jump: false };
+    }
+    let mut xb = xa - ga / gain;
+    let mut fb = force(xb);
+    let mut gb = residual(xb, fb);
+    if !gb.is_finite() {
+        return Held { force: f64::NAN, velocity: f64::NAN, jump: false };
+    }
+    // Bracket [lo, hi] with residual(lo) < 0 < residual(hi) once known (the residual
+    // increases with v1 for dissipative friction).
+    // (v1, residual, force) at the bracket ends.
+    let mut lo = (f64::NEG_INFINITY, 0.0, 0.0);
+    let mut hi = (f64::INFINITY, 0.0, 0.0);
+    let update = |x: f64, g: f64, f: f64, lo: &mut (f64, f64, f64), hi: &mut (f64, f64, f64)| {
+        if g < 0.0 && x > lo.0 {
+            *lo = (x, g, f);
+        } else if g > 0.0 && x < hi.0 {
+            *hi = (x, g, f);
+        }
+    };
+    update(xa, ga, fa, &mut lo, &mut hi);
+    update(xb, gb, fb, &mut lo, &mut hi);
+    for _ in 0..MAX_ITERATIONS {
+        let bracketed = lo.0.is_finite() && hi.0.is_finite();
+        if gb.abs() <= noise(xb, fb) {
+            return Held { force: fb, velocity: xb, jump: false };
+        }
+        let collapsed = bracketed && hi.0 - lo.0 <= tol;
+        if collapsed || (xb - xa).abs() <= tol {
+            // A residual that stays large on both sides of a vanishing bracket is a jump of
+            // the held force: keep v1 at the jump and take the force that satisfies the
+            // balance. If the friction force itself jumps there (Coulomb, Karnopp) this is
+            // the set-valued resolution and the arm sticks (`jump`, re-solved implicitly).
+            // If only the model's state update jumps (a filtered map: the force is a
+            // continuous state) the arm merely reverses within the sub-step: no sticking.
+            if bracketed && lo.1.abs().min(hi.1.abs()) > JUMP_RESIDUAL * tol {
+                let v1 = if collapsed { f64::midpoint(lo.0, hi.0) } else { xb };
+                let side = |x: f64| {
+                    let v_bar = (1.0 - blend) * v0 + blend * x;
+                    fr.force_with_applied(v_bar, z0, applied)
+                };
+                let instant = (side(hi.0) - side(lo.0)).abs();
+                let jump = instant > 0.5 * (hi.2 - lo.2).abs();
+                return Held { force: (alpha - (v1 - v0) / dt) / b, velocity: v1, jump };
             }
+            return Held { force: fb, velocity: xb, jump: false };
         }
-        (weight(dt * b * slope), slope, at_v0)
-    }
-
-    /// Solves the held-force equation of the module docs by a bracketed secant method.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn held_friction(
-        &self,
-        v0: f64,
-        z0: f64,
-        dt: f64,
-        alpha: f64,
-        b: f64,
-        applied: f64,
-        blend: f64,
-        slope: f64,
-        f_start: f64,
-    ) -> Held {
-        // alpha here is the arm acceleration with τ = u (friction-free).
-        let force = |v1: f64| {
-            let v_bar = (1.0 - blend) * v0 + blend * v1;
-            self.held_force(v_bar, z0, dt, applied)
-        };
-        let residual = |v1: f64, f: f64| v1 - v0 - dt * (alpha - b * f);
-        let tol = 1e-13 * (1e-3 + v0.abs() + dt * alpha.abs());
-
-        // `f_start` is the probe's force at `v0` over the full sub-step: only a first guess.
-        // Newton-like start with the probed slope dF̄/dv₁ ≈ ϑ ∂F/∂v (clamped: a falling
-        // Stribeck branch or a jump gives no useful linear model).
-        let gain =
-            1.0 + dt * b * blend * if slope.is_finite() { slope.clamp(0.0, 1e12) } else { 0.0 };
-        let mut xa = v0 + dt * (alpha - b * f_start) / gain;
-        let fa = force(xa);
-        let mut ga = residual(xa, fa);
-        if !ga.is_finite() {
-            // Propagated so that `step` reports the non-finite state instead of hiding it.
-            return Held { force: f64::NAN, velocity: f64::NAN, jump: false };
+        let denom = gb - ga;
+        let mut xn = if denom == 0.0 { f64::NAN } else { xb - gb * (xb - xa) / denom };
+        if bracketed && !(xn > lo.0 && xn < hi.0) {
+            xn = f64::midpoint(lo.0, hi.0);
+        } else if !xn.is_finite() {
+            // Unbracketed and degenerate: a plain fixed-point step.
+            xn = xb - gb;
         }
-        let noise = |x: f64, f: f64| {
-            RESIDUAL_TOLERANCE * (v0.abs() + x.abs() + dt * (alpha.abs() + b * f.abs()))
-        };
-        if ga.abs() <= noise(xa, fa) {
-            return Held { force: fa, velocity: xa, jump: false };
-        }
-        let mut xb = xa - ga / gain;
-        let mut fb = force(xb);
-        let mut gb = residual(xb, fb);
+        let fnew = force(xn);
+        let gn = residual(xn, fnew);
+        update(xn, gn, fnew, &mut lo, &mut hi);
+        xa = xb;
+        ga = gb;
+        xb = xn;
+        fb = fnew;
+        gb = gn;
         if !gb.is_finite() {
             return Held { force: f64::NAN, velocity: f64::NAN, jump: false };
         }
-        // Bracket [lo, hi] with residual(lo) < 0 < residual(hi) once known (the residual
-        // increases with v1 for dissipative friction).
-        // (v1, residual, force) at the bracket ends.
-        let mut lo = (f64::NEG_INFINITY, 0.0, 0.0);
-        let mut hi = (f64::INFINITY, 0.0, 0.0);
-        let update =
-            |x: f64, g: f64, f: f64, lo: &mut (f64, f64, f64), hi: &mut (f64, f64, f64)| {
-                if g < 0.0 && x > lo.0 {
-                    *lo = (x, g, f);
-                } else if g > 0.0 && x < hi.0 {
-                    *hi = (x, g, f);
-                }
-            };
-        update(xa, ga, fa, &mut lo, &mut hi);
-        update(xb, gb, fb, &mut lo, &mut hi);
-        for _ in 0..MAX_ITERATIONS {
-            let bracketed = lo.0.is_finite() && hi.0.is_finite();
-            if gb.abs() <= noise(xb, fb) {
-                return Held { force: fb, velocity: xb, jump: false };
-            }
-            let collapsed = bracketed && hi.0 - lo.0 <= tol;
-            if collapsed || (xb - xa).abs() <= tol {
-                // A residual that stays large on both sides of a vanishing bracket is a jump of
-                // the held force: keep v1 at the jump and take the force that satisfies the
-                // balance. If the friction force itself jumps there (Coulomb, Karnopp) this is
-                // the set-valued resolution and the arm sticks (`jump`, re-solved implicitly).
-                // If only the model's state update jumps (a filtered map: the force is a
-                // continuous state) the arm merely reverses within the sub-step: no sticking.
-                if bracketed && lo.1.abs().min(hi.1.abs()) > JUMP_RESIDUAL * tol {
-                    let v1 = if collapsed { f64::midpoint(lo.0, hi.0) } else { xb };
-                    let side = |x: f64| {
-                        let v_bar = (1.0 - blend) * v0 + blend * x;
-                        self.friction.force_with_applied(v_bar, z0, applied)
-                    };
-                    let instant = (side(hi.0) - side(lo.0)).abs();
-                    let jump = instant > 0.5 * (hi.2 - lo.2).abs();
-                    return Held { force: (alpha - (v1 - v0) / dt) / b, velocity: v1, jump };
-                }
-                return Held { force: fb, velocity: xb, jump: false };
-            }
-            let denom = gb - ga;
-            let mut xn = if denom == 0.0 { f64::NAN } else { xb - gb * (xb - xa) / denom };
-            if bracketed && !(xn > lo.0 && xn < hi.0) {
-                xn = f64::midpoint(lo.0, hi.0);
-            } else if !xn.is_finite() {
-                // Unbracketed and degenerate: a plain fixed-point step.
-                xn = xb - gb;
-            }
-            let fnew = force(xn);
-            let gn = residual(xn, fnew);
-            update(xn, gn, fnew, &mut lo, &mut hi);
-            xa = xb;
-            ga = gb;
-            xb = xn;
-            fb = fnew;
-            gb = gn;
-            if !gb.is_finite() {
-                return Held { force: f64::NAN, velocity: f64::NAN, jump: false };
-            }
-        }
-        Held { force: fb, velocity: xb, jump: false }
     }
+    Held { force: fb, velocity: xb, jump: false }
 }
 
 /// Result of the held-force solve.
 #[derive(Debug, Clone, Copy)]
-struct Held {
+pub(crate) struct Held {
     /// The friction torque `F̄` held over the sub-step.
-    force: f64,
+    pub(crate) force: f64,
     /// The predicted end velocity `v₁`.
-    velocity: f64,
+    pub(crate) velocity: f64,
     /// The solution sits on a jump of a discontinuous map (set-valued resolution).
-    jump: bool,
+    pub(crate) jump: bool,
 }
 
 /// What a sub-step passes on about the friction at its end state.
