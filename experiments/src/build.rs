@@ -9,16 +9,18 @@
 use estimation::FrictionEstimator;
 use friction_models::{
     AnyFriction, AsymmetricLuGreParams, CoulombViscousParams, FilteredParams, FrictionModel,
-    LuGreParams, MicroDamping, NoFriction, StribeckParams,
+    KarnoppParams, LuGreParams, MicroDamping, NoFriction, StribeckParams,
 };
 use furuta_dynamics::{
     Actuator, ActuatorParams, Furuta, FurutaParams, FurutaState, SensorParams, Sensors,
 };
 
+use crate::axis_loop::{self, AxisParts};
 use crate::compensation::AnyCompensator;
 use crate::error::{ExperimentError, Result};
 use crate::lab::rig::LabRig;
 use crate::lab::sensors::LabSensors;
+use crate::lq_weights;
 use crate::modes::{
     PositionController, PositionMetric, SineReference, VelocityController, VelocityMetric,
 };
@@ -28,6 +30,7 @@ use crate::sim::{
     Rig, RunOutcome,
 };
 use crate::spec::{FrictionSpec, ModeSpec, PlantSpec, ScenarioSpec, StribeckSpec};
+use control::weights::Weights;
 
 /// The most plant sub-steps per sample a spec may ask for.
 pub const MAX_SUBSTEPS: usize = 100_000;
@@ -40,6 +43,9 @@ pub fn plant_params(spec: &PlantSpec) -> Result<FurutaParams> {
     Ok(match *spec {
         PlantSpec::Lund2002 => FurutaParams::lund_2002(),
         PlantSpec::Lumped(p) => p.check()?,
+        PlantSpec::Axis(_) => {
+            return Err(ExperimentError::WrongPlant { option: "kind", plant: axis_loop::PENDULUM });
+        }
     })
 }
 
@@ -65,6 +71,24 @@ pub fn friction(spec: &FrictionSpec) -> Result<AnyFriction> {
             AnyFriction::from(FilteredParams { map, time_constant }.check()?)
         }
         FrictionSpec::Dahl(p) => AnyFriction::from(p.check()?),
+        FrictionSpec::CoulombViscous { coulomb, viscous } => {
+            AnyFriction::from(CoulombViscousParams { coulomb, viscous }.check()?)
+        }
+        FrictionSpec::Stribeck { coulomb, stiction, stribeck_velocity, viscous, exponent } => {
+            let p = StribeckParams { coulomb, stiction, stribeck_velocity, exponent, viscous };
+            AnyFriction::from(p.check()?)
+        }
+        FrictionSpec::Karnopp {
+            coulomb,
+            stiction,
+            stribeck_velocity,
+            viscous,
+            exponent,
+            stick_velocity,
+        } => {
+            let map = StribeckParams { coulomb, stiction, stribeck_velocity, exponent, viscous };
+            AnyFriction::from(KarnoppParams { map: map.check()?, stick_velocity }.check()?)
+        }
         FrictionSpec::Lugre { sigma0, sigma1, coulomb, stiction, stribeck_velocity, viscous } => {
             AnyFriction::from(
                 LuGreParams {
@@ -190,16 +214,34 @@ pub trait InMode {
 /// # Errors
 /// A failed design, or those of `run`.
 pub fn in_mode(spec: &ScenarioSpec, params: &FurutaParams, run: impl InMode) -> Result<RunOutcome> {
-    let (h, design) = (spec.sample_period, spec.design);
+    let (h, design) = (spec.sample_period, &spec.design);
+    let (q, r) = (design.q.as_ref(), design.r);
     match spec.mode {
-        ModeSpec::Position => run.run::<_, _, 4>(
-            PositionController::design(params, design.kind, h, design.factor)?,
-            &PositionMetric,
-        ),
+        ModeSpec::Position => {
+            let weights = lq_weights::resolve(q, r, Weights::position())?;
+            run.run::<_, _, 4>(
+                PositionController::design_weighted(
+                    params,
+                    &weights,
+                    design.kind,
+                    h,
+                    design.factor,
+                )?,
+                &PositionMetric,
+            )
+        }
         ModeSpec::Velocity { amplitude, angular_frequency } => {
             let reference = SineReference { amplitude, angular_frequency };
+            let weights = lq_weights::resolve(q, r, Weights::velocity())?;
             run.run::<_, _, 3>(
-                VelocityController::design(params, design.kind, h, design.factor, reference)?,
+                VelocityController::design_weighted(
+                    params,
+                    &weights,
+                    design.kind,
+                    h,
+                    design.factor,
+                    reference,
+                )?,
                 &VelocityMetric { reference },
             )
         }
@@ -241,6 +283,16 @@ pub fn simulate<R: Recorder>(
     choice: LoopChoice,
     recorder: &mut R,
 ) -> Result<RunOutcome> {
+    if spec.plant.axis().is_some() {
+        let parts = AxisParts {
+            compensator: choice.compensator,
+            observer: choice.observer,
+            estimate_source: choice.estimate_source,
+            identifier: choice.identifier,
+        };
+        let friction = friction(&spec.friction)?;
+        return axis_loop::simulate(spec, friction, actuator(spec)?, horizon, parts, recorder);
+    }
     let (any, substeps) = plant(spec)?;
     let params = *any.params();
     let parts = Parts {

@@ -109,6 +109,7 @@ fn parameter_name(e: &ExperimentError) -> Option<String> {
             name,
             ..
         }) => *name,
+        ExperimentError::WrongPlant { option, .. } => *option,
         _ => return None,
     };
     Some(name.to_owned())

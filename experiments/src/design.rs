@@ -104,9 +104,14 @@ pub fn design(spec: &ScenarioSpec, identified: Option<&Identified>) -> Result<Lo
             if observer.is_some() { EstimateSource::Observer } else { EstimateSource::Estimator };
         Ok(LoopChoice { compensator, observer, estimate_source, identifier: Identifier::None })
     };
-    let r = match spec.mode {
-        ModeSpec::Position => POSITION_R,
-        ModeSpec::Velocity { .. } => VELOCITY_R,
+    // The passive output `y = −2 R v` uses the design's `R`.
+    let r = match (spec.design.r, spec.plant.axis()) {
+        (Some(r), _) => r,
+        (None, Some(_)) => crate::axis_loop::axis_r(crate::axis_loop::model_inertia(spec)?),
+        (None, None) => match spec.mode {
+            ModeSpec::Position => POSITION_R,
+            ModeSpec::Velocity { .. } => VELOCITY_R,
+        },
     };
     let lugre = |source: LugreSource| match (source, identified) {
         (LugreSource::Given(v), _) => Ok(v.params()),
@@ -158,7 +163,11 @@ pub fn design(spec: &ScenarioSpec, identified: Option<&Identified>) -> Result<Lo
         }
         CompensatorSpec::DisturbanceObserver(o) => {
             check_positive("compensator.bandwidth", o.bandwidth)?;
-            let inertia = build::model_params(spec)?.ja();
+            let inertia = if spec.plant.axis().is_some() {
+                crate::axis_loop::model_inertia(spec)?
+            } else {
+                build::model_params(spec)?.ja()
+            };
             let observer = DisturbanceObserverParams { inertia, bandwidth: o.bandwidth }.check()?;
             with(AnyCompensator::observer(), AnyObserver::Disturbance(observer))
         }

@@ -34,6 +34,16 @@ pub enum ExperimentError {
         /// Why it was rejected.
         reason: &'static str,
     },
+    /// An option of one plant kind given to the other: a Furuta-pendulum option on a single
+    /// axis (`[plant] kind = "axis"`), or the reverse.
+    #[error("`{option}` does not apply to the scenario's plant, a {plant}")]
+    WrongPlant {
+        /// The option (its key in a config).
+        option: &'static str,
+        /// The plant it was given to ([`crate::axis_loop::AXIS`] or
+        /// [`crate::axis_loop::PENDULUM`]).
+        plant: &'static str,
+    },
     /// A scenario id that cannot be one file-name component.
     #[error("scenario id `{id}` is invalid: {reason}")]
     InvalidId {

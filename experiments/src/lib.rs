@@ -67,6 +67,13 @@ pub mod error;
 pub mod output;
 pub mod result;
 pub mod spec;
+// The single axis beside the pendulum (issue 27): its spec, weights, estimate and loop.
+pub mod axis_log;
+pub mod axis_loop;
+pub mod axis_registry;
+pub mod axis_spec;
+pub mod estimate;
+pub mod lq_weights;
 // Components and the loop.
 pub mod compensation;
 pub mod metric;

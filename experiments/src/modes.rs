@@ -41,12 +41,27 @@ pub fn design<const N: usize>(
     h: f64,
 ) -> Result<RowSVector<f64, N>> {
     let q = SMatrix::<f64, N, N>::from_diagonal(&SVector::from_column_slice(q));
+    design_full(a, b, &q, r, kind, h)
+}
+
+/// [`design`] with a full state weight `Q`.
+///
+/// # Errors
+/// [`ExperimentError::Control`] when the Riccati solver finds no stabilising solution.
+pub fn design_full<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    r: f64,
+    kind: DesignKind,
+    h: f64,
+) -> Result<RowSVector<f64, N>> {
     let d = match kind {
-        DesignKind::Continuous => lqr_static(a, b, &q, r)?,
+        DesignKind::Continuous => lqr_static(a, b, q, r)?,
         DesignKind::Discrete => {
             let (ad, bd) = zoh_static::<N, 1>(a, &nalgebra::SMatrix::<f64, N, 1>::from(*b), h)?;
             let bd = SVector::<f64, N>::from(bd);
-            dlqr_static(&ad, &bd, &q, r)?
+            dlqr_static(&ad, &bd, q, r)?
         }
     };
     Ok(d.gain)
@@ -70,9 +85,23 @@ impl PositionController {
     /// # Errors
     /// A failed design or a non-finite factor.
     pub fn design(params: &FurutaParams, kind: DesignKind, h: f64, factor: f64) -> Result<Self> {
+        Self::design_weighted(params, &Weights::position(), kind, h, factor)
+    }
+
+    /// [`PositionController::design`] with other LQ weights (`[design] q, r`).
+    ///
+    /// # Errors
+    /// A failed design or a non-finite factor.
+    pub fn design_weighted(
+        params: &FurutaParams,
+        weights: &Weights<4>,
+        kind: DesignKind,
+        h: f64,
+        factor: f64,
+    ) -> Result<Self> {
         check_factor(factor)?;
         let lin = linearize_position(params, 0.0);
-        let gain = design::<4>(&lin.a, &lin.b, &POSITION_Q, POSITION_R, kind, h)?;
+        let gain = design_full::<4>(&lin.a, &lin.b, &weights.q, weights.r, kind, h)?;
         Ok(Self { feedback: StateFeedback::new(gain)?.with_factor(factor)? })
     }
 
@@ -200,6 +229,21 @@ impl VelocityController {
         factor: f64,
         reference: SineReference,
     ) -> Result<Self> {
+        Self::design_weighted(params, &Weights::velocity(), kind, h, factor, reference)
+    }
+
+    /// [`VelocityController::design`] with other LQ weights (`[design] q, r`).
+    ///
+    /// # Errors
+    /// As [`VelocityController::design`].
+    pub fn design_weighted(
+        params: &FurutaParams,
+        weights: &Weights<3>,
+        kind: DesignKind,
+        h: f64,
+        factor: f64,
+        reference: SineReference,
+    ) -> Result<Self> {
         check_factor(factor)?;
         let r = reference.check()?;
         let p = *params;
@@ -213,7 +257,7 @@ impl VelocityController {
             DesignKind::Discrete => Design::Discrete { h },
         };
         let tracking = VelocityTracking::new(reference, linearisation, design)?
-            .with_weights(Weights::diagonal(VELOCITY_Q, VELOCITY_R))
+            .with_weights(*weights)
             .with_factor(factor)?;
         Ok(Self { tracking })
     }

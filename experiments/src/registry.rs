@@ -220,6 +220,8 @@ pub fn all() -> Vec<ScenarioSpec> {
             out.push(lab::spec(stem, description, compensator, mode));
         }
     }
+    // Single-axis scenarios from the literature (issue 27).
+    out.extend(crate::axis_registry::specs());
     out
 }
 

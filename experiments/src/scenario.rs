@@ -11,6 +11,7 @@ use std::time::Instant;
 
 use friction_models::DahlParams;
 
+use crate::axis_log::{AxisLog, Tee};
 use crate::build::{self, LoopChoice};
 use crate::compensation::AnyCompensator;
 use crate::design;
@@ -31,6 +32,9 @@ pub use crate::identify::{IDENTIFICATION_DEAD_BAND, RECORD_PERIOD};
 /// # Errors
 /// Invalid plant or friction parameters, or a bad `substeps`.
 pub fn substeps(spec: &ScenarioSpec) -> Result<usize> {
+    if spec.plant.axis().is_some() {
+        return Ok(crate::axis_loop::axis(spec, build::friction(&spec.friction)?)?.1);
+    }
     Ok(build::plant(spec)?.1)
 }
 
@@ -181,7 +185,17 @@ fn evaluate_with(
     };
     let choice = design::design(spec, identified.as_ref())?;
     let mut recorder = sink.recorder(spec, spec.horizon, "")?;
-    let out = build::simulate(spec, spec.horizon, choice, &mut recorder)?;
+    let out = match (spec.plant.axis(), sink.dir) {
+        // An axis run also writes its log as a rig would (`ID-log.csv`: t, u, x, v).
+        (Some(_), Some(dir)) => {
+            let mut log = AxisLog::create(&dir.join(format!("{}-log.csv", spec.id)))?;
+            let out =
+                build::simulate(spec, spec.horizon, choice, &mut Tee(&mut recorder, &mut log))?;
+            log.finish()?;
+            out
+        }
+        _ => build::simulate(spec, spec.horizon, choice, &mut recorder)?,
+    };
     let (trace, trace_file) = recorder.finish()?;
     let summary = Evaluation::of(&out).summary(spec, identified.as_ref(), start);
     Ok(ScenarioResult {
@@ -305,6 +319,24 @@ pub fn validate_in_context(
 ) -> std::result::Result<(), Box<(&'static str, ExperimentError)>> {
     let at = |context: &'static str| move |e: ExperimentError| Box::new((context, e));
     check_spec(spec).map_err(at(""))?;
+    if spec.plant.axis().is_some() {
+        crate::axis_loop::check(spec)?;
+        build::friction(&spec.friction).map_err(at("friction"))?;
+        build::actuator(spec).map_err(at("actuator"))?;
+        build::settings(spec, spec.horizon).samples().map_err(at(""))?;
+        build::settings(spec, spec.identification_horizon).samples().map_err(at(""))?;
+        if let Some(n) = spec.substeps.filter(|n| *n == 0 || *n > build::MAX_SUBSTEPS) {
+            return Err(Box::new((
+                "",
+                ExperimentError::InvalidParameter {
+                    name: "substeps",
+                    value: n as f64,
+                    reason: "must be between 1 and 100000",
+                },
+            )));
+        }
+        return design::check(spec).map_err(at("compensator"));
+    }
     build::plant_params(&spec.plant).map_err(at("plant"))?;
     // The design below is the controller's, on its model.
     let params = build::model_params(spec).map_err(at("model"))?;

@@ -52,13 +52,14 @@
 
 use control::compensator::{Compensator, CompensatorInput, NoCompensation};
 use control::controller::Controller;
-use estimation::{DahlIdentifier, FrictionEstimator, RecursiveEstimator, StaticIdentifier};
+use estimation::{DahlIdentifier, RecursiveEstimator, StaticIdentifier};
 use friction_models::FrictionModel;
 use furuta_dynamics::{Actuator, Furuta, FurutaState, Measurement, SampledPlant, Sensors};
 use nalgebra::SVector;
 use observers::{FrictionObserver, ObserverInput};
 
 use crate::error::{ExperimentError, Result};
+use crate::estimate::LoopEstimator;
 use crate::metric::{CostAccumulator, CostParts, Divergence, check_divergence};
 
 /// What the cost of a mode is measured on (SPEC §6): the true state of the mode, its
@@ -319,6 +320,8 @@ pub struct SampleRecord {
     pub observer_estimate: f64,
     /// The observer's state at `t_k`.
     pub observer_state: f64,
+    /// What the sensors gave the controller at `t_k` (`y_k`).
+    pub measurement: Measurement,
 }
 
 /// Receives the samples of a run (the loop's hook for traces, streaming, statistics).
@@ -407,7 +410,7 @@ pub struct ClosedLoop<'p, P, C, K = NoCompensation, O = NoObserver, S = Sensors>
     observer: O,
     estimate_source: EstimateSource,
     sensors: S,
-    estimator: Option<FrictionEstimator>,
+    estimator: Option<LoopEstimator>,
     identifier: Identifier,
 }
 
@@ -478,10 +481,11 @@ impl<'p, P, C, K, O, S> ClosedLoop<'p, P, C, K, O, S> {
         }
     }
 
-    /// With the §4.1 friction estimator (friction feedback, identification runs).
+    /// With the §4.1 friction estimator (friction feedback, identification runs): the
+    /// pendulum's `FrictionEstimator` or an axis's.
     #[must_use]
-    pub fn with_estimator(self, estimator: FrictionEstimator) -> Self {
-        Self { estimator: Some(estimator), ..self }
+    pub fn with_estimator(self, estimator: impl Into<LoopEstimator>) -> Self {
+        Self { estimator: Some(estimator.into()), ..self }
     }
 
     /// Feeding `identifier` with `(φ̇_k, F̂_k)` (needs the estimator).
@@ -533,7 +537,7 @@ where
             let y = self.sensors.measure(&state);
             let v = self.controller.control(t, &y)?;
             let estimate = match &mut self.estimator {
-                Some(e) => e.update(&y.as_vector(), u_prev),
+                Some(e) => e.update(&y, u_prev),
                 None => None,
             };
             let mut obs_input = ObserverInput {
@@ -569,6 +573,7 @@ where
                         friction_estimate: estimate.unwrap_or(f64::NAN),
                         observer_estimate,
                         observer_state: self.observer.state(),
+                        measurement: y,
                     },
                 )?;
             }

@@ -12,11 +12,14 @@ use furuta_dynamics::LumpedParams;
 use observers::Gain;
 use serde::{Deserialize, Serialize};
 
+use crate::axis_spec::AxisSpec;
+use crate::lq_weights::WeightMatrix;
+
 fn default_horizon() -> f64 {
     20.0
 }
 fn default_initial_theta() -> f64 {
-    0.1
+    ScenarioSpec::DEFAULT_INITIAL_THETA
 }
 fn default_factor() -> f64 {
     1.0
@@ -32,6 +35,9 @@ fn default_angular_frequency() -> f64 {
 }
 fn default_dead_zone() -> f64 {
     0.01
+}
+fn default_exponent() -> f64 {
+    2.0
 }
 
 /// Longest scenario id (bytes).
@@ -132,6 +138,9 @@ pub struct ScenarioSpec {
 }
 
 impl ScenarioSpec {
+    /// `initial_theta` when a config does not give it (an axis refuses any other value).
+    pub const DEFAULT_INITIAL_THETA: f64 = 0.1;
+
     /// The common settings of SPEC §5 for `stem` in `mode` (id `stem-pos`/`stem-vel`): the
     /// `lund-2002` plant with `friction`, `θ(0) = 0.1`, 20 s runs and identification runs,
     /// and the simulation's defaults — `h = 1 ms`, continuous design with factor 1, exact
@@ -150,7 +159,7 @@ impl ScenarioSpec {
             plant: PlantSpec::Lund2002,
             friction,
             mode,
-            design: DesignSpec { kind: DesignKind::Continuous, factor: 1.0 },
+            design: DesignSpec::default(),
             sample_period: 1e-3,
             horizon: 20.0,
             identification_horizon: 20.0,
@@ -171,17 +180,80 @@ impl ScenarioSpec {
     }
 }
 
-/// The pendulum's parameters.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(tag = "preset", rename_all = "kebab-case", deny_unknown_fields)]
+/// The plant: the Furuta pendulum's parameters (`preset = "lund-2002"` or `"lumped"`), or a
+/// single axis (`kind = "axis"`, [`crate::axis_spec`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum PlantSpec {
     /// The Lund robot-lab pendulum, SPEC §1.2.
     #[default]
-    #[serde(rename = "lund-2002")]
     Lund2002,
     /// Lumped parameters of SPEC §1.1.
     /// (furuta-dynamics' own parameter type: `jp`, `ja`, `gamma`, `delta`).
     Lumped(LumpedParams),
+    /// A single rotary or linear axis `J a = u − F` (issue 27).
+    Axis(AxisSpec),
+}
+
+impl PlantSpec {
+    /// The axis, if this is one.
+    pub fn axis(&self) -> Option<&AxisSpec> {
+        match self {
+            Self::Axis(a) => Some(a),
+            _ => None,
+        }
+    }
+}
+
+/// The pendulum's TOML/JSON form (tag `preset`), unchanged by the axis.
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "preset", rename_all = "kebab-case", deny_unknown_fields)]
+enum PendulumForm {
+    #[serde(rename = "lund-2002")]
+    Lund2002,
+    Lumped(LumpedParams),
+}
+
+/// The axis's form (tag `kind`).
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+enum AxisForm {
+    Axis(AxisSpec),
+}
+
+/// Keys of the pendulum's table, refused on an axis with a message saying so.
+const PENDULUM_KEYS: [&str; 5] = ["preset", "jp", "ja", "gamma", "delta"];
+
+impl Serialize for PlantSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match *self {
+            Self::Lund2002 => PendulumForm::Lund2002.serialize(s),
+            Self::Lumped(p) => PendulumForm::Lumped(p).serialize(s),
+            Self::Axis(a) => AxisForm::Axis(a).serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PlantSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        // A table with `kind` is an axis, any other the pendulum (its `preset` tag).
+        let value = toml::Value::deserialize(d)?;
+        if let Some(kind) = value.get("kind") {
+            if let Some(key) = PENDULUM_KEYS.iter().find(|k| value.get(**k).is_some()) {
+                return Err(D::Error::custom(format!(
+                    "`plant.{key}` is a Furuta pendulum parameter; a plant with `kind = {kind}` takes `inertia` or `mass`"
+                )));
+            }
+            return AxisForm::deserialize(value)
+                .map(|AxisForm::Axis(a)| Self::Axis(a))
+                .map_err(|e| D::Error::custom(e.message().trim()));
+        }
+        match PendulumForm::deserialize(value) {
+            Ok(PendulumForm::Lund2002) => Ok(Self::Lund2002),
+            Ok(PendulumForm::Lumped(p)) => Ok(Self::Lumped(p)),
+            Err(e) => Err(D::Error::custom(e.message().trim())),
+        }
+    }
 }
 
 /// One direction's Stribeck curve and viscous term (LuGre plant friction).
@@ -230,6 +302,46 @@ pub enum FrictionSpec {
         stribeck_velocity: f64,
         /// Viscous coefficient `σ2`.
         viscous: f64,
+    },
+    /// Coulomb, viscous or both, `fc sgn(v) + fv v` (a plain static map: the body sticks at
+    /// `v = 0` exactly, resolved set-valued by the plant's step).
+    CoulombViscous {
+        /// Coulomb level `fc` (≥ 0).
+        coulomb: f64,
+        /// Viscous coefficient `fv` (≥ 0).
+        viscous: f64,
+    },
+    /// Stiction with the Stribeck curve, `g(v) sgn(v) + fv v`,
+    /// `g = fc + (fs − fc) e^{−|v/vs|^δ}`.
+    Stribeck {
+        /// Coulomb level `fc`.
+        coulomb: f64,
+        /// Stiction level `fs ≥ fc`.
+        stiction: f64,
+        /// Stribeck velocity `vs`.
+        stribeck_velocity: f64,
+        /// Viscous coefficient `fv`.
+        viscous: f64,
+        /// Stribeck exponent `δ`, default 2.
+        #[serde(default = "default_exponent")]
+        exponent: f64,
+    },
+    /// Karnopp stick/slip on the Stribeck map: inside `|v| < stick_velocity` the friction
+    /// cancels the applied force up to the break-away level `fs`.
+    Karnopp {
+        /// Coulomb level `fc`.
+        coulomb: f64,
+        /// Stiction (break-away) level `fs ≥ fc`.
+        stiction: f64,
+        /// Stribeck velocity `vs`.
+        stribeck_velocity: f64,
+        /// Viscous coefficient `fv`.
+        viscous: f64,
+        /// Stribeck exponent `δ`, default 2.
+        #[serde(default = "default_exponent")]
+        exponent: f64,
+        /// Half-width of the stick band (rad/s or m/s).
+        stick_velocity: f64,
     },
     /// LuGre with direction-dependent Stribeck curves (the virtual lab).
     AsymmetricLugre {
@@ -289,7 +401,7 @@ pub enum DesignKind {
 }
 
 /// The LQ design.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignSpec {
     /// CARE or ZOH + DARE.
@@ -298,11 +410,19 @@ pub struct DesignSpec {
     /// Multiplier on the state feedback (the lab's factor 2, thesis §7).
     #[serde(default = "default_factor")]
     pub factor: f64,
+    /// State weight `Q` of the design, a diagonal or a full matrix ([`crate::lq_weights`]);
+    /// none: the mode's (pendulum: SPEC §3.1; axis: [`crate::axis_loop::AXIS_Q`]). The cost
+    /// `J` keeps the mode's own weights.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q: Option<WeightMatrix>,
+    /// Input weight `R` of the design; none: the mode's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r: Option<f64>,
 }
 
 impl Default for DesignSpec {
     fn default() -> Self {
-        Self { kind: DesignKind::Continuous, factor: 1.0 }
+        Self { kind: DesignKind::Continuous, factor: 1.0, q: None, r: None }
     }
 }
 

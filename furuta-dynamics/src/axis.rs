@@ -8,6 +8,11 @@
 //! [`FrictionModel`] of `friction-models` (Coulomb, viscous, Stribeck, Karnopp, Dahl, LuGre,
 //! ...) is the axis friction.
 //!
+//! Why here and not in a crate of its own: this crate holds the [`SampledPlant`] trait the
+//! closed loops are generic over, the [`crate::Actuator`], the seeded sensor machinery and
+//! the stiff-friction scheme the axis shares with the pendulum (one held-force solver for
+//! both); a separate crate would have to depend on all of it or copy it.
+//!
 //! # The scheme
 //!
 //! [`Axis::step`] uses the pendulum's implicit–explicit splitting ([`crate::sim`]) on the

@@ -1,7 +1,9 @@
 //! The nonlinear Furuta pendulum with arm friction (SPEC §1): parameters (with the Lund
 //! `lund-2002` preset), the equations of motion, analytic linearisations, a sampled-data
 //! simulator that is stable for stiff friction, an adaptive Dormand–Prince integrator for
-//! cross-checks, and seeded sensor/actuator models for the virtual lab.
+//! cross-checks, and seeded sensor/actuator models for the virtual lab; beside it a single
+//! rotary or linear axis `J a = u − F` with any friction model ([`axis`], stepped by the same
+//! scheme) and its sensors ([`axis_sensors`]).
 //!
 //! Features: `noise` (default) — seeded Gaussian measurement noise in [`Sensors`] (pulls
 //! `rand`, `rand_chacha`, `rand_distr`; without it the sensors quantise and offset only and a
@@ -101,6 +103,7 @@
 #![deny(missing_docs)]
 
 pub mod axis;
+pub mod axis_sensors;
 pub mod dopri;
 pub mod error;
 pub mod linear;
@@ -118,6 +121,7 @@ pub use friction_models;
 pub use nalgebra;
 
 pub use axis::{Axis, AxisParams, AxisState};
+pub use axis_sensors::{AxisMeasurement, AxisSensorParams, AxisSensors};
 pub use dopri::{DoPriOptions, DoPriStats};
 pub use error::DynamicsError;
 pub use linear::{LinearModel, linearize_position, linearize_velocity};

@@ -145,7 +145,8 @@ pub fn spec_with_scale(
     scale: f64,
 ) -> ScenarioSpec {
     let mut s = ScenarioSpec::thesis_base(stem, description, friction(scale), compensator, mode);
-    s.design = DesignSpec { kind: DesignKind::Discrete, factor: FEEDBACK_FACTOR };
+    s.design =
+        DesignSpec { kind: DesignKind::Discrete, factor: FEEDBACK_FACTOR, ..DesignSpec::default() };
     s.sample_period = SAMPLE_PERIOD;
     s.sensors = sensors();
     s.actuator = ActuatorSpec { gain: ACTUATOR_GAIN, saturation: None };
