@@ -40,7 +40,7 @@ pub const TRACK_AMPLITUDE: f64 = 0.1;
 /// Its angular frequency (rad/s).
 pub const TRACK_FREQUENCY: f64 = 1.0;
 /// Integral gain of the PI scenarios (1/s).
-pub const PI_GAIN: f64 = 2.0;
+pub const PI_GAIN: f64 = 20.0;
 
 fn compensators() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
     let p = LuGreParams::canudas_1995();
@@ -57,7 +57,7 @@ fn compensators() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
         ("none", "no friction compensation", CompensatorSpec::None),
         (
             "pi",
-            "integral action `1 + 2/s` on the LQ output",
+            "integral action `1 + 20/s` on the LQ output",
             CompensatorSpec::Pi { ki: PI_GAIN, ramp_time: None },
         ),
         (

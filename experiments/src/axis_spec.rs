@@ -18,10 +18,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ExperimentError, Result};
 
-fn is_zero(x: &f64) -> bool {
-    *x == 0.0
-}
-
 /// The sensors of an axis (encoder, noise, delay), all absent by default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -48,15 +44,11 @@ pub struct AxisSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
     /// The axis's sensors.
-    #[serde(default, skip_serializing_if = "is_default_sensors")]
+    #[serde(default)]
     pub sensors: AxisSensorSpec,
     /// Position at `t = 0` (rad or m); the axis starts at rest.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default)]
     pub initial_position: f64,
-}
-
-fn is_default_sensors(s: &AxisSensorSpec) -> bool {
-    *s == AxisSensorSpec::default()
 }
 
 impl AxisSpec {
