@@ -1,6 +1,7 @@
 //! The single-axis plant through the experiments pipeline (issue 27): the Canudas 1995
 //! servo's qualitative results, every compensator and observer on an axis, TOML configs and
 //! their refusals, the run's log.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use experiments::axis_registry::{self, PI_GAIN};
 use experiments::identify::TraceSink;

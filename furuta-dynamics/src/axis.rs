@@ -243,6 +243,7 @@ impl<F: FrictionModel> SampledPlant for Axis<F> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
     use friction_models::{

@@ -170,6 +170,7 @@ impl Default for AxisSensors {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
 
