@@ -1,6 +1,7 @@
-//! `study-observer` (issue 8): the reduced study runs end to end and writes its files, the
-//! same bytes serial and parallel; the analysis computes known main effects; and the
-//! conclusions paragraph follows the numbers (synthetic tables naming different factors).
+//! `study-observer` (issues 8, 25): its cells are the registered lab scenarios (bit for bit)
+//! with only their factors changed; the reduced study runs end to end and writes its files,
+//! the same bytes serial and parallel; the analysis computes known effects (half fraction,
+//! Holm); and the conclusions paragraph follows the numbers (synthetic tables).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
 
 use std::collections::BTreeMap;
@@ -9,8 +10,8 @@ use experiments::study::analysis::{self, conclusions, factorial_effects};
 use experiments::study::factor2::{Factor2Cell, Factor2Results};
 use experiments::study::stats::Estimate;
 use experiments::study::{
-    Cell, CellResult, CellStats, Factor, GainSelection, Method, Mode, ParameterError,
-    PlantFriction, RunStatus, StudyDesign, StudyResults, classify, factor2, output, run_study,
+    Cell, CellResult, CellStats, Factor, Method, Mode, Outcome, ParameterError, PlantFriction,
+    RunStatus, Selection, StudyDesign, StudyResults, classify, factor2, output, run_study, wiring,
 };
 
 fn files(dir: &std::path::Path) -> BTreeMap<String, Vec<u8>> {
@@ -24,14 +25,120 @@ fn files(dir: &std::path::Path) -> BTreeMap<String, Vec<u8>> {
         .collect()
 }
 
+const HORIZON: f64 = 3.0;
+
+/// The reduced study, run once per test binary (in parallel).
+fn reduced() -> &'static StudyResults {
+    static R: std::sync::OnceLock<StudyResults> = std::sync::OnceLock::new();
+    R.get_or_init(|| run_study(&StudyDesign::reduced(HORIZON), true, &|| {}).unwrap())
+}
+
+/// The registered scenario of `method` in `mode` with noise seed index `seed` and the
+/// study's horizon: what `furuta run --config` of `furuta spec ID` with that seed runs.
+fn registered_j(method: Method, mode: Mode, seed: u64) -> Option<f64> {
+    let mut spec = wiring::registered(method, mode).unwrap();
+    spec.seed = experiments::lab::SEED + seed;
+    spec.horizon = HORIZON;
+    spec.identification_horizon = HORIZON;
+    experiments::scenario::run(&spec).unwrap().summary.j
+}
+
+#[test]
+fn the_baseline_cell_is_the_registered_lab_scenario_bit_for_bit() {
+    let r = reduced();
+    let base = &r.one_factor.iter().find(|(f, _)| f.is_none()).unwrap().1;
+    assert_eq!(base.cell, r.design.baseline);
+    for mode in [Mode::Position, Mode::Velocity] {
+        for m in Method::ALL {
+            let st = base.stats(m, mode).unwrap();
+            for (i, &seed) in r.design.report_seeds.iter().enumerate() {
+                let want = registered_j(m, mode, seed);
+                // (At this short horizon the velocity-mode identification may fail: then
+                // both are `None`.)
+                assert!(want.is_some() || mode == Mode::Velocity, "{m:?} {mode:?} {seed}");
+                assert_eq!(
+                    st.j[i].map(f64::to_bits),
+                    want.map(f64::to_bits),
+                    "{m:?} {mode:?} seed {seed}"
+                );
+            }
+        }
+    }
+    // The scenario itself: the registered one up to id, seed and horizon.
+    let b = r.design.baseline;
+    for m in Method::ALL {
+        let mut reg = wiring::registered(m, Mode::Position).unwrap();
+        let mut own = wiring::run_spec(&b, m, 5, HORIZON, Mode::Position, 1.0).unwrap();
+        reg.seed = experiments::lab::SEED + 5;
+        (reg.horizon, reg.identification_horizon) = (HORIZON, HORIZON);
+        own.id.clone_from(&reg.id);
+        assert_eq!(own, reg, "{m:?}");
+    }
+}
+
+#[test]
+fn cells_derive_everything_from_the_calibrated_member() {
+    use experiments::spec::FrictionSpec;
+    let member = experiments::lab::calibrated();
+    let design = StudyDesign::full();
+    let b = design.baseline;
+    assert_eq!(Some(b.encoder_counts), member.sensors().encoder_counts_per_rev);
+    // The Dahl plant is the member's Dahl equivalent: its σ0, the mean of the two
+    // directions' Coulomb and viscous levels.
+    let (s, a) = (member.get("friction_scale"), member.get("asymmetry"));
+    let want = (member.get("bristle_stiffness"), 0.12 * s * (1.0 + a) / 2.0, 0.045 * s);
+    let dahl = Cell { plant: PlantFriction::Dahl, ..b };
+    match wiring::cell_spec(&dahl, Method::None, 0, 1.0).unwrap().friction {
+        FrictionSpec::Dahl(p) => {
+            assert!((p.sigma0 - want.0).abs() < 1e-12, "{p:?}");
+            assert!((p.coulomb - want.1).abs() < 1e-12, "{p:?}");
+            assert!((p.viscous - want.2).abs() < 1e-12, "{p:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(wiring::dahl_equivalent().unwrap().0, member.get("bristle_stiffness"));
+    // The observer's true parameters are the same numbers.
+    let truth = Cell { parameters: ParameterError::Relative { error: 0.0 }, ..b };
+    let m = experiments::study::observer_model(&truth, None).unwrap().unwrap();
+    assert!((m.0 - want.0).abs() < 1e-12 && (m.1 - want.1).abs() < 1e-12);
+    // Noise levels are multiples of the member's velocity noise.
+    let noisy = wiring::cell_spec(&Cell { noise: 2.0, ..b }, Method::None, 0, 1.0).unwrap();
+    let n = member.get("velocity_noise");
+    assert_eq!(noisy.sensors.noise_std, [0.0, 2.0 * n, 0.0, 2.0 * n]);
+    // h with the velocity quantum held: N·h constant, plant sub-step 1 ms.
+    let fast = wiring::cell_spec(&Cell { sample_period: 1e-3, ..b }, Method::None, 0, 1.0).unwrap();
+    assert_eq!(fast.sensors.encoder_counts_per_rev, Some(10 * b.encoder_counts));
+    assert_eq!(fast.substeps, Some(1));
+    let slow = wiring::cell_spec(&Cell { sample_period: 2e-2, ..b }, Method::None, 0, 1.0).unwrap();
+    assert_eq!(slow.sensors.encoder_counts_per_rev, Some(b.encoder_counts / 2));
+    assert_eq!(slow.substeps, Some(20));
+    // Encoder resolution at 10 ms changes the counts only.
+    let fine =
+        wiring::cell_spec(&Cell { encoder_counts: 16384, ..b }, Method::None, 0, 1.0).unwrap();
+    let lab = wiring::cell_spec(&b, Method::None, 0, 1.0).unwrap();
+    assert_eq!(fine.sensors.encoder_counts_per_rev, Some(16384));
+    assert_eq!((fine.sample_period, fine.substeps), (lab.sample_period, lab.substeps));
+    // Removing the torques zeroes cogging, constant torque and pendulum offset, nothing else.
+    let bare = wiring::cell_spec(&Cell { torques: false, ..b }, Method::None, 0, 1.0).unwrap();
+    let (r0, r1) = (lab.rig.unwrap(), bare.rig.unwrap());
+    assert!(r0.cogging_amplitude > 0.0 && r0.disturbance_torque != 0.0);
+    assert_eq!((r1.cogging_amplitude, r1.disturbance_torque), (0.0, 0.0));
+    assert_eq!(bare.sensors.pendulum_angle_offset, 0.0);
+    let mut back = bare.clone();
+    back.rig = lab.rig;
+    back.sensors.pendulum_angle_offset = lab.sensors.pendulum_angle_offset;
+    assert_eq!(back, lab);
+}
+
 #[test]
 fn reduced_study_runs_and_is_deterministic_serial_vs_parallel() {
-    let design = StudyDesign::reduced(6.0);
-    let parallel = run_study(&design, true, &|| {}).unwrap();
+    let design = StudyDesign::reduced(HORIZON);
+    let parallel = reduced().clone();
     let serial = run_study(&design, false, &|| {}).unwrap();
     assert_eq!(parallel, serial);
-    // Every cell has every method, and the factorial has all 32 masks.
+    // Every cell has every method, and the half fraction has its 32 masks.
     assert_eq!(parallel.factorial.len(), 32);
+    assert!(parallel.factorial.iter().all(|(m, _)| m.count_ones() % 2 == 0));
     for r in
         parallel.one_factor.iter().map(|(_, r)| r).chain(parallel.factorial.iter().map(|(_, r)| r))
     {
@@ -40,11 +147,13 @@ fn reduced_study_runs_and_is_deterministic_serial_vs_parallel() {
         }
     }
     assert_eq!(parallel.factor2.cells.len(), parallel.factor2.gains.len() * 2 * 5);
-    // The gain was chosen on the selection seeds only.
+    // The gain and h were chosen on the selection seeds only, in position mode.
     for r in &parallel.selection.cells {
         assert_eq!(r.methods[&Method::Observer].seeds, design.selection_seeds);
-        assert_eq!(r.velocity[&Method::Observer].seeds, design.selection_seeds);
+        assert!(r.velocity.is_empty());
     }
+    assert!(design.sample_periods.contains(&parallel.ideal.sample_period));
+    assert_eq!(parallel.ideal.gain, parallel.selection.best_gain);
     let base = std::env::temp_dir().join(format!("study-test-{}", std::process::id()));
     let (a, b) = (base.join("parallel"), base.join("serial"));
     let md_a = output::write_study(&a, &parallel, "study-observer/").unwrap();
@@ -57,6 +166,7 @@ fn reduced_study_runs_and_is_deterministic_serial_vs_parallel() {
         "study.json",
         "study.md",
         "j-vs-sample-period.png",
+        "j-vs-encoder-counts.png",
         "j-vs-gain.svg",
         "j-vs-parameter-error.svg",
         "factor2.png",
@@ -121,11 +231,14 @@ fn cell_result(c: &Cell, seeds: &[u64], velocity: bool, j: JFn<'_>) -> CellResul
 fn synthetic(j: JFn<'_>) -> StudyResults {
     let design = StudyDesign::full();
     let sel: Vec<CellResult> = design
-        .gain_cells()
+        .selection_cells()
         .iter()
-        .map(|c| cell_result(c, &design.selection_seeds, true, j))
+        .map(|c| cell_result(c, &design.selection_seeds, false, j))
         .collect();
-    let best_gain = GainSelection::choose(&sel, design.baseline.gain);
+    let gains: Vec<CellResult> =
+        sel.iter().filter(|r| design.in_gain_sweep(&r.cell)).cloned().collect();
+    let best_gain = Selection::choose(&gains, design.baseline.gain);
+    let best_sample_period = design.ideal.sample_period;
     let one_factor = design
         .one_factor_cells()
         .into_iter()
@@ -134,7 +247,7 @@ fn synthetic(j: JFn<'_>) -> StudyResults {
             (f, cell_result(&c, &design.report_seeds, v, j))
         })
         .collect();
-    let ideal = Cell { gain: best_gain, ..design.ideal };
+    let ideal = Cell { gain: best_gain, sample_period: 1e-3, ..design.ideal };
     let factorial = design
         .factorial_cells(&ideal)
         .into_iter()
@@ -143,7 +256,7 @@ fn synthetic(j: JFn<'_>) -> StudyResults {
     StudyResults {
         lab_sigma0: 2.0,
         lab_integral_rate: 3.0,
-        selection: GainSelection { cells: sel, best_gain },
+        selection: Selection { cells: sel, best_gain, best_sample_period },
         one_factor,
         ideal,
         factorial,
@@ -152,15 +265,16 @@ fn synthetic(j: JFn<'_>) -> StudyResults {
     }
 }
 
-/// Which factors of `c` are at their ideal level (of the full design).
-fn ideal_bits(c: &Cell) -> [bool; 5] {
+/// Which factorial factors of `c` are at their ideal level (of the full design, h = 1 ms).
+fn ideal_bits(c: &Cell) -> [bool; 6] {
     let i = StudyDesign::full().ideal;
     [
-        c.sample_period == i.sample_period,
-        c.noise == i.noise,
+        c.sample_period == 1e-3,
+        c.noise == i.noise && c.encoder_counts == i.encoder_counts,
         c.plant == PlantFriction::Dahl,
         c.parameters == i.parameters,
         c.gain != 1.0,
+        !c.torques,
     ]
 }
 
@@ -168,18 +282,18 @@ fn ideal_bits(c: &Cell) -> [bool; 5] {
 /// at their ideal level + noise·wobble`, velocity mode `J = 2 × J_pos`.
 fn additive_lab(
     g0: f64,
-    effects: [f64; 5],
+    effects: [f64; 6],
     noise: f64,
 ) -> impl Fn(&Cell, Method, Mode, u64) -> Option<f64> {
     move |c, m, mode, s| {
         let scale = if mode == Mode::Velocity { 2.0 } else { 1.0 };
         let j = match m {
-            Method::None => 1.25,
+            Method::None => 1.25 + 0.01 * wobble(s, 9),
             Method::FrictionFeedback => 0.5 + 0.01 * wobble(s, 1),
             Method::Observer => {
                 let bits = ideal_bits(c);
                 0.5 + g0
-                    + (0..5).filter(|&i| bits[i]).map(|i| effects[i]).sum::<f64>()
+                    + (0..6).filter(|&i| bits[i]).map(|i| effects[i]).sum::<f64>()
                     + noise * wobble(s, 2)
             }
         };
@@ -203,102 +317,118 @@ fn stability_rule() {
         vec![Some(1.0), Some(50.0), None],
         &[Some(1.0), Some(1.0), Some(1.0)],
     );
-    assert_eq!((s.unstable, s.diverged), (1, 1));
+    assert_eq!((s.unstable, s.diverged, s.identification_failed), (1, 1, 0));
     assert_eq!(s.estimate.unwrap().n, 1);
     assert_eq!(s.mean(), Some(1.0));
+    // A failed identification is counted apart from divergence and instability.
+    let failed = Outcome { j: None, identification_failed: true };
+    let s = CellStats::from_outcomes(
+        vec![0, 1, 2],
+        &[Outcome::run(Some(1.0)), failed, Outcome::run(None)],
+        &[Some(1.0), Some(1.0), Some(1.0)],
+    );
+    assert_eq!(s.status[1], RunStatus::IdentificationFailed);
+    assert_eq!((s.unstable, s.diverged, s.identification_failed, s.lost()), (0, 1, 1, 2));
+}
+
+/// Gaps of the half fraction from per-factor effects and optional extras.
+fn half_fraction(seeds: u64, f: &dyn Fn(u32, u64) -> f64) -> Vec<BTreeMap<u32, f64>> {
+    (0..seeds)
+        .map(|s| StudyDesign::factorial_masks().into_iter().map(|m| (m, f(m, s))).collect())
+        .collect()
 }
 
 #[test]
-fn main_effects_have_standard_errors_from_per_seed_effects() {
-    let effects = [-0.1, 0.02, -0.3, 0.05, -0.01];
-    let per_seed: Vec<BTreeMap<u32, f64>> = (0..8u64)
-        .map(|s| {
-            (0..32u32)
-                .map(|m| {
-                    let g = 0.5
-                        + (0..5).filter(|i| m & (1 << i) != 0).map(|i| effects[i]).sum::<f64>()
-                        // Seed-level noise on the mask-31 cell only: effects vary by seed.
-                        + if m == 31 { 0.05 * wobble(s, 3) } else { 0.0 };
-                    (m, g)
-                })
-                .collect()
-        })
-        .collect();
-    let (fx, inter) = factorial_effects(&per_seed);
+fn half_fraction_effects_have_holm_adjusted_tests() {
+    assert_eq!(StudyDesign::factorial_masks().len(), 32);
+    let effects = [-0.1, 0.0, -0.3, 0.05, -0.01, -0.2];
+    let add = |m: u32| (0..6).filter(|i| m & (1 << i) != 0).map(|i| effects[i]).sum::<f64>();
+    let g = half_fraction(8, &|m, s| 0.5 + add(m) + 0.01 * wobble(s, m.into()));
+    let (fx, inter, _) = factorial_effects(&g);
     for (e, want) in fx.iter().zip(effects) {
         let m = e.main_effect.unwrap();
-        assert_eq!(m.n, 8);
-        assert!(m.se.unwrap() > 0.0, "{e:?}");
-        assert!((m.mean - want).abs() < 0.05 / 16.0 + 1e-12, "{e:?}");
-        assert!((e.alone.unwrap().mean - want).abs() < 1e-12);
-        assert_eq!(e.pairs, 16 * 8);
+        assert_eq!((m.n, e.cells), (8, 32 * 8));
+        assert!((m.mean - want).abs() < 0.01, "{e:?}");
+        assert!(e.p_holm.unwrap() >= e.p.unwrap());
     }
-    assert_eq!(inter.len(), 10);
-    // A pure h × plant interaction is found, with the right sign and significant.
-    let g: Vec<BTreeMap<u32, f64>> = (0..8u64)
-        .map(|s| {
-            (0..32u32)
-                .map(|m| {
-                    (
-                        m,
-                        0.5 + 0.01 * wobble(s, m.into())
-                            - if m & 0b101 == 0b101 { 0.4 } else { 0.0 },
-                    )
-                })
-                .collect()
-        })
-        .collect();
-    let (_, inter) = factorial_effects(&g);
+    assert_eq!(inter.len(), 15);
+    // Holm over all 21 tests: the smallest raw p is multiplied by 21 (capped at 1).
+    let raw: Vec<f64> =
+        fx.iter().filter_map(|e| e.p).chain(inter.iter().filter_map(|i| i.p)).collect();
+    let min = raw.iter().copied().fold(1.0, f64::min);
+    let min_adj = fx
+        .iter()
+        .filter_map(|e| e.p_holm)
+        .chain(inter.iter().filter_map(|i| i.p_holm))
+        .fold(1.0, f64::min);
+    assert!((min_adj - (21.0 * min).min(1.0)).abs() < 1e-12);
+    // The −0.3 and −0.2 effects are significant after the correction; the null one is not.
+    assert!(fx[2].significant() && fx[5].significant() && !fx[1].significant());
+    // A pure h × plant interaction (−0.4 where both ideal) is found with its sign, and the
+    // h effect is read within the plant's levels: 0 with the LuGre plant, −0.4 with Dahl.
+    let g = half_fraction(8, &|m, s| {
+        0.5 + 0.01 * wobble(s, m.into()) - if m & 0b101 == 0b101 { 0.4 } else { 0.0 }
+    });
+    let (fx, inter, within) = factorial_effects(&g);
     let i =
         inter.iter().max_by(|a, b| a.effect.mean.abs().total_cmp(&b.effect.mean.abs())).unwrap();
     assert_eq!((i.a, i.b), (Factor::SamplePeriod, Factor::PlantFriction));
-    assert!((i.effect.mean + 0.2).abs() < 0.01);
-    assert!(i.effect.significant());
+    assert!((i.effect.mean + 0.2).abs() < 0.01 && i.significant());
+    assert!((fx[0].main_effect.unwrap().mean + 0.2).abs() < 0.01);
+    let w = within.iter().find(|w| w.factor == Factor::SamplePeriod).unwrap();
+    assert_eq!(w.other, Factor::PlantFriction);
+    assert!(w.at_lab.unwrap().mean.abs() < 0.01);
+    assert!((w.at_ideal.unwrap().mean + 0.4).abs() < 0.01);
 }
 
 #[test]
 fn baseline_sentence_follows_the_sign_and_interval_of_the_gap() {
-    let trails = text_of(&synthetic(&additive_lab(0.3, [0.0; 5], 0.02)));
+    let trails = text_of(&synthetic(&additive_lab(0.3, [0.0; 6], 0.02)));
     assert!(
         trails.contains("the observer trails friction feedback (the interval excludes 0)"),
         "{trails}"
     );
-    let ahead = text_of(&synthetic(&additive_lab(-0.3, [0.0; 5], 0.02)));
+    let ahead = text_of(&synthetic(&additive_lab(-0.3, [0.0; 6], 0.02)));
     assert!(
         ahead.contains("the observer is ahead of friction feedback, unlike the rig"),
         "{ahead}"
     );
     // A gap of 0.01 with a spread of 0.5: the interval includes 0.
-    let none = text_of(&synthetic(&additive_lab(0.01, [0.0; 5], 0.5)));
+    let none = text_of(&synthetic(&additive_lab(0.01, [0.0; 6], 0.5)));
     assert!(none.contains("at the baseline the observer does not lose"), "{none}");
     assert!(
         !none.contains("the observer trails friction feedback (the interval excludes 0)"),
         "{none}"
     );
     // The quoted interval is the estimate's.
-    let a = analysis::analyse(&synthetic(&additive_lab(0.3, [0.0; 5], 0.02)));
+    let a = analysis::analyse(&synthetic(&additive_lab(0.3, [0.0; 6], 0.02)));
     assert!(trails.contains(&a.baseline_gap.unwrap().text(3, true)), "{trails}");
-    // Its size relative to friction feedback's J is quoted beside the rig's.
     let ffb = a.baseline_j[&Method::FrictionFeedback].unwrap().mean;
     let pct = 100.0 * a.baseline_gap.unwrap().mean / ffb;
     assert!((55.0..65.0).contains(&pct), "{pct}");
     let want = format!("{pct:.0} % of friction feedback's J (rig: +0.543, 106 %)");
     assert!(trails.contains(&want), "{trails}");
+    // The answer is stated as conditional on this lab.
+    assert!(trails.contains("These answers are conditional on this lab"), "{trails}");
 }
 
 #[test]
-fn effect_sentences_name_significant_factors_with_their_direction() {
-    // The plant's mismatch moves the gap in the observer's favour, the parameters against it.
-    let r = synthetic(&additive_lab(0.3, [0.0, 0.0, -0.4, 0.2, 0.0], 0.02));
+fn effect_sentences_name_holm_significant_factors_with_their_direction() {
+    let r = synthetic(&additive_lab(0.3, [0.0, 0.0, -0.4, 0.2, 0.0, 0.0], 0.02));
     let text = text_of(&r);
     let plant = format!("{} moves it in the observer's favour", Factor::PlantFriction.name());
     let params =
         format!("{} moves it in friction feedback's favour", Factor::ParameterError.name());
     assert!(text.contains(&plant), "{text}");
     assert!(text.contains(&params), "{text}");
+    assert!(text.contains("after Holm's correction over its 21 tests"), "{text}");
     assert!(text.contains("significantly for 2 factor(s)"), "{text}");
+    // The quoted effect is the analysis's.
+    let a = analysis::analyse(&r);
+    let e = a.effects.iter().find(|e| e.factor == Factor::PlantFriction).unwrap();
+    assert!(text.contains(&e.main_effect.unwrap().text(3, true)), "{text}");
     // Flip the signs: the words flip.
-    let text = text_of(&synthetic(&additive_lab(0.3, [0.0, 0.0, 0.4, -0.2, 0.0], 0.02)));
+    let text = text_of(&synthetic(&additive_lab(0.3, [0.0, 0.0, 0.4, -0.2, 0.0, 0.0], 0.02)));
     assert!(
         text.contains(&format!(
             "{} moves it in friction feedback's favour",
@@ -306,21 +436,14 @@ fn effect_sentences_name_significant_factors_with_their_direction() {
         )),
         "{text}"
     );
-    assert!(
-        text.contains(&format!(
-            "{} moves it in the observer's favour",
-            Factor::ParameterError.name()
-        )),
-        "{text}"
-    );
-    // Effects far below the seed spread: nothing is significant. The wobble of the observer
-    // is the same in every cell of a seed, so paired effects cancel it: use a per-cell noise.
+    // Effects far below a per-cell spread: nothing is significant.
     let noisy = |c: &Cell, m: Method, mode: Mode, s: u64| {
-        let base = additive_lab(0.3, [0.0, 0.0, 0.001, 0.0, 0.0], 0.0)(c, m, mode, s)?;
+        let base = additive_lab(0.3, [0.0, 0.0, 0.001, 0.0, 0.0, 0.0], 0.0)(c, m, mode, s)?;
         let salt = (c.sample_period * 1e4) as u64
             + (c.noise * 10.0) as u64
             + c.gain.to_bits() % 97
             + c.plant as u64 * 3
+            + u64::from(c.torques) * 11
             + u64::from(c.parameters == ParameterError::Identified) * 7;
         Some(base + if m == Method::Observer { 0.5 * wobble(s, salt) } else { 0.0 })
     };
@@ -332,12 +455,11 @@ fn effect_sentences_name_significant_factors_with_their_direction() {
 }
 
 #[test]
-fn interaction_sentence_says_significant_only_when_the_interval_excludes_zero() {
+fn interaction_sentence_reads_effects_within_comparable_interactions() {
     let with = |size: f64| {
         move |c: &Cell, m: Method, mode: Mode, s: u64| {
-            let base = additive_lab(0.3, [0.0, 0.0, -0.05, 0.0, 0.0], 0.0)(c, m, mode, s)?;
+            let base = additive_lab(0.3, [-0.05, 0.0, -0.05, 0.0, 0.0, 0.0], 0.0)(c, m, mode, s)?;
             let b = ideal_bits(c);
-            // A crossed interaction: +size where h and plant are both ideal or both not.
             let extra = match (m, b[0] == b[2]) {
                 (Method::Observer, true) => size,
                 (Method::Observer, false) => -size,
@@ -348,17 +470,145 @@ fn interaction_sentence_says_significant_only_when_the_interval_excludes_zero() 
     };
     let text = text_of(&synthetic(&with(-0.2)));
     assert!(text.contains("The largest two-factor interaction, h × plant"), "{text}");
-    assert!(text.contains(", significant, and larger than every main effect"), "{text}");
+    assert!(text.contains("(significant after Holm's correction)"), "{text}");
+    assert!(
+        text.contains("The main effect of h (")
+            && text.contains("so it is read within plant's levels"),
+        "{text}"
+    );
     let text = text_of(&synthetic(&with(0.0)));
-    assert!(text.contains("not significant"), "{text}");
+    assert!(text.contains("not significant after Holm's correction"), "{text}");
+    assert!(!text.contains("so it is read within"), "{text}");
+}
+
+#[test]
+fn torque_hypothesis_and_observer_wins_are_stated_from_their_numbers() {
+    // Removing the torques moves the gap by −0.35: the observer then leads by 0.05.
+    let r = synthetic(&additive_lab(0.3, [0.0, 0.0, 0.0, 0.0, 0.0, -0.35], 0.02));
+    let a = analysis::analyse(&r);
+    let text = conclusions(&a);
+    let t = a.one_factor_gaps.iter().find(|l| l.factor == Factor::Torques).unwrap();
+    let change = t.change.unwrap();
+    assert!((change.mean + 0.35).abs() < 0.02 && change.negative());
+    assert!(
+        text.contains("moves the gap in the observer's favour (the interval excludes 0): change")
+            && text.contains(&change.text(3, true)),
+        "{text}"
+    );
+    // Every cell with a negative mean gap is listed; the best one named.
+    assert!(!a.wins.is_empty() && a.wins.iter().all(|w| w.gap.mean < 0.0));
+    let best = a.best_cell.as_ref().unwrap();
+    assert!(best.label.contains("torques removed"), "{}", best.label);
+    assert!(
+        text.contains(&format!(
+            "The observer's best cell (smallest mean gap with every run stable) is {}",
+            best.label
+        )),
+        "{text}"
+    );
+    assert!(text.contains(&format!("in {} cell(s)", a.wins.len())), "{text}");
+    // Without the effect there is no win.
+    let text = text_of(&synthetic(&additive_lab(0.3, [0.0; 6], 0.02)));
+    assert!(
+        text.contains("In no cell is the observer's mean J below friction feedback's."),
+        "{text}"
+    );
+}
+
+#[test]
+fn gain_is_chosen_on_position_j_of_the_selection_seeds_and_lost_levels_are_excluded() {
+    // Observer J_pos against the gain multiple: best at ×3 on the selection seeds, at ×9 on
+    // the report seeds; ×27 and ×81 leave the stability region in velocity mode (×27; its
+    // position mode is the best of all in velocity only, which must not matter) and in both
+    // modes (×81).
+    let lab = |c: &Cell, m: Method, mode: Mode, s: u64| {
+        let base = additive_lab(0.1, [0.0; 6], 0.01)(c, m, mode, s)?;
+        if m != Method::Observer {
+            return Some(base);
+        }
+        let selection = s < 8;
+        let bonus = match (c.gain, selection, mode) {
+            (g, true, Mode::Position) if (g - 3.0).abs() < 1e-9 => -0.2,
+            (g, true, Mode::Velocity) if (g - 1.0 / 3.0).abs() < 1e-9 => -0.9,
+            (g, false, _) if (g - 9.0).abs() < 1e-9 => -0.2,
+            _ => 0.0,
+        };
+        let unstable = (c.gain - 81.0).abs() < 1e-9
+            || ((c.gain - 27.0).abs() < 1e-9 && mode == Mode::Velocity);
+        Some(if unstable { 300.0 } else { base + bonus })
+    };
+    let r = synthetic(&lab);
+    assert_eq!(r.selection.best_gain, 3.0);
+    let a = analysis::analyse(&r);
+    let text = conclusions(&a);
+    assert!(
+        text.contains("chosen on the selection seeds")
+            && text.contains("the gain × 3 (smallest observer J"),
+        "{text}"
+    );
+    assert!(
+        text.contains("The observer was lost")
+            && text.contains("× 27 (0 of 8 seeds in position mode, 8 of 8 in velocity mode)")
+            && text.contains("× 81 (8 of 8"),
+        "{text}"
+    );
+    let trailing = text.split("trails friction feedback significantly").nth(1).unwrap_or("");
+    let trailing = &trailing[..trailing.find('.').unwrap_or(trailing.len())];
+    assert!(!trailing.contains("gain × 81"), "{text}");
+    let figs = output::figures(&r);
+    let (_, gain_fig) = figs.iter().find(|(s, _)| *s == "j-vs-gain").unwrap();
+    for p in &gain_fig.panels {
+        let max = p
+            .series
+            .iter()
+            .filter(|s| s.style != experiments::plot::LineStyle::OffScale)
+            .flat_map(|s| s.y.iter().copied())
+            .filter(|y| y.is_finite())
+            .fold(0.0f64, f64::max);
+        assert!(max < 10.0, "{max}");
+        assert!(p.series.iter().any(|s| s.style == experiments::plot::LineStyle::OffScale));
+    }
+    let level = a.gain.level(81.0).unwrap();
+    assert!(level.position.is_none() && level.lost_position == 8);
+}
+
+#[test]
+fn sample_period_is_chosen_on_the_gap_among_stable_levels() {
+    let cell = |h: f64, gap: f64, stable: bool| {
+        let c = Cell { sample_period: h, ..StudyDesign::full().baseline };
+        let seeds = vec![0, 1, 2];
+        let none = vec![Some(1.0); 3];
+        let obs = if stable { vec![Some(0.5 + gap); 3] } else { vec![Some(0.4), None, Some(0.4)] };
+        let mut m = BTreeMap::new();
+        m.insert(Method::Observer, CellStats::from_runs(seeds.clone(), obs, &none));
+        m.insert(
+            Method::FrictionFeedback,
+            CellStats::from_runs(seeds.clone(), vec![Some(0.5); 3], &none),
+        );
+        m.insert(Method::None, CellStats::from_runs(seeds, none, &[]));
+        CellResult::new(c, m, BTreeMap::new())
+    };
+    // 1 ms has the smallest mean gap but lost a run; 5 ms is the best stable level.
+    let cells = [cell(1e-3, -0.5, false), cell(5e-3, 0.1, true), cell(1e-2, 0.3, true)];
+    assert_eq!(Selection::choose_sample_period(&cells, 0.01), 5e-3);
+    assert_eq!(Selection::choose_sample_period(&cells[..1], 0.01), 0.01);
+}
+
+#[test]
+fn noise_free_caveat_follows_the_seed_spread() {
+    let r = synthetic(&additive_lab(0.3, [0.0; 6], 0.02));
+    let a = analysis::analyse(&r);
+    let e = a.noise_free_none.unwrap();
+    assert!(e.sd.unwrap() > 0.0);
+    let c = output::noise_free_caveat(&a).unwrap();
+    assert!(c.contains("the seeds still differ") && c.contains(&e.mean_se(3)), "{c}");
 }
 
 #[test]
 fn parameter_sentence_compares_true_and_identified_the_right_way_round() {
-    // True parameters (e = 0) worse by 0.2 than identified.
     let lab = |worse: f64| {
         move |c: &Cell, m: Method, mode: Mode, s: u64| {
-            let base = additive_lab(0.1, [0.0; 5], 0.02)(c, m, mode, s)?;
+            let base = additive_lab(0.1, [0.0; 6], 0.02)(c, m, mode, s)?;
             let truth = c.parameters == ParameterError::Relative { error: 0.0 };
             Some(base + if m == Method::Observer && truth { worse } else { 0.0 })
         }
@@ -381,67 +631,9 @@ fn parameter_sentence_compares_true_and_identified_the_right_way_round() {
 }
 
 #[test]
-fn gain_is_chosen_on_the_selection_seeds_and_unstable_levels_are_excluded() {
-    // Observer J against the gain multiple: best at ×3 on the selection seeds, at ×9 on the
-    // report seeds; ×27 and ×81 leave the stability region (J ≫ no compensation's) in velocity
-    // mode (×27) and in both modes (×81).
-    let lab = |c: &Cell, m: Method, mode: Mode, s: u64| {
-        let base = additive_lab(0.1, [0.0; 5], 0.01)(c, m, mode, s)?;
-        if m != Method::Observer {
-            return Some(base);
-        }
-        let selection = s < 8;
-        let bonus = match (c.gain, selection) {
-            (g, true) if (g - 3.0).abs() < 1e-9 => -0.2,
-            (g, false) if (g - 9.0).abs() < 1e-9 => -0.2,
-            _ => 0.0,
-        };
-        let unstable = (c.gain - 81.0).abs() < 1e-9
-            || ((c.gain - 27.0).abs() < 1e-9 && mode == Mode::Velocity);
-        Some(if unstable { 300.0 } else { base + bonus })
-    };
-    let r = synthetic(&lab);
-    assert_eq!(r.selection.best_gain, 3.0);
-    let a = analysis::analyse(&r);
-    let text = conclusions(&a);
-    assert!(
-        text.contains("chosen on the selection seeds")
-            && text.contains("× 3 of the lab's integral rate"),
-        "{text}"
-    );
-    assert!(
-        text.contains("left the stability region")
-            && text.contains("× 27 (0 of 8 seeds in position mode, 8 of 8 in velocity mode)")
-            && text.contains("× 81 (8 of 8"),
-        "{text}"
-    );
-    // An unstable level is not "falling behind as on the rig".
-    let trailing = text.split("trails friction feedback significantly").nth(1).unwrap_or("");
-    let trailing = &trailing[..trailing.find('.').unwrap_or(trailing.len())];
-    assert!(!trailing.contains("gain × 81"), "{text}");
-    // And the figure marks it instead of stretching the axis to 300.
-    let figs = output::figures(&r);
-    let (_, gain_fig) = figs.iter().find(|(s, _)| *s == "j-vs-gain").unwrap();
-    for p in &gain_fig.panels {
-        let max = p
-            .series
-            .iter()
-            .filter(|s| s.style != experiments::plot::LineStyle::OffScale)
-            .flat_map(|s| s.y.iter().copied())
-            .filter(|y| y.is_finite())
-            .fold(0.0f64, f64::max);
-        assert!(max < 10.0, "{max}");
-        assert!(p.series.iter().any(|s| s.style == experiments::plot::LineStyle::OffScale));
-    }
-    // The mean over the report seeds never includes an unstable run.
-    let level = a.gain.level(81.0).unwrap();
-    assert!(level.position.is_none() && level.lost_position == 8);
-}
-
-#[test]
 fn one_factor_sentence_lists_only_significant_stable_levels() {
     let lab = |c: &Cell, m: Method, mode: Mode, s: u64| {
-        let base = additive_lab(0.0, [0.0; 5], 0.01)(c, m, mode, s)?;
+        let base = additive_lab(0.0, [0.0; 6], 0.01)(c, m, mode, s)?;
         let slow = c.sample_period == 0.02;
         Some(base + if m == Method::Observer && slow { 0.3 } else { 0.0 })
     };
@@ -522,22 +714,19 @@ mod properties {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
-        /// Any additive design (same on every seed): main effects and alone effects
-        /// recovered, no interaction; a constant shift of every gap changes nothing.
+        /// Any additive design (same on every seed, up to a small per-seed wobble): main
+        /// effects recovered, no interaction; a constant shift of every gap changes nothing.
         #[test]
         fn additive_designs_are_decomposed_exactly(
             g0 in 0.05..2.0f64,
-            e in prop::array::uniform5(-1.0..1.0f64),
+            e in prop::array::uniform6(-1.0..1.0f64),
             shift in -1.0..1.0f64,
         ) {
-            let gaps = |sh: f64| -> Vec<BTreeMap<u32, f64>> {
-                (0..3).map(|_| (0..32u32).map(|m| (m, sh + g0 + (0..5).filter(|i| m & (1 << i) != 0).map(|i| e[i]).sum::<f64>())).collect()).collect()
-            };
-            let (fx, inter) = factorial_effects(&gaps(0.0));
-            let (fs, _) = factorial_effects(&gaps(shift));
-            for i in 0..5 {
+            let gaps = |sh: f64| half_fraction(3, &|m, _| sh + g0 + (0..6).filter(|i| m & (1 << i) != 0).map(|i| e[i]).sum::<f64>());
+            let (fx, inter, _) = factorial_effects(&gaps(0.0));
+            let (fs, _, _) = factorial_effects(&gaps(shift));
+            for i in 0..6 {
                 prop_assert!((fx[i].main_effect.unwrap().mean - e[i]).abs() < 1e-9);
-                prop_assert!((fx[i].alone.unwrap().mean - e[i]).abs() < 1e-9);
                 prop_assert!((fs[i].main_effect.unwrap().mean - e[i]).abs() < 1e-9);
             }
             for i in inter {

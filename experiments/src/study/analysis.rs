@@ -1,19 +1,27 @@
 //! What the study's numbers say, on the report seeds: the gap `J_observer − J_ffb` per cell
-//! with its 95 % interval, the main effects and interactions of the 2⁵ factorial with their
-//! standard errors, the gain choice (made on the selection seeds), the parameter comparison,
-//! and the conclusions paragraph generated from these numbers.
+//! with its 95 % interval, the effects of the `2⁶⁻¹` factorial with Holm-adjusted p-values,
+//! effects read within their interactions, the hypotheses (non-friction torques, encoder
+//! resolution) with intervals, the observer's best cell and every cell where it leads, the
+//! choices made on the selection seeds, and the conclusions paragraph generated from these
+//! numbers.
 //!
 //! Definitions (`G_s(c)`: the gap of cell `c` on report seed `s`, both runs stable):
 //!
 //! - gap of a cell — the [`Estimate`] of `G_s(c)` over the seeds (paired by seed);
-//! - main effect of factor `f` on seed `s` — the mean over the 16 pairs of factorial cells
-//!   that differ only in `f` of `G_s(f ideal) − G_s(f baseline)`; its estimate is over seeds,
-//!   so its standard error is that of per-seed effects (paired);
-//! - interaction of `f`, `g` on seed `s` — half the mean over the 8 quadruples of
-//!   `G_s(f, g ideal) − G_s(f ideal) − G_s(g ideal) + G_s(neither)`;
-//! - "alone" — `G_s(f ideal, others baseline) − G_s(baseline)`;
-//! - pairs and quadruples with an unstable or diverged run are left out (counted);
-//! - a number is *significant* only when its 95 % t-interval excludes 0 ([`Estimate`]).
+//! - change of a one-factor level — `G_s(level) − G_s(baseline)`, over seeds;
+//! - main effect of factor `f` on seed `s` — the mean of `G_s` over the factorial cells
+//!   with `f` ideal minus the mean over those with `f` at the lab's level (16 and 16 of the
+//!   half fraction's 32); its estimate is over seeds (paired);
+//! - interaction of `f`, `g` on seed `s` — the mean of `G_s` over the cells where `f` and
+//!   `g` are both ideal or both the lab's, minus the mean over the others: half of
+//!   `G(f, g ideal) − G(f ideal) − G(g ideal) + G(neither)`, so the effect of `f` is
+//!   `main ± interaction` at `g` ideal / the lab's;
+//! - an effect *within* `g` — the same contrast of `f` over the 16 cells at one level of `g`;
+//! - cells with an unstable, diverged or unidentified run on a seed are left out of that
+//!   seed's contrasts (counted);
+//! - *significant*: a single estimate, when its 95 % t-interval excludes 0; a factorial test,
+//!   when its Holm-adjusted p-value over every main effect and two-factor interaction is
+//!   below 0.05 ([`super::stats::holm`]).
 //!
 //! Every sentence of [`conclusions`] quotes the numbers its words are computed from.
 
@@ -22,25 +30,42 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::stats::Estimate;
-use super::{CellResult, Factor, Method, Mode, RunStatus, StudyResults, paired};
+use super::stats::{Estimate, holm};
+use super::{
+    Cell, CellResult, CellStats, Factor, Method, Mode, ParameterError, RunStatus, StudyResults,
+    paired,
+};
 
 /// The rig's friction-feedback `J` (thesis §7.4).
 pub const RIG_FFB: f64 = 0.512;
 /// The rig's gap `J_obs − J_ffb` (1.055 − 0.512).
 pub const RIG_GAP: f64 = 1.055 - 0.512;
+/// Family-wise error rate of the factorial's tests.
+pub const ALPHA: f64 = 0.05;
+/// An interaction at least this fraction of a main effect's size is "comparable": the main
+/// effect is then read within the interacting factor's levels.
+pub const COMPARABLE: f64 = 0.5;
 
-/// One factor's effect on the gap.
+/// One factor's effect on the gap in the factorial.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FactorEffect {
     /// The factor.
     pub factor: Factor,
-    /// Main effect on the gap (`G(ideal) − G(baseline)`), over seeds.
+    /// Main effect on the gap (ideal − lab), over seeds.
     pub main_effect: Option<Estimate>,
-    /// Setting this factor alone to its ideal level: `G(f ideal) − G(baseline)`, over seeds.
-    pub alone: Option<Estimate>,
-    /// Pairs that entered the main effect, summed over seeds (of 16 per seed).
-    pub pairs: usize,
+    /// Two-sided t-test p-value of the main effect.
+    pub p: Option<f64>,
+    /// Holm-adjusted over every factorial test.
+    pub p_holm: Option<f64>,
+    /// Cell-seeds that entered the contrasts (of 32 per seed).
+    pub cells: usize,
+}
+
+impl FactorEffect {
+    /// Significant after Holm's correction.
+    pub fn significant(&self) -> bool {
+        self.p_holm.is_some_and(|p| p < ALPHA)
+    }
 }
 
 /// A two-factor interaction.
@@ -52,9 +77,33 @@ pub struct Interaction {
     pub b: Factor,
     /// The interaction effect on the gap, over seeds.
     pub effect: Estimate,
+    /// Two-sided t-test p-value.
+    pub p: Option<f64>,
+    /// Holm-adjusted over every factorial test.
+    pub p_holm: Option<f64>,
 }
 
-/// A one-factor level: its gap and how many observer runs left the stability region.
+impl Interaction {
+    /// Significant after Holm's correction.
+    pub fn significant(&self) -> bool {
+        self.p_holm.is_some_and(|p| p < ALPHA)
+    }
+}
+
+/// A main effect read within the levels of the factor it interacts with most.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Within {
+    /// The factor whose effect is read.
+    pub factor: Factor,
+    /// The interacting factor.
+    pub other: Factor,
+    /// The effect of `factor` with `other` at the lab's level.
+    pub at_lab: Option<Estimate>,
+    /// The effect of `factor` with `other` ideal.
+    pub at_ideal: Option<Estimate>,
+}
+
+/// A one-factor level: its gap, its change from the baseline and its lost runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LevelGap {
     /// The factor moved.
@@ -63,8 +112,12 @@ pub struct LevelGap {
     pub level: String,
     /// The gap over the seeds where both runs were stable.
     pub gap: Option<Estimate>,
+    /// `G(level) − G(baseline)`, paired by seed.
+    pub change: Option<Estimate>,
     /// Observer runs that were unstable or diverged.
     pub observer_lost: usize,
+    /// Observer runs whose identification failed (non-physical estimates).
+    pub identification_failed: usize,
     /// Observer runs.
     pub runs: usize,
 }
@@ -72,13 +125,13 @@ pub struct LevelGap {
 /// One gain level on the report seeds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GainLevel {
-    /// Multiple of the lab's integral rate.
+    /// Multiple of the lab's gain.
     pub gain: f64,
     /// Observer `J`, position mode (stable seeds).
     pub position: Option<Estimate>,
     /// Observer `J`, velocity mode (stable seeds).
     pub velocity: Option<Estimate>,
-    /// Observer runs unstable or diverged, position mode.
+    /// Observer runs not stable, position mode.
     pub lost_position: usize,
     /// The same, velocity mode.
     pub lost_velocity: usize,
@@ -86,15 +139,19 @@ pub struct GainLevel {
     pub runs: usize,
 }
 
-/// The gain choice and its evaluation.
+/// The choices made on the selection seeds and their evaluation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GainReport {
     /// The lab's gain multiple.
     pub baseline_gain: f64,
     /// The gain chosen on the selection seeds.
     pub best_gain: f64,
-    /// The selection: `(gain, mean J_pos, mean J_vel, every run stable)`.
-    pub selection: Vec<(f64, Option<f64>, Option<f64>, bool)>,
+    /// The gain selection: `(gain, mean observer J_pos, every run stable)`.
+    pub selection: Vec<(f64, Option<f64>, bool)>,
+    /// The sample period chosen on the selection seeds.
+    pub best_sample_period: f64,
+    /// The `h` selection: `(h, mean gap, every run stable)`.
+    pub sample_period_selection: Vec<(f64, Option<f64>, bool)>,
     /// The sweep on the report seeds, ascending gain.
     pub report: Vec<GainLevel>,
     /// Friction feedback at the baseline, position and velocity mode (report seeds).
@@ -119,6 +176,21 @@ pub struct ParameterComparison {
     pub difference: Option<Estimate>,
 }
 
+/// A cell named in the text: where it is, its gap and both methods' `J`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NamedCell {
+    /// `one-factor` or `factorial`.
+    pub section: String,
+    /// The cell in words.
+    pub label: String,
+    /// The gap.
+    pub gap: Estimate,
+    /// Observer `J`.
+    pub observer: Option<Estimate>,
+    /// Friction-feedback `J`.
+    pub ffb: Option<Estimate>,
+}
+
 /// The analysis of a study (report seeds).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Analysis {
@@ -130,34 +202,64 @@ pub struct Analysis {
     pub baseline_gap: Option<Estimate>,
     /// The gap with every factor ideal.
     pub all_ideal_gap: Option<Estimate>,
-    /// Per factor, in [`Factor::ALL`] order.
+    /// Per factorial factor, in [`Factor::FACTORIAL`] order.
     pub effects: Vec<FactorEffect>,
     /// Every two-factor interaction.
     pub interactions: Vec<Interaction>,
     /// The largest interaction by magnitude.
     pub largest_interaction: Option<Interaction>,
-    /// The gain choice.
+    /// Main effects with an interaction at least [`COMPARABLE`] × their size (one of the two
+    /// significant after Holm's correction), read within it.
+    pub within: Vec<Within>,
+    /// The choices on the selection seeds.
     pub gain: GainReport,
     /// True against identified parameters.
     pub parameters: ParameterComparison,
     /// One factor at a time, every moved level.
     pub one_factor_gaps: Vec<LevelGap>,
-    /// Factorial runs (observer or friction feedback) unstable or diverged.
+    /// Factorial cell-seeds left out (an observer or friction-feedback run not stable).
     pub excluded_factorial_runs: usize,
+    /// Of those, observer runs whose identification failed.
+    pub factorial_identification_failed: usize,
     /// The largest `J / J_none` of a stable run and the smallest of an unstable one, over
     /// every run of the report seeds: the gap [`super::UNSTABLE_RATIO`] sits in.
     pub ratio_gap: (Option<f64>, Option<f64>),
+    /// The cell with the smallest mean gap among those whose runs were all stable.
+    pub best_cell: Option<NamedCell>,
+    /// Every cell (one-factor or factorial) with a negative mean gap, ascending.
+    pub wins: Vec<NamedCell>,
+    /// No compensation's `J` at noise × 0 (the seeds still differ: the encoders' count
+    /// phase is seeded).
+    pub noise_free_none: Option<Estimate>,
 }
 
 /// A level's label in the generated text.
-pub fn level_label(factor: Factor, c: &super::Cell) -> String {
+pub fn level_label(factor: Factor, c: &Cell) -> String {
     match factor {
         Factor::SamplePeriod => format!("h = {} ms", c.sample_period * 1e3),
         Factor::Noise => format!("noise × {}", c.noise),
+        Factor::EncoderCounts | Factor::Sensors => {
+            format!("{} counts, noise × {}", c.encoder_counts, c.noise)
+        }
         Factor::PlantFriction => format!("{} plant", c.plant.name()),
         Factor::ParameterError => format!("{} parameters", c.parameters.label()),
         Factor::Gain => format!("gain × {}", gain_text(c.gain)),
+        Factor::Torques => if c.torques { "torques present" } else { "torques removed" }.to_owned(),
     }
+}
+
+/// A cell in words.
+pub fn describe_cell(c: &Cell) -> String {
+    format!(
+        "h = {} ms, noise × {}, {} counts, {} plant, {} parameters, gain × {}, torques {}",
+        c.sample_period * 1e3,
+        c.noise,
+        c.encoder_counts,
+        c.plant.name(),
+        c.parameters.label(),
+        gain_text(c.gain),
+        if c.torques { "present" } else { "removed" }
+    )
 }
 
 /// A gain multiple in words: `27`, `0.333`.
@@ -165,64 +267,109 @@ pub fn gain_text(g: f64) -> String {
     if (g - g.round()).abs() < 1e-9 { format!("{}", g.round()) } else { format!("{g:.3}") }
 }
 
-/// Main effects and interactions from per-seed factorial gaps by mask (bit `i`:
-/// `Factor::ALL[i]` at its ideal level); a missing mask is an excluded cell on that seed.
-pub fn factorial_effects(per_seed: &[BTreeMap<u32, f64>]) -> (Vec<FactorEffect>, Vec<Interaction>) {
+fn contrast(
+    gaps: &BTreeMap<u32, f64>,
+    filter: impl Fn(u32) -> bool,
+    plus: impl Fn(u32) -> bool,
+) -> Option<f64> {
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for (&m, &g) in gaps {
+        if filter(m) {
+            if plus(m) { a.push(g) } else { b.push(g) }
+        }
+    }
     let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
-    let effects = Factor::ALL
-        .iter()
-        .enumerate()
-        .map(|(i, &factor)| {
+    Some(mean(&a)? - mean(&b)?)
+}
+
+/// Main effects, interactions (with p-values, Holm-adjusted over all of them together) and
+/// the effects within comparable interactions, from per-seed factorial gaps by mask (bit `i`:
+/// [`Factor::FACTORIAL`]`[i]` ideal); a missing mask is an excluded cell on that seed.
+pub fn factorial_effects(
+    per_seed: &[BTreeMap<u32, f64>],
+) -> (Vec<FactorEffect>, Vec<Interaction>, Vec<Within>) {
+    let k = Factor::FACTORIAL.len();
+    let cells: usize = per_seed.iter().map(BTreeMap::len).sum();
+    let main: Vec<Option<Estimate>> = (0..k)
+        .map(|i| {
             let bit = 1u32 << i;
-            let mut per = Vec::new();
-            let mut alone = Vec::new();
-            let mut pairs = 0;
-            for gaps in per_seed {
-                let d: Vec<f64> = (0..32u32)
-                    .filter(|m| m & bit == 0)
-                    .filter_map(|m| Some(gaps.get(&(m | bit))? - gaps.get(&m)?))
-                    .collect();
-                pairs += d.len();
-                per.extend(mean(&d));
-                if let (Some(a), Some(b)) = (gaps.get(&bit), gaps.get(&0)) {
-                    alone.push(a - b);
-                }
-            }
-            FactorEffect {
-                factor,
-                main_effect: Estimate::of(&per),
-                alone: Estimate::of(&alone),
-                pairs,
-            }
+            let per: Vec<f64> =
+                per_seed.iter().filter_map(|g| contrast(g, |_| true, |m| m & bit != 0)).collect();
+            Estimate::of(&per)
         })
         .collect();
-    let mut interactions = Vec::new();
-    for i in 0..5 {
-        for j in (i + 1)..5 {
+    let mut pairs = Vec::new();
+    for i in 0..k {
+        for j in (i + 1)..k {
             let (bi, bj) = (1u32 << i, 1u32 << j);
-            let per: Vec<f64> = per_seed
-                .iter()
-                .filter_map(|gaps| {
-                    let d: Vec<f64> = (0..32u32)
-                        .filter(|m| m & (bi | bj) == 0)
-                        .filter_map(|m| {
-                            Some(
-                                gaps.get(&(m | bi | bj))?
-                                    - gaps.get(&(m | bi))?
-                                    - gaps.get(&(m | bj))?
-                                    + gaps.get(&m)?,
-                            )
-                        })
-                        .collect();
-                    mean(&d).map(|x| 0.5 * x)
-                })
-                .collect();
-            if let Some(effect) = Estimate::of(&per) {
-                interactions.push(Interaction { a: Factor::ALL[i], b: Factor::ALL[j], effect });
+            let same = |m: u32| (m & bi != 0) == (m & bj != 0);
+            let per: Vec<f64> =
+                per_seed.iter().filter_map(|g| contrast(g, |_| true, same)).collect();
+            if let Some(e) = Estimate::of(&per) {
+                pairs.push((i, j, e));
             }
         }
     }
-    (effects, interactions)
+    let raw: Vec<Option<f64>> = main
+        .iter()
+        .map(|e| e.and_then(|e| e.p_value()))
+        .chain(pairs.iter().map(|(_, _, e)| e.p_value()))
+        .collect();
+    let adj = holm(&raw);
+    let effects: Vec<FactorEffect> = (0..k)
+        .map(|i| FactorEffect {
+            factor: Factor::FACTORIAL[i],
+            main_effect: main[i],
+            p: raw[i],
+            p_holm: adj[i],
+            cells,
+        })
+        .collect();
+    let interactions: Vec<Interaction> = pairs
+        .iter()
+        .enumerate()
+        .map(|(n, (i, j, e))| Interaction {
+            a: Factor::FACTORIAL[*i],
+            b: Factor::FACTORIAL[*j],
+            effect: *e,
+            p: raw[k + n],
+            p_holm: adj[k + n],
+        })
+        .collect();
+    let mut within = Vec::new();
+    for (i, e) in effects.iter().enumerate() {
+        let Some(me) = e.main_effect else { continue };
+        let partner = pairs
+            .iter()
+            .filter(|(a, b, _)| *a == i || *b == i)
+            .max_by(|x, y| x.2.mean.abs().total_cmp(&y.2.mean.abs()));
+        let Some((a, b, ie)) = partner else { continue };
+        // Only where one of the two is a finding (Holm): two rounding-level or noise-level
+        // numbers are not "comparable effects".
+        let n_ie = pairs.iter().position(|(x, y, _)| (x, y) == (a, b)).unwrap_or(0);
+        let finding = |p: Option<f64>| p.is_some_and(|p| p < ALPHA);
+        if ie.mean.abs() < COMPARABLE * me.mean.abs()
+            || !(finding(adj[i]) || finding(adj[k + n_ie]))
+        {
+            continue;
+        }
+        let other = if *a == i { *b } else { *a };
+        let (bit, ob) = (1u32 << i, 1u32 << other);
+        let at = |ideal: bool| {
+            let per: Vec<f64> = per_seed
+                .iter()
+                .filter_map(|g| contrast(g, |m| (m & ob != 0) == ideal, |m| m & bit != 0))
+                .collect();
+            Estimate::of(&per)
+        };
+        within.push(Within {
+            factor: e.factor,
+            other: Factor::FACTORIAL[other],
+            at_lab: at(false),
+            at_ideal: at(true),
+        });
+    }
+    (effects, interactions, within)
 }
 
 fn per_seed_gaps(results: &StudyResults) -> Vec<BTreeMap<u32, f64>> {
@@ -246,6 +393,10 @@ fn lost(r: &CellResult, m: Method, mode: Mode) -> usize {
     r.stats(m, mode).map_or(0, |s| s.diverged + s.unstable)
 }
 
+fn failed(r: &CellResult, mode: Mode) -> usize {
+    r.stats(Method::Observer, mode).map_or(0, |s| s.identification_failed)
+}
+
 fn ratio_gap(results: &StudyResults) -> (Option<f64>, Option<f64>) {
     let (mut stable, mut unstable): (Option<f64>, Option<f64>) = (None, None);
     let cells =
@@ -265,7 +416,7 @@ fn ratio_gap(results: &StudyResults) -> (Option<f64>, Option<f64>) {
                         RunStatus::Unstable => {
                             unstable = Some(unstable.map_or(ratio, |x| x.min(ratio)));
                         }
-                        RunStatus::Diverged => {}
+                        RunStatus::Diverged | RunStatus::IdentificationFailed => {}
                     }
                 }
             }
@@ -274,8 +425,47 @@ fn ratio_gap(results: &StudyResults) -> (Option<f64>, Option<f64>) {
     (stable, unstable)
 }
 
-fn obs(r: Option<&CellResult>) -> Option<&super::CellStats> {
+fn obs(r: Option<&CellResult>) -> Option<&CellStats> {
     r.and_then(|r| r.methods.get(&Method::Observer))
+}
+
+fn named(section: &str, r: &CellResult) -> Option<NamedCell> {
+    let est = |m: Method| r.methods.get(&m).and_then(|s| s.estimate);
+    Some(NamedCell {
+        section: section.to_owned(),
+        label: describe_cell(&r.cell),
+        gap: r.gap?,
+        observer: est(Method::Observer),
+        ffb: est(Method::FrictionFeedback),
+    })
+}
+
+fn best_and_wins(results: &StudyResults) -> (Option<NamedCell>, Vec<NamedCell>) {
+    let all: Vec<(&str, &CellResult)> = results
+        .one_factor
+        .iter()
+        .map(|(_, r)| ("one-factor", r))
+        .chain(results.factorial.iter().map(|(_, r)| ("factorial", r)))
+        .collect();
+    let mut seen: Vec<Cell> = Vec::new();
+    let mut best: Option<NamedCell> = None;
+    let mut wins = Vec::new();
+    for (section, r) in all {
+        // A factorial cell that repeats a one-factor cell is the same design point: name it once.
+        if seen.contains(&r.cell) {
+            continue;
+        }
+        seen.push(r.cell);
+        let Some(c) = named(section, r) else { continue };
+        if r.both_stable() && best.as_ref().is_none_or(|b| c.gap.mean < b.gap.mean) {
+            best = Some(c.clone());
+        }
+        if c.gap.mean < 0.0 {
+            wins.push(c);
+        }
+    }
+    wins.sort_by(|a, b| a.gap.mean.total_cmp(&b.gap.mean));
+    (best, wins)
 }
 
 /// Analyses a study's results.
@@ -286,55 +476,58 @@ pub fn analyse(results: &StudyResults) -> Analysis {
     };
     let baseline_j = Method::ALL.iter().map(|&m| (m, est(base, m, Mode::Position))).collect();
     let per_seed = per_seed_gaps(results);
-    let (effects, interactions) = factorial_effects(&per_seed);
+    let (effects, interactions, within) = factorial_effects(&per_seed);
     let largest_interaction = interactions
         .iter()
         .copied()
         .max_by(|a, b| a.effect.mean.abs().total_cmp(&b.effect.mean.abs()));
-    let all_ideal_gap = results.factorial.iter().find(|(m, _)| *m == 31).and_then(|(_, r)| r.gap);
-    let excluded_factorial_runs = results
-        .factorial
-        .iter()
-        .map(|(_, r)| {
-            lost(r, Method::Observer, Mode::Position)
-                + lost(r, Method::FrictionFeedback, Mode::Position)
-        })
-        .sum();
+    let all = (1u32 << Factor::FACTORIAL.len()) - 1;
+    let all_ideal_gap = results.factorial.iter().find(|(m, _)| *m == all).and_then(|(_, r)| r.gap);
+    let n = results.design.report_seeds.len();
+    let excluded_factorial_runs =
+        results.factorial.len() * n - per_seed.iter().map(BTreeMap::len).sum::<usize>();
+    let factorial_identification_failed =
+        results.factorial.iter().map(|(_, r)| failed(r, Mode::Position)).sum();
     let mut report: Vec<GainLevel> = results
         .one_factor
         .iter()
         .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
-        .map(|(_, r)| GainLevel {
-            gain: r.cell.gain,
-            position: est(Some(r), Method::Observer, Mode::Position),
-            velocity: est(Some(r), Method::Observer, Mode::Velocity),
-            lost_position: lost(r, Method::Observer, Mode::Position),
-            lost_velocity: lost(r, Method::Observer, Mode::Velocity),
-            runs: r.stats(Method::Observer, Mode::Position).map_or(0, |s| s.j.len()),
+        .map(|(_, r)| {
+            let lost_in = |mode| lost(r, Method::Observer, mode) + failed(r, mode);
+            GainLevel {
+                gain: r.cell.gain,
+                position: est(Some(r), Method::Observer, Mode::Position),
+                velocity: est(Some(r), Method::Observer, Mode::Velocity),
+                lost_position: lost_in(Mode::Position),
+                lost_velocity: lost_in(Mode::Velocity),
+                runs: r.stats(Method::Observer, Mode::Position).map_or(0, |s| s.j.len()),
+            }
         })
         .collect();
     report.sort_by(|a, b| a.gain.total_cmp(&b.gain));
-    let mut selection: Vec<(f64, Option<f64>, Option<f64>, bool)> = results
-        .selection
-        .cells
+    let b = results.design.baseline;
+    let sel = &results.selection.cells;
+    let mut selection: Vec<(f64, Option<f64>, bool)> = sel
         .iter()
+        .filter(|r| results.design.in_gain_sweep(&r.cell))
         .map(|r| {
             let p = r.stats(Method::Observer, Mode::Position);
-            let v = r.stats(Method::Observer, Mode::Velocity);
-            (
-                r.cell.gain,
-                p.and_then(super::CellStats::mean),
-                v.and_then(super::CellStats::mean),
-                p.is_some_and(super::CellStats::all_stable)
-                    && v.is_some_and(super::CellStats::all_stable),
-            )
+            (r.cell.gain, p.and_then(CellStats::mean), p.is_some_and(CellStats::all_stable))
         })
         .collect();
     selection.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut sample_period_selection: Vec<(f64, Option<f64>, bool)> = sel
+        .iter()
+        .filter(|r| Cell { sample_period: b.sample_period, ..r.cell } == b)
+        .map(|r| (r.cell.sample_period, r.gap.map(|g| g.mean), r.both_stable()))
+        .collect();
+    sample_period_selection.sort_by(|a, b| a.0.total_cmp(&b.0));
     let gain = GainReport {
-        baseline_gain: results.design.baseline.gain,
+        baseline_gain: b.gain,
         best_gain: results.selection.best_gain,
         selection,
+        best_sample_period: results.selection.best_sample_period,
+        sample_period_selection,
         report,
         ffb: (
             est(base, Method::FrictionFeedback, Mode::Position),
@@ -346,7 +539,7 @@ pub fn analyse(results: &StudyResults) -> Analysis {
         .iter()
         .find(|(f, r)| {
             *f == Some(Factor::ParameterError)
-                && r.cell.parameters == super::ParameterError::Relative { error: 0.0 }
+                && r.cell.parameters == ParameterError::Relative { error: 0.0 }
         })
         .map(|(_, r)| r);
     let parameters = ParameterComparison {
@@ -357,14 +550,41 @@ pub fn analyse(results: &StudyResults) -> Analysis {
             _ => None,
         },
     };
+    let base_gaps: Vec<Option<f64>> = (0..n)
+        .map(|s| {
+            let r = base?;
+            Some(
+                r.methods.get(&Method::Observer)?.stable(s)?
+                    - r.methods.get(&Method::FrictionFeedback)?.stable(s)?,
+            )
+        })
+        .collect();
+    let change = |r: &CellResult| {
+        let d: Vec<f64> = (0..n)
+            .filter_map(|s| {
+                let g = r.methods.get(&Method::Observer)?.stable(s)?
+                    - r.methods.get(&Method::FrictionFeedback)?.stable(s)?;
+                Some(g - base_gaps.get(s).copied().flatten()?)
+            })
+            .collect();
+        Estimate::of(&d)
+    };
+    let (best_cell, wins) = best_and_wins(results);
+    let noise_free_none = results
+        .one_factor
+        .iter()
+        .find(|(f, r)| *f == Some(Factor::Noise) && r.cell.noise == 0.0)
+        .and_then(|(_, r)| r.methods.get(&Method::None))
+        .and_then(|s| s.estimate);
     Analysis {
-        seeds: results.design.report_seeds.len(),
+        seeds: n,
         baseline_j,
         baseline_gap: base.and_then(|r| r.gap),
         all_ideal_gap,
         effects,
         interactions,
         largest_interaction,
+        within,
         gain,
         parameters,
         one_factor_gaps: results
@@ -375,13 +595,19 @@ pub fn analyse(results: &StudyResults) -> Analysis {
                     factor: f,
                     level: level_label(f, &r.cell),
                     gap: r.gap,
+                    change: change(r),
                     observer_lost: lost(r, Method::Observer, Mode::Position),
+                    identification_failed: failed(r, Mode::Position),
                     runs: r.methods.get(&Method::Observer).map_or(0, |s| s.j.len()),
                 })
             })
             .collect(),
         excluded_factorial_runs,
+        factorial_identification_failed,
         ratio_gap: ratio_gap(results),
+        best_cell,
+        wins,
+        noise_free_none,
     }
 }
 
@@ -398,6 +624,11 @@ fn capitalise(s: &str) -> String {
     c.next().map_or_else(String::new, |f| f.to_uppercase().collect::<String>() + c.as_str())
 }
 
+/// A p-value in words: `p = 0.012` or `p < 0.001`.
+pub fn p_text(p: f64) -> String {
+    if p < 0.001 { "p < 0.001".to_owned() } else { format!("p = {p:.3}") }
+}
+
 /// The baseline sentence: `J` per method and the gap, its words from the gap's interval.
 pub fn baseline_sentence(a: &Analysis) -> String {
     let mut s = String::new();
@@ -407,7 +638,7 @@ pub fn baseline_sentence(a: &Analysis) -> String {
     };
     let _ = write!(
         s,
-        "At the lab baseline, on the {} report seeds, the Dahl observer gives J = {} and friction feedback J = {} (mean ± standard error; thesis: 1.055 and 0.512, deviations {:+.1} % and {:+.1} %)",
+        "At the lab baseline (the registered lab scenarios), on the {} report seeds, the Dahl observer gives J = {} and friction feedback J = {} (mean ± standard error; thesis: 1.055 and 0.512, deviations {:+.1} % and {:+.1} %)",
         a.seeds,
         o.mean_se(3),
         f.mean_se(3),
@@ -446,45 +677,57 @@ pub fn baseline_sentence(a: &Analysis) -> String {
     s
 }
 
-/// The main-effect sentences: significant effects with their direction, the others named as
-/// not significant.
+fn tests_count(a: &Analysis) -> usize {
+    a.effects.iter().filter(|e| e.p.is_some()).count()
+        + a.interactions.iter().filter(|i| i.p.is_some()).count()
+}
+
+/// The main-effect sentences: the effects significant after Holm's correction with their
+/// direction, the others named as not significant.
 pub fn effects_sentence(a: &Analysis) -> String {
     let mut s = String::new();
     let with: Vec<&FactorEffect> = a.effects.iter().filter(|e| e.main_effect.is_some()).collect();
     if with.is_empty() {
         return s;
     }
+    let m = tests_count(a);
     let mut sig: Vec<(&FactorEffect, Estimate)> = with
         .iter()
-        .filter_map(|e| e.main_effect.filter(Estimate::significant).map(|m| (*e, m)))
+        .filter(|e| e.significant())
+        .filter_map(|e| e.main_effect.map(|m| (*e, m)))
         .collect();
     sig.sort_by(|x, y| y.1.mean.abs().total_cmp(&x.1.mean.abs()));
-    let not: Vec<String> = with
-        .iter()
-        .filter(|e| !e.main_effect.is_some_and(|m| m.significant()))
-        .map(|e| e.factor.name().to_owned())
-        .collect();
+    let not: Vec<String> =
+        with.iter().filter(|e| !e.significant()).map(|e| e.factor.name().to_owned()).collect();
     if sig.is_empty() {
-        s.push_str("In the 2⁵ factorial no main effect on the gap is significant (every 95 % interval includes 0).");
+        let _ = write!(
+            s,
+            "In the 2⁶⁻¹ factorial no main effect on the gap is significant after Holm's correction over its {m} tests (6 main effects, 15 two-factor interactions; family-wise α = {ALPHA})."
+        );
         return s;
     }
     let parts: Vec<String> = sig
         .iter()
-        .map(|(e, m)| {
-            let side = if m.mean < 0.0 { "the observer's" } else { "friction feedback's" };
-            format!("{} moves it in {side} favour ({})", e.factor.name(), m.text(3, true))
+        .map(|(e, me)| {
+            let side = if me.mean < 0.0 { "the observer's" } else { "friction feedback's" };
+            format!(
+                "{} moves it in {side} favour ({}, Holm-adjusted {})",
+                e.factor.name(),
+                me.text(3, true),
+                p_text(e.p_holm.unwrap_or(1.0))
+            )
         })
         .collect();
     let _ = write!(
         s,
-        "In the 2⁵ factorial, setting a factor from the lab's level to its ideal one changes the gap significantly for {} factor(s): {}.",
+        "In the 2⁶⁻¹ factorial, after Holm's correction over its {m} tests (6 main effects, 15 two-factor interactions; family-wise α = {ALPHA}), setting a factor from the lab's level to its ideal one changes the gap significantly for {} factor(s): {}.",
         sig.len(),
         parts.join("; ")
     );
     if !not.is_empty() {
         let _ = write!(
             s,
-            " {} {} no significant main effect (the intervals include 0).",
+            " {} {} no significant main effect after the correction.",
             capitalise(&join_names(&not)),
             if not.len() == 1 { "has" } else { "have" }
         );
@@ -492,34 +735,33 @@ pub fn effects_sentence(a: &Analysis) -> String {
     s
 }
 
-/// The interaction sentence: the largest interaction, whether it is significant and whether
-/// it is larger than every main effect.
+/// The interaction sentences: the largest interaction, and each main effect that an
+/// interaction of comparable size (≥ [`COMPARABLE`] × it) qualifies, read within the
+/// interacting factor's levels.
 pub fn interaction_sentence(a: &Analysis) -> String {
     let Some(i) = a.largest_interaction else { return String::new() };
-    let largest_main = a
-        .effects
-        .iter()
-        .filter_map(|e| e.main_effect.map(|m| (e.factor, m.mean)))
-        .max_by(|x, y| x.1.abs().total_cmp(&y.1.abs()));
     let mut s = format!(
-        "The largest two-factor interaction, {} × {}, is {}, {}",
+        "The largest two-factor interaction, {} × {}, is {} ({} after Holm's correction).",
         i.a.short(),
         i.b.short(),
         i.effect.text(3, true),
-        if i.effect.significant() { "significant" } else { "not significant" }
+        if i.significant() { "significant" } else { "not significant" }
     );
-    if let Some((f, m)) = largest_main {
-        if i.effect.mean.abs() > m.abs() {
-            let _ = write!(
-                s,
-                ", and larger than every main effect (largest: {}, {m:+.3}): the factors' effects do not simply add.",
-                f.short()
-            );
-        } else {
-            let _ = write!(s, "; the largest main effect ({}, {m:+.3}) is larger.", f.short());
-        }
-    } else {
-        s.push('.');
+    let txt = |e: Option<Estimate>| e.map_or("no estimate".to_owned(), |e| e.text(3, true));
+    for w in &a.within {
+        let me = a.effects.iter().find(|e| e.factor == w.factor).and_then(|e| e.main_effect);
+        let Some(me) = me else { continue };
+        let _ = write!(
+            s,
+            " The main effect of {} ({}) has an interaction with {} of comparable size, so it is read within {}'s levels: {} with {} at the lab's level, {} with it ideal.",
+            w.factor.short(),
+            me.text(3, true),
+            w.other.short(),
+            w.other.short(),
+            txt(w.at_lab),
+            w.other.short(),
+            txt(w.at_ideal)
+        );
     }
     s
 }
@@ -537,40 +779,115 @@ pub fn all_ideal_sentence(a: &Analysis) -> String {
     format!("With every factor at its ideal level the gap is {}: {words}.", g.text(3, true))
 }
 
-/// The gain sentences: how the gain was chosen, what it gives in both modes on the report
-/// seeds, and which levels left the stability region.
+fn level_gap<'a>(a: &'a Analysis, factor: Factor) -> Vec<&'a LevelGap> {
+    a.one_factor_gaps.iter().filter(|l| l.factor == factor).collect()
+}
+
+/// The hypothesis sentences: removing the non-friction torques, and the encoder resolution,
+/// each as the change of the gap from the baseline with its interval, and the torques' main
+/// effect in the factorial.
+pub fn hypotheses_sentence(a: &Analysis) -> String {
+    let mut s = String::new();
+    let txt = |e: Option<Estimate>| e.map_or("no estimate".to_owned(), |e| e.text(3, true));
+    if let Some(t) = level_gap(a, Factor::Torques).first() {
+        let words = match t.change {
+            Some(c) if c.negative() => "in the observer's favour (the interval excludes 0)",
+            Some(c) if c.positive() => "in friction feedback's favour (the interval excludes 0)",
+            Some(_) => "by an amount whose interval includes 0",
+            None => "by an amount that cannot be estimated",
+        };
+        let _ = write!(
+            s,
+            "Hypothesis: friction feedback compensates every torque on the arm, the Dahl observer only friction. Removing the rig's non-friction torques (cogging, the constant torque and the pendulum offset) moves the gap {words}: change {}, gap then {}.",
+            txt(t.change),
+            txt(t.gap)
+        );
+        if let Some(e) = a.effects.iter().find(|e| e.factor == Factor::Torques) {
+            if let Some(me) = e.main_effect {
+                let _ = write!(
+                    s,
+                    " In the factorial its main effect is {} (Holm-adjusted {}).",
+                    me.text(3, true),
+                    p_text(e.p_holm.unwrap_or(1.0))
+                );
+            }
+        }
+    }
+    let counts = level_gap(a, Factor::EncoderCounts);
+    if !counts.is_empty() {
+        let parts: Vec<String> =
+            counts.iter().map(|l| format!("{}: gap {}", l.level, txt(l.gap))).collect();
+        let _ = write!(
+            s,
+            " Encoder resolution at 10 ms (the lab: the baseline's gap): {}.",
+            parts.join("; ")
+        );
+    }
+    s
+}
+
+/// The best-cell sentence: the observer's best cell and every cell where it leads.
+pub fn wins_sentence(a: &Analysis) -> String {
+    let mut s = String::new();
+    if let Some(b) = &a.best_cell {
+        let _ = write!(
+            s,
+            "The observer's best cell (smallest mean gap with every run stable) is {} ({}): gap {}.",
+            b.label,
+            b.section,
+            b.gap.text(3, true)
+        );
+    }
+    if a.wins.is_empty() {
+        s.push_str(" In no cell is the observer's mean J below friction feedback's.");
+    } else {
+        let sig = a.wins.iter().filter(|w| w.gap.negative()).count();
+        let list: Vec<String> = a
+            .wins
+            .iter()
+            .map(|w| {
+                format!(
+                    "{} [{}]: {}{}",
+                    w.label,
+                    w.section,
+                    w.gap.text(3, true),
+                    if w.gap.negative() { ", interval excludes 0" } else { "" }
+                )
+            })
+            .collect();
+        let _ = write!(
+            s,
+            " The observer's mean J is below friction feedback's in {} cell(s), {sig} of them with an interval that excludes 0 (single 95 % intervals, not corrected for the number of cells): {}.",
+            a.wins.len(),
+            list.join("; ")
+        );
+    }
+    s
+}
+
+/// The choices sentence: how the ideal `h` and gain were chosen and what they give.
 pub fn gain_sentence(a: &Analysis) -> String {
     let g = &a.gain;
     let mut s = String::new();
     let _ = write!(
         s,
-        "The ideal gain was chosen on the selection seeds (disjoint from the report seeds) as the smallest observer J_pos + J_vel among gain levels stable in every selection run: × {} of the lab's integral rate{}.",
+        "The ideal gain and sample period were chosen on the selection seeds (disjoint from the report seeds) on the analysed metric, position mode: the gain × {} (smallest observer J among levels stable on every selection seed{}) and h = {} ms (smallest mean gap among levels stable on every selection seed).",
         gain_text(g.best_gain),
-        if g.best_gain == g.baseline_gain { " (the lab's own)" } else { "" }
+        if g.best_gain == g.baseline_gain { "; the lab's own" } else { "" },
+        g.best_sample_period * 1e3
     );
     let fmt = |e: Option<Estimate>| e.map_or("no stable run".to_owned(), |e| e.mean_se(3));
     if let (Some(best), Some(lab)) = (g.level(g.best_gain), g.level(g.baseline_gain)) {
-        if g.best_gain == g.baseline_gain {
-            let _ = write!(
-                s,
-                " On the report seeds it gives J_pos = {} and J_vel = {} (friction feedback: {} and {}).",
-                fmt(best.position),
-                fmt(best.velocity),
-                fmt(g.ffb.0),
-                fmt(g.ffb.1)
-            );
-        } else {
-            let _ = write!(
-                s,
-                " On the report seeds it gives J_pos = {} and J_vel = {}, against {} and {} at the lab's gain (friction feedback: {} and {}).",
-                fmt(best.position),
-                fmt(best.velocity),
-                fmt(lab.position),
-                fmt(lab.velocity),
-                fmt(g.ffb.0),
-                fmt(g.ffb.1)
-            );
-        }
+        let _ = write!(
+            s,
+            " On the report seeds the chosen gain gives J_pos = {} and J_vel = {}, the lab's J_pos = {} and J_vel = {} (friction feedback: {} and {}).",
+            fmt(best.position),
+            fmt(best.velocity),
+            fmt(lab.position),
+            fmt(lab.velocity),
+            fmt(g.ffb.0),
+            fmt(g.ffb.1)
+        );
     }
     let lost: Vec<String> = g
         .report
@@ -590,7 +907,7 @@ pub fn gain_sentence(a: &Analysis) -> String {
     if !lost.is_empty() {
         let _ = write!(
             s,
-            " The observer's loop left the stability region (diverged, or J above {} times no compensation's) at gain {}; those runs are left out of means, rankings and the choice.",
+            " The observer was lost (diverged, J above {} times no compensation's, or no identification) at gain {}; those runs are left out of means, rankings and the choice.",
             super::UNSTABLE_RATIO,
             join_names(&lost)
         );
@@ -619,12 +936,15 @@ pub fn parameter_sentence(a: &Analysis) -> String {
     )
 }
 
-/// The one-factor sentence: levels where the observer trails or leads significantly, and
-/// levels where it left the stability region (not counted as "falling behind").
+/// The one-factor sentence: levels where the observer trails or leads significantly, levels
+/// where its loop was lost, and failed identifications counted apart.
 pub fn one_factor_sentence(a: &Analysis) -> String {
     let mut s = String::new();
-    let stable: Vec<&LevelGap> =
-        a.one_factor_gaps.iter().filter(|l| l.observer_lost == 0).collect();
+    let stable: Vec<&LevelGap> = a
+        .one_factor_gaps
+        .iter()
+        .filter(|l| l.observer_lost + l.identification_failed == 0)
+        .collect();
     let pick = |f: &dyn Fn(&Estimate) -> bool| -> Vec<String> {
         stable
             .iter()
@@ -636,7 +956,7 @@ pub fn one_factor_sentence(a: &Analysis) -> String {
     let trails = pick(&Estimate::positive);
     let ahead = pick(&Estimate::negative);
     if trails.is_empty() {
-        s.push_str("Moving one factor at a time, the observer trails friction feedback significantly at no level where it stays stable");
+        s.push_str("Moving one factor at a time, the observer trails friction feedback significantly at no level where every run is stable");
     } else {
         let _ = write!(
             s,
@@ -658,29 +978,61 @@ pub fn one_factor_sentence(a: &Analysis) -> String {
     if !lost.is_empty() {
         let _ = write!(
             s,
-            " At {} the observer's loop left the stability region; that is instability, not the rig's loss, and those seeds are left out.",
+            " At {} the observer's loop left the stability region (diverged or unstable); those seeds are left out.",
             join_names(&lost)
         );
     }
+    let failed: Vec<String> = a
+        .one_factor_gaps
+        .iter()
+        .filter(|l| l.identification_failed > 0)
+        .map(|l| format!("{} ({} of {} seeds)", l.level, l.identification_failed, l.runs))
+        .collect();
+    if !failed.is_empty() {
+        let _ = write!(
+            s,
+            " At {} the identification gave non-physical estimates, so there was no observer to run: failed identifications, not loop instability, also left out.",
+            join_names(&failed)
+        );
+    }
     s
+}
+
+/// The scope sentence: what the answer is conditional on.
+pub fn scope_sentence(a: &Analysis) -> String {
+    let gaps: Vec<f64> =
+        level_gap(a, Factor::EncoderCounts).iter().filter_map(|l| l.gap.map(|g| g.mean)).collect();
+    let range = match (gaps.iter().copied().reduce(f64::min), gaps.iter().copied().reduce(f64::max))
+    {
+        (Some(lo), Some(hi)) => {
+            format!(" (over the encoder levels the mean gap spans {lo:+.3} … {hi:+.3})")
+        }
+        _ => String::new(),
+    };
+    format!(
+        "These answers are conditional on this lab: one calibrated member of the family, whose encoder resolution the thesis does not give and whose non-friction torques the calibration inferred. The encoder and torque sensitivity above{range} and the spread of the observer across the calibrated ensemble (the report's ensemble section) are structural uncertainty that the seed intervals do not contain."
+    )
 }
 
 /// The conclusions paragraph, generated from the analysis: every sentence quotes the
 /// numbers (with intervals) its words are computed from.
 pub fn conclusions(a: &Analysis) -> String {
     let mut parts = vec![baseline_sentence(a)];
+    parts.push(hypotheses_sentence(a));
     parts.push(effects_sentence(a));
     parts.push(interaction_sentence(a));
     parts.push(all_ideal_sentence(a));
+    parts.push(wins_sentence(a));
     parts.push(parameter_sentence(a));
     parts.push(gain_sentence(a));
     parts.push(one_factor_sentence(a));
     if a.excluded_factorial_runs > 0 {
         parts.push(format!(
-            "{} factorial runs (observer or friction feedback) were unstable or diverged and are left out of the effects.",
-            a.excluded_factorial_runs
+            "{} factorial cell-seeds (an observer or friction-feedback run not stable; {} of them failed identifications) are left out of the contrasts, which are then over unequal numbers of cells.",
+            a.excluded_factorial_runs, a.factorial_identification_failed
         ));
     }
+    parts.push(scope_sentence(a));
     parts.retain(|p| !p.is_empty());
     parts.join(" ")
 }

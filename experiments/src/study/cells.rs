@@ -6,17 +6,16 @@
 //! [`super::run_study`] does from its own runs: the gain chosen on the selection seeds, the
 //! one-factor sweeps, the factorial with the chosen gain, on the report seeds.
 //!
-//! What differs from the in-code study is what the sweep's cells are (see
-//! [`super::sweep`]): an identified observer uses `k = gain · k_lab` and identifies in its
-//! own mode (the in-code study identifies once, in position mode, and uses each
-//! identification's `σ̂0`). The actuator-gain × feedback-factor sweep is a separate sweep file
+//! The sweep holds the design's sweepable part ([`StudyDesign::sweepable`]: the lab's `h`,
+//! encoder resolution and torques), so the results are those of that design; its cells are
+//! the study's own runs. The actuator-gain × feedback-factor sweep is a separate sweep file
 //! (`observer-study-factor2.toml`) and is left empty here.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 use super::sweep::{self as study_sweep, Job};
-use super::{Cell, CellResult, CellStats, Method, Mode, StudyDesign, StudyResults};
+use super::{Cell, CellResult, CellStats, Method, Mode, Outcome, StudyDesign, StudyResults};
 use crate::error::{ExperimentError, Result};
 use crate::sweep::{Sweep, SweepError, output::Rows};
 
@@ -34,6 +33,7 @@ pub struct CellTable {
     status: usize,
     j: usize,
     sigma0: usize,
+    reason: usize,
 }
 
 fn bad(source: &Path, reason: String) -> ExperimentError {
@@ -55,9 +55,10 @@ impl CellTable {
         };
         let key_len = sweep.factors.len() + 1;
         let (status, j, sigma0) = (at("status")?, at("J")?, at("identified.sigma0")?);
+        let reason = at("reason")?;
         let rows =
             rows.values().filter_map(|r| Some((r.get(1..=key_len)?.to_vec(), r.clone()))).collect();
-        Ok(Self { source: source.to_path_buf(), rows, key_len, status, j, sigma0 })
+        Ok(Self { source: source.to_path_buf(), rows, key_len, status, j, sigma0, reason })
     }
 
     /// The merged (or unsharded) output folder `dir` of `sweep`: its manifest must be of this
@@ -140,6 +141,16 @@ impl CellTable {
         self.number(job, self.j)
     }
 
+    /// Whether a run did not happen because its identification gave non-physical estimates
+    /// (its divergence reason says so, as [`super::wiring::identification_failed`] reads it).
+    ///
+    /// # Errors
+    /// As [`CellTable::j`].
+    pub fn identification_failed(&self, job: &Job) -> Result<bool> {
+        let row = self.row(job)?;
+        Ok(row.get(self.reason).is_some_and(|r| r.contains("identified parameters not usable")))
+    }
+
     /// The identified `σ̂0` of a run (`None`: none identified).
     ///
     /// # Errors
@@ -160,11 +171,19 @@ fn method_stats(
         seeds.iter().map(|&seed| table.j(&Job { cell: *cell, method, mode, seed })).collect()
     };
     let none = runs(Method::None)?;
+    let observer: Vec<Outcome> = seeds
+        .iter()
+        .map(|&seed| {
+            let job = Job { cell: *cell, method: Method::Observer, mode, seed };
+            Ok(if table.identification_failed(&job)? {
+                Outcome { j: None, identification_failed: true }
+            } else {
+                Outcome::run(table.j(&job)?)
+            })
+        })
+        .collect::<Result<_>>()?;
     let mut m = BTreeMap::new();
-    m.insert(
-        Method::Observer,
-        CellStats::from_runs(seeds.to_vec(), runs(Method::Observer)?, &none),
-    );
+    m.insert(Method::Observer, CellStats::from_outcomes(seeds.to_vec(), &observer, &none));
     let ffb = runs(Method::FrictionFeedback)?;
     m.insert(Method::FrictionFeedback, CellStats::from_runs(seeds.to_vec(), ffb, &none));
     m.insert(Method::None, CellStats::from_runs(seeds.to_vec(), none, &[]));
@@ -193,13 +212,15 @@ fn cell_results(
         .collect()
 }
 
-/// The study's results from the cells of its sweep (module docs): the same steps and tables
-/// as [`super::run_study`], every run's `J` read from `table`.
+/// The study's results of `design`'s sweepable part ([`StudyDesign::sweepable`]) from the
+/// cells of its sweep (module docs): the same steps and tables as [`super::run_study`] of that
+/// design, every run's `J` read from `table`.
 ///
 /// # Errors
 /// An invalid design, or a run of the study that is not a cell of the table (another
 /// design's sweep), a failed one, or a bad number.
 pub fn results_from_cells(design: &StudyDesign, table: &CellTable) -> Result<StudyResults> {
+    let design = &design.sweepable();
     design.check()?;
     let baseline =
         Job { cell: design.baseline, method: Method::Observer, mode: Mode::Position, seed: 0 };
@@ -219,6 +240,7 @@ pub fn results_from_cells(design: &StudyDesign, table: &CellTable) -> Result<Stu
 /// [`SweepError::Output`] naming the regeneration command if it is not; errors of the
 /// generation.
 pub fn check_sweep(design: &StudyDesign, sweep: &Sweep) -> Result<()> {
+    let design = &design.sweepable();
     let text = study_sweep::observer_sweep_toml(design)?;
     let expected = Sweep::parse(&text, &sweep.file)?;
     if expected.hash() != sweep.hash() {

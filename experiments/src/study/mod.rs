@@ -1,99 +1,94 @@
 //! `study-observer`: why did the Dahl observer trail friction feedback on the rig
-//! (thesis §7.4: `J` = 1.055 against 0.512)? A designed experiment on the virtual lab
-//! ([`crate::lab`]), beyond the thesis.
+//! (thesis §7.4: `J` = 1.055 against 0.512)? A designed experiment on the calibrated virtual
+//! lab ([`crate::lab`]), beyond the thesis.
+//!
+//! # Cells are the lab's scenarios
+//!
+//! Every run of the study is a registered `lab-*` scenario (`lab-none`, `lab-ffb`,
+//! `lab-dahl-observer`, `-pos` or `-vel`) with only its cell's factors changed
+//! ([`wiring`]): the baseline cell on noise seed `s` *is* the registered scenario with seed
+//! [`crate::lab::SEED`] + `s` (tested bit for bit against `scenario::run`, the code
+//! `furuta run` uses). Everything derived — the Dahl plant, the observer's true parameters,
+//! the noise levels, the encoder resolution, the torques removed — is read from the
+//! registered scenario, i.e. from the calibrated family member.
 //!
 //! # Factors and levels
 //!
 //! | factor | levels | lab baseline | ideal level |
 //! | --- | --- | --- | --- |
-//! | sample period `h` | 1, 2, 5, 10, 20 ms | 10 ms | 1 ms |
-//! | sensor noise | none, the lab's ([`crate::lab::NOISE_STD`]), twice the lab's | the lab's | none |
-//! | plant friction | Dahl, LuGre (the lab's asymmetric Stribeck LuGre) | LuGre | Dahl |
-//! | observer parameters | identified (the thesis's RLS run), true × (1 + e) with e = −30, −15, 0, +15, +30 % on `fc` and `σ0` | identified | e = 0 |
-//! | observer gain `k` of `K = k v` | log sweep: the integral rate `σ̂0 k` at 3^j × the lab's, j = −4 … 4 | the lab's | chosen on the selection seeds (smallest `J_pos + J_vel`, stable levels only) |
+//! | sample period `h`, velocity quantum held | 1, 2, 5, 10, 20 ms | 10 ms | chosen on the selection seeds (smallest mean gap) |
+//! | velocity noise | none, the member's, twice the member's | the member's | none |
+//! | encoder resolution `N` (counts/rev at 10 ms) | 1024, 2048, 4096, 8192, 16384 | the member's 4096 | 16384 |
+//! | plant friction | Dahl (the member's Dahl equivalent), LuGre (the member's) | LuGre | Dahl |
+//! | observer parameters | identified (the thesis's RLS run), true × (1 + e), e = −30 … +30 % on `fc` and `σ0` | identified | e = 0 |
+//! | observer gain | 3^j × the lab's, j = −4 … 4 | the lab's | chosen on the selection seeds (smallest mean `J_obs`, position mode) |
+//! | non-friction torques | present, removed (cogging, constant disturbance torque, pendulum offset) | present | removed |
 //!
-//! "Noise none" removes the Gaussian velocity noise only; the encoders' quantisation and the
-//! bent pendulum stay (they are the rig, not its noise). The Dahl plant is the Dahl model
-//! closest to the lab's LuGre: its `σ0`, and the mean of the two directions' Coulomb and
-//! viscous levels ([`dahl_equivalent`]); "true" observer parameters are these numbers for
-//! both plants (for the LuGre plant the observer's model structure is wrong whatever its
-//! numbers, which is what the plant factor measures).
+//! *The sample period with the velocity measurement held fixed*: the lab differentiates
+//! quantised encoder angles, so its velocity quantum is `2π/(N h)` — 0.15 rad/s at 10 ms with
+//! 4096 counts, but 1.5 rad/s at 1 ms. A cell at `h` therefore has `N·h_lab/h` counts, which
+//! keeps the velocity quantum of its resolution level; the white velocity noise keeps its
+//! standard deviation per sample, the velocity filter its time constant, and the plant its
+//! 1 ms sub-step. (The angle quantum `2π/N` is then finer at small `h`; the encoder factor
+//! varies the velocity and the angle quantum together at 10 ms.)
 //!
-//! The gain is swept as the observer's integral rate `κ = σ̂0 k` (1/s; while the arm sticks
-//! the estimate integrates `v` at this rate, `observers::lq`), and each run uses
-//! `k = κ / σ̂0` with its own model's `σ̂0`. Sweeping `k` itself would tie the gain to the
-//! parameter factor: on the lab the RLS run identifies a `σ̂0` far below the plant's
-//! bristle stiffness (on the pre-family lab 1.96 N·m/rad against 20), so the lab's `k` =
-//! [`crate::registry::LAB_OBSERVER_GAIN`] with the true `σ0` would be a much faster
-//! integrator and the parameter-error factor would measure that instead of the model
-//! error. The lab's rate `κ_lab` is the lab's `k` times the `σ̂0` of the baseline
-//! identification (seed 0), printed in `study.md` (on the pre-family lab 1.5 × 1.958 =
-//! 2.94 1/s); a cell's gain level is a multiple of it.
+//! *Sensor quality* in the factorial is noise and quantisation together: the lab's, or no
+//! velocity noise with 16384 counts.
 //!
-//! Everything else is the lab: DARE designs
-//! at each `h`, the factor 2, the actuator gain, position mode (the thesis's lab table), the
-//! methods' gains from [`crate::registry`].
+//! The observer gain: an identified observer uses `k = gain · k_lab`
+//! ([`crate::registry::LAB_OBSERVER_GAIN`], the registered scenario's), as the thesis tuned `k`
+//! on its identified model; an observer with given parameters uses the integral rate
+//! `κ = σ̂0 k` = gain × `κ_lab`, where `κ_lab` = `k_lab` times the `σ̂0` of the baseline
+//! identification on seed 0 (the true `σ0` ≈ 1315 N·m/rad is hundreds of times the
+//! identified one, so the lab's `k` with it would be a far faster integrator, and the
+//! parameter factor would measure that instead of the model error).
 //!
 //! # Design
 //!
-//! The full grid (5 × 3 × 2 × 6 × 9 = 1620 cells, × seeds) would be wasteful; the study runs
+//! 1. On the *selection* seeds ([`StudyDesign::selection_seeds`]): the `h` sweep and the gain
+//!    sweep at the baseline, position mode; the ideal `h` (smallest mean gap
+//!    `J_obs − J_ffb`) and the ideal gain (smallest mean `J_obs`, which is the smallest gap:
+//!    friction feedback does not depend on it) among the levels stable on every selection
+//!    seed ([`Selection`]). Both are chosen on the metric the factorial analyses.
+//! 2. On the *report* seeds: one factor at a time around the baseline, every level of every
+//!    factor (the gain sweep in both modes), and the `2⁶⁻¹` half fraction (defining relation
+//!    `I = ABCDEF`, resolution VI: main effects and two-factor interactions are aliased only
+//!    with five- and four-factor ones) of the six factorial factors
+//!    ([`Factor::FACTORIAL`]: `h`, sensors, plant, parameters, gain, torques) at their
+//!    baseline and ideal levels: effects on the gap ([`analysis`]).
 //!
-//! 1. one factor at a time around the baseline, every level of every factor (21 distinct
-//!    cells): the curves `J(h)`, `J(k)`, `J(e)` per method;
-//! 2. the 2⁵ full factorial of every factor at its baseline and its ideal level (32 cells):
-//!    main effects of each factor on the gap `J_observer − J_ffb` ([`analysis`]).
+//! Each number is a [`stats::Estimate`] over seeds (mean, standard error, 95 % t-interval),
+//! gaps paired by seed; the factorial's tests carry Holm-adjusted p-values ([`stats::holm`]).
 //!
-//! # Seeds, statistics and stability
+//! # Run status
 //!
-//! Two disjoint sets of noise seeds (indices added to [`crate::lab::SEED`]): the *selection*
-//! seeds ([`StudyDesign::selection_seeds`], 0–7 in the full design) and the *report* seeds
-//! ([`StudyDesign::report_seeds`], 8–15). The only choice the study makes from data, the
-//! ideal gain, is made on the selection seeds: the gain sweep at the baseline runs there in
-//! position and velocity mode, and the level with the smallest mean observer `J_pos + J_vel`
-//! among the levels whose every selection run was stable wins ([`GainSelection`]). Every
-//! reported number — means, gaps, factorial effects, the conclusions — is computed on the
-//! report seeds, so the chosen gain is judged on runs it was not chosen on. The gain sweep is
-//! also reported in both modes.
-//!
-//! Each number is a [`stats::Estimate`]: mean, standard error and 95 % t-interval over the
-//! seeds. The gap `J_observer − J_ffb` is paired by seed (the same seeds in every cell);
-//! factorial effects are computed per seed and then estimated over seeds, so their standard
-//! errors are those of paired differences. "Significant" means the 95 % interval excludes 0.
-//!
-//! A run is [`RunStatus::Diverged`] when the divergence rule of SPEC §6 stopped it (or its
-//! observer had no model), and [`RunStatus::Unstable`] when its `J` exceeds
-//! [`UNSTABLE_RATIO`] times no compensation's `J` in the same cell, seed and mode. Both are
-//! marked in `study-cells.csv` / `study.json` and kept out of every mean, ranking, gain choice
-//! and sentence; figures mark such levels at the top edge instead of stretching the axis.
-//!
-//! Friction feedback and no compensation do not depend on the observer's parameters or gain;
-//! they are run once per (h, noise, plant, seed, mode). The observer's identification run is
-//! position mode; the velocity runs use the model it identified. All runs are 20 s like the
-//! thesis's (the horizon is a design parameter; the test suite uses a short one).
+//! [`RunStatus::Diverged`]: stopped by the divergence rule of SPEC §6 (or its
+//! identification run was); [`RunStatus::IdentificationFailed`]: the identification gave
+//! non-physical estimates, so there was no observer to run (a failed experiment, not an
+//! unstable loop); [`RunStatus::Unstable`]: `J` above [`UNSTABLE_RATIO`] × no compensation's
+//! in the same cell, seed and mode. All three are counted apart, marked in
+//! `study-cells.csv` / `study.json` and kept out of every mean, choice and sentence.
 //!
 //! Runs are independent, executed with rayon and collected in job order, so the result is
-//! the same, byte for byte, serial or parallel (tested).
+//! the same, byte for byte, serial or parallel (tested). Identifications are shared between
+//! the observer cells of one `(h, noise, N, plant, torques, mode, seed)`.
 //!
 //! # Outputs and cost
 //!
 //! `output::run_and_write` (called by `cargo xtask run-all`, or
 //! `cargo run --release -p experiments --example study`) writes `target/run-all/study-observer/`:
 //! `study-cells.csv`, `factor2.csv`, `study.json`, `study.md` (also appended to `report.md`)
-//! and the figures `j-vs-sample-period`, `j-vs-gain` (both modes), `j-vs-parameter-error`,
-//! `factor2` (PNG and SVG), each point a mean with its 95 % interval. Measured (full design,
-//! 1401 runs: 8 selection + 8 report seeds, the gain sweep in both modes): 20.2 s CPU; wall
-//! time 32 s on the shared 2-core machine, 105 s under a load of about 14 — within run-all's
-//! 3 minute budget. The reduced design of `tests/study.rs` (2 s runs, one selection and two report
-//! seeds) takes about 1 s.
+//! and the figures. [`run_count`] gives the runs of a design; the cost of the full design is
+//! stated in `study.md`'s header note and the experiments README.
 //!
 //! The numbers, and so the generated conclusions, follow the virtual lab's calibration and the
 //! registry's gains: change those and re-run; nothing in the text is fixed by hand.
 //!
 //! # As a sweep
 //!
-//! [`sweep`] writes the study's whole grid as a sweep file (`cargo xtask
-//! write-observer-sweep`), to run on a cluster (issue 17); [`cells`] builds the same tables
-//! from a merged run of it (`furuta study --cells DIR`) instead of running the designs here.
+//! [`sweep`] writes the study's runs as a sweep file (`cargo xtask write-observer-sweep`), to
+//! run on a cluster (issue 17); [`cells`] builds the same tables from a merged run of it
+//! (`furuta study --cells DIR`) instead of running the designs here.
 
 pub mod analysis;
 pub mod cells;
@@ -103,22 +98,28 @@ pub mod factor2;
 pub mod output;
 pub mod stats;
 pub mod sweep;
+pub mod wiring;
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ExperimentError, Result};
-use crate::spec::{CompensatorSpec, DahlSource, FrictionSpec, ScenarioSpec};
+use crate::identify::Identification;
+use crate::spec::ScenarioSpec;
 use stats::Estimate;
+pub use wiring::{
+    cell_spec, cell_spec_in, dahl_equivalent, identify, observer_model, observer_spec,
+    observer_spec_in,
+};
 
 /// The plant friction of a cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlantFriction {
-    /// The Dahl model closest to the lab's friction ([`dahl_equivalent`]).
+    /// The Dahl model closest to the member's friction ([`dahl_equivalent`]).
     Dahl,
-    /// The lab's asymmetric LuGre friction with Stribeck effect.
+    /// The member's asymmetric LuGre friction with Stribeck effect.
     Lugre,
 }
 
@@ -161,15 +162,25 @@ impl ParameterError {
 pub struct Cell {
     /// Sample period (s).
     pub sample_period: f64,
-    /// Velocity-noise level, a multiple of the lab's standard deviations.
+    /// Velocity-noise level, a multiple of the member's standard deviations.
     pub noise: f64,
+    /// Encoder resolution: counts per revolution at the lab's 10 ms (at `h` the encoders have
+    /// `N·h_lab/h`, [`wiring::counts_at`]).
+    pub encoder_counts: u32,
     /// Plant friction.
     pub plant: PlantFriction,
     /// Observer parameters.
     pub parameters: ParameterError,
-    /// Observer gain: the integral rate `σ̂0 k` as a multiple of the lab's (1 = the lab).
+    /// Observer gain: a multiple of the lab's `k` (identified) or integral rate (given).
     pub gain: f64,
+    /// Whether the rig's non-friction torques (cogging, constant disturbance torque,
+    /// pendulum offset) are present.
+    pub torques: bool,
 }
+
+/// `(h, noise, N, plant, torques)`: what the observer-independent runs and the
+/// identification depend on.
+type PlantKey = (u64, u64, u32, PlantFriction, bool);
 
 impl Cell {
     fn same(&self, other: &Self) -> bool {
@@ -177,8 +188,14 @@ impl Cell {
     }
 
     /// The key of the runs that do not depend on the observer (none, friction feedback).
-    fn plant_key(&self) -> (u64, u64, PlantFriction) {
-        (self.sample_period.to_bits(), self.noise.to_bits(), self.plant)
+    fn plant_key(&self) -> PlantKey {
+        (
+            self.sample_period.to_bits(),
+            self.noise.to_bits(),
+            self.encoder_counts,
+            self.plant,
+            self.torques,
+        )
     }
 }
 
@@ -208,40 +225,63 @@ impl Method {
     }
 }
 
-/// The factors, in the order of [`analysis`]'s tables.
+/// The factors: those moved one at a time ([`Factor::ONE_AT_A_TIME`]) and those of the
+/// factorial ([`Factor::FACTORIAL`], where [`Factor::Sensors`] moves noise and resolution
+/// together).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Factor {
-    /// Sample period.
+    /// Sample period, the velocity quantum held.
     SamplePeriod,
-    /// Sensor noise.
+    /// Velocity noise.
     Noise,
+    /// Encoder resolution.
+    EncoderCounts,
+    /// Sensor quality: velocity noise and encoder resolution together (factorial).
+    Sensors,
     /// Plant friction model.
     PlantFriction,
     /// Observer parameter error.
     ParameterError,
     /// Observer gain.
     Gain,
+    /// The rig's non-friction torques.
+    Torques,
 }
 
 impl Factor {
-    /// All factors.
-    pub const ALL: [Factor; 5] = [
+    /// The factors moved one at a time.
+    pub const ONE_AT_A_TIME: [Factor; 7] = [
         Factor::SamplePeriod,
         Factor::Noise,
+        Factor::EncoderCounts,
         Factor::PlantFriction,
         Factor::ParameterError,
         Factor::Gain,
+        Factor::Torques,
+    ];
+
+    /// The factorial's factors: bit `i` of a mask is `FACTORIAL[i]` at its ideal level.
+    pub const FACTORIAL: [Factor; 6] = [
+        Factor::SamplePeriod,
+        Factor::Sensors,
+        Factor::PlantFriction,
+        Factor::ParameterError,
+        Factor::Gain,
+        Factor::Torques,
     ];
 
     /// The name used in the generated text.
     pub fn name(self) -> &'static str {
         match self {
-            Self::SamplePeriod => "the sample period",
-            Self::Noise => "the sensor noise",
+            Self::SamplePeriod => "the sample period (velocity quantum held)",
+            Self::Noise => "the velocity noise",
+            Self::EncoderCounts => "the encoder resolution",
+            Self::Sensors => "the sensor quality (velocity noise and encoder resolution)",
             Self::PlantFriction => "the friction model mismatch (LuGre plant, Dahl observer)",
             Self::ParameterError => "the observer's parameter error",
-            Self::Gain => "the observer gain (integral rate σ̂0 k)",
+            Self::Gain => "the observer gain",
+            Self::Torques => "the non-friction torques (cogging, constant torque, pendulum offset)",
         }
     }
 
@@ -250,9 +290,12 @@ impl Factor {
         match self {
             Self::SamplePeriod => "h",
             Self::Noise => "noise",
+            Self::EncoderCounts => "counts",
+            Self::Sensors => "sensors",
             Self::PlantFriction => "plant",
             Self::ParameterError => "parameters",
             Self::Gain => "k",
+            Self::Torques => "torques",
         }
     }
 }
@@ -262,45 +305,57 @@ impl Factor {
 pub struct StudyDesign {
     /// Sample-period levels (s).
     pub sample_periods: Vec<f64>,
-    /// Noise levels (multiples of the lab's).
+    /// Noise levels (multiples of the member's).
     pub noise_levels: Vec<f64>,
+    /// Encoder-resolution levels (counts per revolution at 10 ms).
+    pub encoder_counts: Vec<u32>,
     /// Plant levels.
     pub plants: Vec<PlantFriction>,
     /// Observer-parameter levels.
     pub parameter_errors: Vec<ParameterError>,
-    /// Observer-gain levels (multiples of the lab's integral rate).
+    /// Observer-gain levels (multiples of the lab's).
     pub gains: Vec<f64>,
-    /// The lab baseline.
+    /// Whether to move the non-friction torques (the level "removed").
+    pub torques: bool,
+    /// The lab baseline: the registered scenarios.
     pub baseline: Cell,
-    /// Ideal levels of `h`, noise, plant and parameters (the ideal gain is the best of the
-    /// one-factor sweep of `k` at the baseline, found by the study).
+    /// Ideal levels of the sensors, plant, parameters and torques (the ideal `h` and gain are
+    /// chosen on the selection seeds; the values here are what is used if no level is
+    /// stable there).
     pub ideal: Cell,
-    /// Noise seeds (indices added to [`crate::lab::SEED`]) on which the ideal gain is
-    /// chosen; no reported number uses them.
+    /// Noise seeds (indices added to [`crate::lab::SEED`]) on which the ideal `h` and gain
+    /// are chosen; no reported number uses them.
     pub selection_seeds: Vec<u64>,
-    /// Noise seeds on which every reported number (means, gaps, effects, conclusions) is
-    /// computed; disjoint from the selection seeds.
+    /// Noise seeds on which every reported number is computed; disjoint from the selection
+    /// seeds.
     pub report_seeds: Vec<u64>,
     /// Horizon of every run (s).
     pub horizon: f64,
-    /// Run the 2⁵ factorial after the one-factor-at-a-time sweeps.
+    /// Run the factorial after the one-factor-at-a-time sweeps.
     pub factorial: bool,
 }
 
 impl StudyDesign {
     /// The study of the module docs: every level, selection seeds 0–7, report seeds 8–15,
-    /// 20 s.
+    /// 20 s; the baseline's resolution is the calibrated member's.
     pub fn full() -> Self {
+        let member = crate::lab::calibrated();
+        let counts = member.0[crate::lab::family::ENCODER_COUNTS_INDEX].round() as u32;
         let baseline = Cell {
             sample_period: crate::lab::SAMPLE_PERIOD,
             noise: 1.0,
+            encoder_counts: counts,
             plant: PlantFriction::Lugre,
             parameters: ParameterError::Identified,
             gain: 1.0,
+            torques: true,
         };
+        let resolution = crate::lab::family::PARAMETERS[crate::lab::family::ENCODER_COUNTS_INDEX];
+        let finest = resolution.upper as u32;
         Self {
             sample_periods: vec![1e-3, 2e-3, 5e-3, 1e-2, 2e-2],
             noise_levels: vec![0.0, 1.0, 2.0],
+            encoder_counts: vec![1024, 2048, 4096, 8192, finest],
             plants: vec![PlantFriction::Dahl, PlantFriction::Lugre],
             parameter_errors: std::iter::once(ParameterError::Identified)
                 .chain(
@@ -308,13 +363,15 @@ impl StudyDesign {
                 )
                 .collect(),
             gains: (-4..=4).map(|j| 3f64.powi(j)).collect(),
+            torques: true,
             baseline,
             ideal: Cell {
-                sample_period: 1e-3,
                 noise: 0.0,
+                encoder_counts: finest,
                 plant: PlantFriction::Dahl,
                 parameters: ParameterError::Relative { error: 0.0 },
-                gain: 1.0,
+                torques: false,
+                ..baseline
             },
             selection_seeds: (0..8).collect(),
             report_seeds: (8..16).collect(),
@@ -330,18 +387,40 @@ impl StudyDesign {
         Self {
             sample_periods: vec![5e-3, 1e-2],
             noise_levels: vec![0.0, 1.0],
+            encoder_counts: vec![full.baseline.encoder_counts, full.ideal.encoder_counts],
             plants: vec![PlantFriction::Dahl, PlantFriction::Lugre],
             parameter_errors: vec![
                 ParameterError::Identified,
                 ParameterError::Relative { error: 0.0 },
             ],
             gains: vec![1.0 / 3.0, 1.0],
-            ideal: Cell { sample_period: 5e-3, ..full.ideal },
             selection_seeds: vec![0],
             report_seeds: vec![1, 2],
             horizon,
             factorial: true,
             ..full
+        }
+    }
+
+    /// This design restricted to what the study's sweep file can express ([`sweep`]): a
+    /// sweep is a full factorial of independent fields, while the study's `h` factor moves
+    /// the sample period and the encoder counts together and the torques factor three fields
+    /// of two tables, whose products would far exceed a sweep's size limit. The sweepable
+    /// design keeps the lab's `h`, resolution and torques (their factorial factors then have
+    /// one level) and every other level.
+    pub fn sweepable(&self) -> Self {
+        let b = self.baseline;
+        Self {
+            sample_periods: vec![b.sample_period],
+            encoder_counts: vec![b.encoder_counts],
+            torques: false,
+            ideal: Cell {
+                sample_period: b.sample_period,
+                encoder_counts: b.encoder_counts,
+                torques: b.torques,
+                ..self.ideal
+            },
+            ..self.clone()
         }
     }
 
@@ -357,14 +436,19 @@ impl StudyDesign {
         if !(self.horizon.is_finite() && self.horizon > 0.0) {
             return bad("study.horizon", self.horizon, "must be finite and positive");
         }
-        for &h in &self.sample_periods {
+        for &h in self.sample_periods.iter().chain([&self.baseline.sample_period]) {
             if !(h.is_finite() && h > 0.0) {
                 return bad("study.sample_periods", h, "must be finite and positive");
             }
         }
-        for &n in &self.noise_levels {
+        for &n in self.noise_levels.iter().chain([&self.baseline.noise, &self.ideal.noise]) {
             if !(n.is_finite() && n >= 0.0) {
                 return bad("study.noise_levels", n, "must be finite and non-negative");
+            }
+        }
+        for &c in self.encoder_counts.iter().chain([&self.ideal.encoder_counts]) {
+            if c == 0 {
+                return bad("study.encoder_counts", 0.0, "must be at least one count");
             }
         }
         for &k in &self.gains {
@@ -402,6 +486,9 @@ impl StudyDesign {
         for &n in &self.noise_levels {
             push(Factor::Noise, Cell { noise: n, ..b });
         }
+        for &c in &self.encoder_counts {
+            push(Factor::EncoderCounts, Cell { encoder_counts: c, ..b });
+        }
         for &p in &self.plants {
             push(Factor::PlantFriction, Cell { plant: p, ..b });
         }
@@ -411,50 +498,69 @@ impl StudyDesign {
         for &k in &self.gains {
             push(Factor::Gain, Cell { gain: k, ..b });
         }
+        if self.torques {
+            push(Factor::Torques, Cell { torques: false, ..b });
+        }
         out
     }
 
-    /// The 2⁵ factorial cells with `ideal` (its gain the best of the sweep); bit `i` of the
-    /// index set means factor `Factor::ALL[i]` at its ideal level.
+    /// The selection cells: the baseline, then the `h` sweep and the gain sweep around it.
+    pub fn selection_cells(&self) -> Vec<Cell> {
+        self.one_factor_cells()
+            .into_iter()
+            .filter(|(f, _)| matches!(f, None | Some(Factor::SamplePeriod | Factor::Gain)))
+            .map(|(_, c)| c)
+            .collect()
+    }
+
+    /// The gain sweep's cells: the baseline with every gain level (the baseline first).
+    pub fn gain_cells(&self) -> Vec<Cell> {
+        self.one_factor_cells()
+            .into_iter()
+            .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
+            .map(|(_, c)| c)
+            .collect()
+    }
+
+    /// Whether a one-factor cell belongs to the gain sweep (run in velocity mode too).
+    pub fn in_gain_sweep(&self, c: &Cell) -> bool {
+        let b = self.baseline;
+        Cell { gain: b.gain, ..*c }.same(&b)
+    }
+
+    /// The masks of the half fraction `2⁶⁻¹` with `I = ABCDEF`: the 32 masks with an even
+    /// number of factors at their ideal level.
+    pub fn factorial_masks() -> Vec<u32> {
+        (0..64u32).filter(|m| m.count_ones() % 2 == 0).collect()
+    }
+
+    /// The factorial cells with `ideal` (its `h` and gain chosen on the selection seeds),
+    /// by mask (bit `i`: [`Factor::FACTORIAL`]`[i]` ideal).
     pub fn factorial_cells(&self, ideal: &Cell) -> Vec<(u32, Cell)> {
         let b = self.baseline;
-        (0..32u32)
+        Self::factorial_masks()
+            .into_iter()
             .map(|mask| {
                 let pick = |i: u32| mask & (1 << i) != 0;
+                let (noise, encoder_counts) = if pick(1) {
+                    (ideal.noise, ideal.encoder_counts)
+                } else {
+                    (b.noise, b.encoder_counts)
+                };
                 (
                     mask,
                     Cell {
                         sample_period: if pick(0) { ideal.sample_period } else { b.sample_period },
-                        noise: if pick(1) { ideal.noise } else { b.noise },
+                        noise,
+                        encoder_counts,
                         plant: if pick(2) { ideal.plant } else { b.plant },
                         parameters: if pick(3) { ideal.parameters } else { b.parameters },
                         gain: if pick(4) { ideal.gain } else { b.gain },
+                        torques: if pick(5) { ideal.torques } else { b.torques },
                     },
                 )
             })
             .collect()
-    }
-}
-
-/// The Dahl model closest to the lab's friction: the lab's `σ0` and the means of the two
-/// directions' Coulomb and viscous levels, as `(σ0, fc, fv)`.
-///
-/// # Errors
-/// [`ExperimentError::InvalidParameter`] if the lab's friction is not an asymmetric LuGre or
-/// LuGre model.
-pub fn dahl_equivalent() -> Result<(f64, f64, f64)> {
-    match crate::lab::friction(crate::lab::FRICTION_SCALE) {
-        FrictionSpec::AsymmetricLugre { sigma0, positive, negative, .. } => Ok((
-            sigma0,
-            f64::midpoint(positive.coulomb, negative.coulomb),
-            f64::midpoint(positive.viscous, negative.viscous),
-        )),
-        FrictionSpec::Lugre { sigma0, coulomb, viscous, .. } => Ok((sigma0, coulomb, viscous)),
-        _ => Err(ExperimentError::InvalidParameter {
-            name: "lab::friction",
-            value: f64::NAN,
-            reason: "the study needs a LuGre lab friction",
-        }),
     }
 }
 
@@ -481,128 +587,15 @@ impl Mode {
     }
 }
 
-/// The scenario of one run: `method` in `cell` with noise seed index `seed`, position mode.
-/// For the observer this is the thesis's identified procedure with the lab's `k` (the
-/// identification pass); the evaluation runs use [`observer_spec`].
-///
-/// # Errors
-/// An unregistered lab scenario or a non-LuGre lab friction.
-pub fn cell_spec(cell: &Cell, method: Method, seed: u64, horizon: f64) -> Result<ScenarioSpec> {
-    cell_spec_in(cell, method, seed, horizon, Mode::Position)
-}
-
-/// As [`cell_spec`], in `mode`.
-///
-/// # Errors
-/// As [`cell_spec`].
-pub fn cell_spec_in(
-    cell: &Cell,
-    method: Method,
-    seed: u64,
-    horizon: f64,
-    mode: Mode,
-) -> Result<ScenarioSpec> {
-    let stem = match method {
-        Method::None => "lab-none",
-        Method::FrictionFeedback => "lab-ffb",
-        Method::Observer => "lab-dahl-observer",
-    };
-    let mut spec = crate::registry::find(&format!("{stem}-{}", mode.suffix()))?;
-    let (sigma0, coulomb, viscous) = dahl_equivalent()?;
-    spec.id = format!("study-{}-{}-{}", method.name(), mode.suffix(), seed);
-    spec.sample_period = cell.sample_period;
-    spec.horizon = horizon;
-    spec.identification_horizon = horizon;
-    spec.seed = crate::lab::SEED + seed;
-    spec.sensors.noise_std = crate::lab::NOISE_STD.map(|s| s * cell.noise);
-    if cell.plant == PlantFriction::Dahl {
-        spec.friction =
-            FrictionSpec::Dahl(friction_models::DahlParams { sigma0, coulomb, viscous });
-    }
-    if method == Method::Observer {
-        spec.compensator = CompensatorSpec::DahlObserver {
-            parameters: DahlSource::Identified,
-            k: crate::registry::LAB_OBSERVER_GAIN,
-        };
-    }
-    Ok(spec)
-}
-
-/// The observer's model in `cell`: the identified one, or the true (Dahl-equivalent) one with
-/// `fc` and `σ0` scaled by `1 + e`.
-///
-/// # Errors
-/// A non-LuGre lab friction.
-pub fn observer_model(cell: &Cell, identified: Option<DahlModel>) -> Result<Option<DahlModel>> {
-    let (sigma0, coulomb, viscous) = dahl_equivalent()?;
-    Ok(match cell.parameters {
-        ParameterError::Identified => identified,
-        ParameterError::Relative { error } => {
-            Some((sigma0 * (1.0 + error), coulomb * (1.0 + error), viscous))
-        }
-    })
-}
-
-/// The observer's evaluation run in `cell` (position mode): model `model`,
-/// `k = gain · κ_lab / σ̂0`.
-///
-/// # Errors
-/// As [`cell_spec`].
-pub fn observer_spec(
-    cell: &Cell,
-    seed: u64,
-    horizon: f64,
-    model: DahlModel,
-    lab_rate: f64,
-) -> Result<ScenarioSpec> {
-    observer_spec_in(cell, seed, horizon, model, lab_rate, Mode::Position)
-}
-
-/// As [`observer_spec`], in `mode` (the model identified in position mode is used in both).
-///
-/// # Errors
-/// As [`cell_spec`].
-pub fn observer_spec_in(
-    cell: &Cell,
-    seed: u64,
-    horizon: f64,
-    model: DahlModel,
-    lab_rate: f64,
-    mode: Mode,
-) -> Result<ScenarioSpec> {
-    let mut spec = cell_spec_in(cell, Method::Observer, seed, horizon, mode)?;
-    let (sigma0, coulomb, viscous) = model;
-    spec.compensator = CompensatorSpec::DahlObserver {
-        parameters: DahlSource::Given(friction_models::DahlParams { sigma0, coulomb, viscous }),
-        k: cell.gain * lab_rate / sigma0,
-    };
-    Ok(spec)
-}
-
-/// The Dahl model identified by the thesis's procedure in `spec` (an identified observer
-/// scenario), `None` if the identification run diverged.
-///
-/// # Errors
-/// A scenario error.
-pub fn identify(spec: &ScenarioSpec) -> Result<Option<DahlModel>> {
-    let r = crate::scenario::run(spec)?;
-    let p = &r.summary.identified;
-    Ok(match (p.get("sigma0"), p.get("coulomb"), p.get("viscous")) {
-        (Some(&s), Some(&c), Some(&v)) => Some((s, c, v)),
-        _ => None,
-    })
-}
-
 /// A run's `J` above this multiple of the no-compensation `J` of the same cell, seed and
 /// mode counts as having left the stability region ([`RunStatus::Unstable`]).
 ///
 /// Why 10: a compensator that keeps the loop stable does not make `J` worse than no
-/// compensation by much (the thesis's table spans 0.41–0.84 of it; on the current lab the
-/// largest ratio of a run classed stable is 0.92), while a destabilised observer loop — a
-/// growing arm oscillation the pendulum survives, so the divergence rule of SPEC §6 does not
-/// stop the run — gives hundreds of times it (smallest such ratio on the current lab: 219).
-/// The threshold sits in that empty range, far from both ends; `study.md` prints the two
-/// ratios of every run, so a recalibrated lab that closes the range shows it.
+/// compensation by much (the thesis's table spans 0.41–0.84 of it), while a destabilised
+/// observer loop — a growing arm oscillation the pendulum survives, so the divergence rule of
+/// SPEC §6 does not stop the run — gives hundreds of times it. The threshold sits in that
+/// empty range; `study.md` prints the largest ratio of a stable run and the smallest of an
+/// unstable one, so a recalibrated lab that closes the range shows it.
 pub const UNSTABLE_RATIO: f64 = 10.0;
 
 /// How a run ended.
@@ -614,9 +607,12 @@ pub enum RunStatus {
     /// Did not diverge, but `J` > [`UNSTABLE_RATIO`] × no compensation's `J` (same cell,
     /// seed, mode): left out of means, rankings and sentences.
     Unstable,
-    /// Stopped by the divergence rule (SPEC §6; the pendulum fell) or had no observer model
-    /// (its identification run diverged).
+    /// Stopped by the divergence rule (SPEC §6; the pendulum fell), or its identification
+    /// run was.
     Diverged,
+    /// The identification run ended but its estimates were not physical (e.g. `σ̂0 ≤ 0`):
+    /// there was no observer to run. A failed experiment, not an unstable loop.
+    IdentificationFailed,
 }
 
 /// The status of a run with `J` = `j` (`None`: diverged) against no compensation's `J` of
@@ -630,12 +626,29 @@ pub fn classify(j: Option<f64>, j_none: Option<f64>) -> RunStatus {
     }
 }
 
+/// What one run gave: its `J` (`None`: diverged or not run), and whether it could not run
+/// because its identification failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// `J`, `None` if the run diverged or did not run.
+    pub j: Option<f64>,
+    /// The identification gave non-physical estimates (the run did not happen).
+    pub identification_failed: bool,
+}
+
+impl Outcome {
+    /// A run that gave `j`.
+    pub fn run(j: Option<f64>) -> Self {
+        Self { j, identification_failed: false }
+    }
+}
+
 /// `J` over the seeds of a cell, method and mode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellStats {
     /// The seed indices.
     pub seeds: Vec<u64>,
-    /// `J` per seed (`None`: diverged).
+    /// `J` per seed (`None`: diverged or not run).
     #[serde(rename = "J")]
     pub j: Vec<Option<f64>>,
     /// Status per seed.
@@ -646,16 +659,31 @@ pub struct CellStats {
     pub diverged: usize,
     /// Seeds that left the stability region without diverging.
     pub unstable: usize,
+    /// Seeds whose identification gave non-physical estimates.
+    pub identification_failed: usize,
 }
 
 impl CellStats {
     /// Statistics of per-seed values `j` with their no-compensation references `none`
     /// (`None` entries or a short `none`: no reference).
     pub fn from_runs(seeds: Vec<u64>, j: Vec<Option<f64>>, none: &[Option<f64>]) -> Self {
-        let status: Vec<RunStatus> = j
+        let outcomes: Vec<Outcome> = j.into_iter().map(Outcome::run).collect();
+        Self::from_outcomes(seeds, &outcomes, none)
+    }
+
+    /// As [`CellStats::from_runs`], with failed identifications marked.
+    pub fn from_outcomes(seeds: Vec<u64>, outcomes: &[Outcome], none: &[Option<f64>]) -> Self {
+        let j: Vec<Option<f64>> = outcomes.iter().map(|o| o.j).collect();
+        let status: Vec<RunStatus> = outcomes
             .iter()
             .enumerate()
-            .map(|(i, x)| classify(*x, none.get(i).copied().flatten()))
+            .map(|(i, o)| {
+                if o.identification_failed {
+                    RunStatus::IdentificationFailed
+                } else {
+                    classify(o.j, none.get(i).copied().flatten())
+                }
+            })
             .collect();
         let ok: Vec<f64> = j
             .iter()
@@ -663,9 +691,16 @@ impl CellStats {
             .filter(|(_, s)| **s == RunStatus::Stable)
             .filter_map(|(x, _)| *x)
             .collect();
-        let diverged = status.iter().filter(|s| **s == RunStatus::Diverged).count();
-        let unstable = status.iter().filter(|s| **s == RunStatus::Unstable).count();
-        Self { seeds, estimate: Estimate::of(&ok), j, status, diverged, unstable }
+        let count = |w: RunStatus| status.iter().filter(|s| **s == w).count();
+        Self {
+            seeds,
+            estimate: Estimate::of(&ok),
+            j,
+            diverged: count(RunStatus::Diverged),
+            unstable: count(RunStatus::Unstable),
+            identification_failed: count(RunStatus::IdentificationFailed),
+            status,
+        }
     }
 
     /// Mean over the stable seeds.
@@ -683,7 +718,12 @@ impl CellStats {
 
     /// Every seed stable.
     pub fn all_stable(&self) -> bool {
-        self.diverged == 0 && self.unstable == 0
+        self.lost() == 0
+    }
+
+    /// Seeds that are not stable (diverged, unstable or failed identification).
+    pub fn lost(&self) -> usize {
+        self.diverged + self.unstable + self.identification_failed
     }
 }
 
@@ -737,30 +777,54 @@ impl CellResult {
             Mode::Velocity => self.velocity.get(&m),
         }
     }
+
+    /// Whether the observer and friction feedback were stable on every seed (position mode).
+    pub fn both_stable(&self) -> bool {
+        [Method::Observer, Method::FrictionFeedback]
+            .iter()
+            .all(|m| self.methods.get(m).is_some_and(CellStats::all_stable))
+    }
 }
 
-/// How the ideal gain was chosen: on the selection seeds, by `J_pos + J_vel`.
+/// The choices made on the selection seeds, on the analysed metric (position mode).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GainSelection {
-    /// The gain sweep (baseline with each gain level) on the selection seeds, both modes.
+pub struct Selection {
+    /// The baseline, the `h` sweep and the gain sweep on the selection seeds, position mode.
     pub cells: Vec<CellResult>,
-    /// The chosen gain multiple: the smallest mean observer `J_pos + J_vel` among the levels
-    /// whose selection runs were all stable in both modes (the baseline's if none was).
+    /// The chosen gain multiple: the smallest mean observer `J` (which orders the levels as
+    /// the gap does) among the levels stable on every selection seed (the baseline's if none
+    /// was).
     pub best_gain: f64,
+    /// The chosen sample period: the smallest mean gap `J_obs − J_ffb` among the `h` levels
+    /// whose observer and friction-feedback runs were stable on every selection seed.
+    pub best_sample_period: f64,
 }
 
-impl GainSelection {
-    /// The choice rule of [`GainSelection::best_gain`] on `cells`.
+/// The old name of [`Selection`].
+#[deprecated(note = "renamed Selection: it chooses the sample period too")]
+pub type GainSelection = Selection;
+
+impl Selection {
+    /// The gain rule of [`Selection::best_gain`] on the gain sweep's `cells`.
     pub fn choose(cells: &[CellResult], fallback: f64) -> f64 {
         cells
             .iter()
             .filter_map(|r| {
                 let p = r.stats(Method::Observer, Mode::Position)?;
-                let v = r.stats(Method::Observer, Mode::Velocity)?;
-                (p.all_stable() && v.all_stable()).then_some((r.cell.gain, p.mean()? + v.mean()?))
+                p.all_stable().then_some((r.cell.gain, p.mean()?))
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map_or(fallback, |(k, _)| k)
+    }
+
+    /// The `h` rule of [`Selection::best_sample_period`] on the `h` sweep's `cells`.
+    pub fn choose_sample_period(cells: &[CellResult], fallback: f64) -> f64 {
+        cells
+            .iter()
+            .filter(|r| r.both_stable())
+            .filter_map(|r| Some((r.cell.sample_period, r.gap?.mean)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(fallback, |(h, _)| h)
     }
 }
 
@@ -772,16 +836,17 @@ pub struct StudyResults {
     pub design: StudyDesign,
     /// `σ̂0` of the baseline identification (seed 0).
     pub lab_sigma0: f64,
-    /// The lab's integral rate `κ_lab = k_lab σ̂0` (1/s); gain levels are multiples of it.
+    /// The lab's integral rate `κ_lab = k_lab σ̂0` (1/s) of the observers with given
+    /// parameters.
     pub lab_integral_rate: f64,
-    /// The gain choice on the selection seeds.
-    pub selection: GainSelection,
+    /// The choices on the selection seeds.
+    pub selection: Selection,
     /// One-factor-at-a-time cells (`factor` `None`: the baseline), report seeds; the gain
     /// sweep's cells (and the baseline) also in velocity mode.
     pub one_factor: Vec<(Option<Factor>, CellResult)>,
-    /// The ideal cell used by the factorial (its gain chosen on the selection seeds).
+    /// The ideal cell used by the factorial (its `h` and gain chosen on the selection seeds).
     pub ideal: Cell,
-    /// Factorial cells by mask (bit `i`: `Factor::ALL[i]` ideal); empty if not run.
+    /// Factorial cells by mask (bit `i`: `Factor::FACTORIAL[i]` ideal); empty if not run.
     pub factorial: Vec<(u32, CellResult)>,
     /// The actuator-gain × feedback-factor sweep, report seeds.
     pub factor2: factor2::Factor2Results,
@@ -800,22 +865,6 @@ pub(crate) fn run_jobs(
     };
     crate::runs::map_ordered(jobs, parallel, one)
 }
-
-fn run_identifications(
-    specs: &[ScenarioSpec],
-    parallel: bool,
-    tick: &(dyn Fn() + Sync),
-) -> Result<Vec<Option<DahlModel>>> {
-    let one = |s: &ScenarioSpec| {
-        let r = identify(s);
-        tick();
-        r
-    };
-    crate::runs::map_ordered(specs, parallel, one)
-}
-
-/// `(h, noise, plant)`: what the observer-independent runs and the identification depend on.
-type PlantKey = (u64, u64, PlantFriction);
 
 fn unique_plant_keys(cells: &[Cell]) -> Vec<(PlantKey, Cell)> {
     let mut out: Vec<(PlantKey, Cell)> = Vec::new();
@@ -836,10 +885,19 @@ fn identified_keys(cells: &[Cell]) -> Vec<(PlantKey, Cell)> {
 /// Which cells run in velocity mode as well.
 type VelocityFilter<'a> = &'a dyn Fn(&Cell) -> bool;
 
+/// One evaluation run: its scenario and, for an identified observer, the index of its
+/// identification.
+struct Job {
+    spec: ScenarioSpec,
+    identification: Option<usize>,
+}
+
 /// Runs `cells` on `seeds` (every method; position mode, and velocity mode for the cells
-/// `velocity` selects), sharing the observer-independent runs and the identification runs
-/// (position mode; the velocity runs use the same model). Jobs are in a fixed order and
-/// collected in that order.
+/// `velocity` selects), sharing the observer-independent runs, and the identification of
+/// the identified observers of one plant key, mode and seed (the identification run is the
+/// scenario without compensation, so it does not depend on the gain: each run is the
+/// registered procedure, `scenario::run`, exactly). Jobs are in a fixed order and collected
+/// in that order.
 fn run_cells(
     design: &StudyDesign,
     cells: &[Cell],
@@ -850,65 +908,87 @@ fn run_cells(
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<CellResult>> {
     let n = seeds.len();
-    let idk = identified_keys(cells);
+    let h = design.horizon;
+    let vel_cells: Vec<Cell> = cells.iter().filter(|c| velocity(c)).copied().collect();
+    let modes = [(Mode::Position, cells), (Mode::Velocity, vel_cells.as_slice())];
+    // Identifications: per mode, identified plant key and seed.
     let mut id_specs = Vec::new();
-    for (_, c) in &idk {
-        for &s in seeds {
-            id_specs.push(cell_spec(c, Method::Observer, s, design.horizon)?);
+    let mut id_index: Vec<(Mode, PlantKey)> = Vec::new();
+    for (mode, list) in modes {
+        for (k, c) in identified_keys(list) {
+            id_index.push((mode, k));
+            for &s in seeds {
+                id_specs.push(wiring::cell_spec_in(&c, Method::Observer, s, h, mode)?);
+            }
         }
     }
-    let idents = run_identifications(&id_specs, parallel, tick)?;
-    let vel_cells: Vec<Cell> = cells.iter().filter(|c| velocity(c)).copied().collect();
+    let idents: Vec<Option<Identification>> = crate::runs::map_ordered(&id_specs, parallel, |s| {
+        let r = crate::identify::identify(s);
+        tick();
+        r
+    })?;
     let plant_pos = unique_plant_keys(cells);
     let plant_vel = unique_plant_keys(&vel_cells);
     // Job layout: [observer pos per cell][observer vel per velocity cell]
     // [none, ffb pos per plant key][none, ffb vel per velocity plant key], each × seeds.
     let mut jobs = Vec::new();
-    for (mode, list) in [(Mode::Position, cells), (Mode::Velocity, vel_cells.as_slice())] {
+    for (mode, list) in modes {
         for c in list {
-            let ki = idk.iter().position(|(k, _)| *k == c.plant_key());
+            let ki = id_index.iter().position(|k| *k == (mode, c.plant_key()));
             for (si, &s) in seeds.iter().enumerate() {
-                let identified = ki.and_then(|i| idents.get(i * n + si).copied().flatten());
-                jobs.push(match observer_model(c, identified)? {
-                    Some(model) => {
-                        Some(observer_spec_in(c, s, design.horizon, model, lab_rate, mode)?)
-                    }
-                    // The identification run diverged: the observer has no model, the cell's
-                    // observer run counts as diverged.
-                    None => None,
-                });
+                let spec = wiring::run_spec(c, Method::Observer, s, h, mode, lab_rate)?;
+                let identification = match c.parameters {
+                    ParameterError::Identified => ki.map(|i| i * n + si),
+                    ParameterError::Relative { .. } => None,
+                };
+                jobs.push(Job { spec, identification });
             }
         }
     }
-    for (mode, list) in [(Mode::Position, &plant_pos), (Mode::Velocity, &plant_vel)] {
+    let plants = [(Mode::Position, &plant_pos), (Mode::Velocity, &plant_vel)];
+    for (mode, list) in plants {
         for (_, c) in list {
             for m in [Method::None, Method::FrictionFeedback] {
                 for &s in seeds {
-                    jobs.push(Some(cell_spec_in(c, m, s, design.horizon, mode)?));
+                    let spec = wiring::cell_spec_in(c, m, s, h, mode)?;
+                    jobs.push(Job { spec, identification: None });
                 }
             }
         }
     }
-    let j = run_jobs(&jobs, parallel, tick)?;
-    let slice = |start: usize| j.get(start..start + n).map(<[_]>::to_vec).unwrap_or_default();
-    let obs_pos = 0;
+    let outcomes = crate::runs::map_ordered(&jobs, parallel, |job| {
+        let out = match job.identification {
+            None => Outcome::run(crate::scenario::run(&job.spec)?.summary.j),
+            Some(i) => match idents.get(i).cloned().flatten() {
+                Some(id) if wiring::identification_failed(&id) => {
+                    Outcome { j: None, identification_failed: true }
+                }
+                id => Outcome::run(crate::scenario::run_identified(&job.spec, id)?.summary.j),
+            },
+        };
+        tick();
+        Ok(out)
+    })?;
+    let slice =
+        |start: usize| outcomes.get(start..start + n).map(<[_]>::to_vec).unwrap_or_default();
+    let js = |o: Vec<Outcome>| o.into_iter().map(|o| o.j).collect::<Vec<_>>();
     let obs_vel = cells.len() * n;
     let plant_pos_start = obs_vel + vel_cells.len() * n;
     let plant_vel_start = plant_pos_start + plant_pos.len() * 2 * n;
     let group = |c: &Cell, obs: usize, plant: &[(PlantKey, Cell)], start: usize| {
         let pi = plant.iter().position(|(k, _)| *k == c.plant_key()).unwrap_or(0);
-        let none = slice(start + pi * 2 * n);
+        let none = js(slice(start + pi * 2 * n));
         let ffb = slice(start + (pi * 2 + 1) * n);
         let mut m = BTreeMap::new();
-        m.insert(Method::Observer, CellStats::from_runs(seeds.to_vec(), slice(obs), &none));
-        m.insert(Method::FrictionFeedback, CellStats::from_runs(seeds.to_vec(), ffb, &none));
+        m.insert(Method::Observer, CellStats::from_outcomes(seeds.to_vec(), &slice(obs), &none));
+        m.insert(Method::FrictionFeedback, CellStats::from_outcomes(seeds.to_vec(), &ffb, &none));
         m.insert(Method::None, CellStats::from_runs(seeds.to_vec(), none, &[]));
         m
     };
     let mut out = Vec::with_capacity(cells.len());
     let mut vi = 0;
     for (ci, c) in cells.iter().enumerate() {
-        let pos = group(c, obs_pos + ci * n, &plant_pos, plant_pos_start);
+        let pos = group(c, ci * n, &plant_pos, plant_pos_start);
         let vel = if velocity(c) {
             let v = group(c, obs_vel + vi * n, &plant_vel, plant_vel_start);
             vi += 1;
@@ -923,48 +1003,36 @@ fn run_cells(
 
 fn count_cells(cells: &[Cell], seeds: usize, velocity: VelocityFilter<'_>) -> u64 {
     let vel: Vec<Cell> = cells.iter().filter(|c| velocity(c)).copied().collect();
-    let ident = identified_keys(cells).len();
+    let ident = identified_keys(cells).len() + identified_keys(&vel).len();
     let plant = unique_plant_keys(cells).len() + unique_plant_keys(&vel).len();
     ((ident + cells.len() + vel.len() + 2 * plant) * seeds) as u64
 }
 
-impl StudyDesign {
-    /// The gain sweep's cells: the baseline with every gain level (the baseline first).
-    pub fn gain_cells(&self) -> Vec<Cell> {
-        self.one_factor_cells()
-            .into_iter()
-            .filter(|(f, _)| matches!(f, None | Some(Factor::Gain)))
-            .map(|(_, c)| c)
-            .collect()
-    }
-
-    /// Whether a one-factor cell belongs to the gain sweep (run in velocity mode too).
-    fn in_gain_sweep(&self, c: &Cell) -> bool {
-        let b = self.baseline;
-        Cell { gain: b.gain, ..*c }.same(&b)
-    }
-}
-
-/// Number of runs of the whole study (for the progress bar).
+/// Number of runs of the whole study (for the progress bar and the cost note).
 pub fn run_count(design: &StudyDesign) -> u64 {
     let report = design.report_seeds.len();
     let gain_sweep = |c: &Cell| design.in_gain_sweep(c);
     let one: Vec<Cell> = design.one_factor_cells().into_iter().map(|(_, c)| c).collect();
+    // The ideal `h` is chosen while the study runs: count with one that is not the baseline's
+    // (an upper bound).
+    let b = design.baseline.sample_period;
+    let h = design.sample_periods.iter().copied().find(|h| *h != b).unwrap_or(b);
+    let ideal = Cell { sample_period: h, ..design.ideal };
     let fact: Vec<Cell> = if design.factorial {
-        design.factorial_cells(&design.ideal).into_iter().map(|(_, c)| c).collect()
+        design.factorial_cells(&ideal).into_iter().map(|(_, c)| c).collect()
     } else {
         Vec::new()
     };
-    1 + count_cells(&design.gain_cells(), design.selection_seeds.len(), &|_| true)
+    1 + count_cells(&design.selection_cells(), design.selection_seeds.len(), &|_| false)
         + count_cells(&one, report, &gain_sweep)
         + count_cells(&fact, report, &|_| false)
         + factor2::run_count(design)
 }
 
-/// Runs the study: the lab's integral rate from the baseline identification; the gain sweep
-/// on the selection seeds (both modes) and the choice of the ideal gain; then on the report
-/// seeds the one-factor sweeps, the factorial with the chosen gain and the feedback-factor
-/// sweep. `tick` is called after every run.
+/// Runs the study: the lab's integral rate from the baseline identification; the `h` and
+/// gain sweeps on the selection seeds and the choice of the ideal `h` and gain; then on the
+/// report seeds the one-factor sweeps, the factorial and the feedback-factor sweep. `tick`
+/// is called after every run.
 ///
 /// # Errors
 /// An invalid design, or a scenario error (not a divergence: diverged runs are results).
@@ -986,14 +1054,14 @@ pub fn run_study(
 }
 
 /// Where [`assemble`] gets the results of `cells` on `seeds` (`in_gain_sweep` marks the
-/// cells of the gain sweep).
+/// cells also run in velocity mode).
 pub(crate) type CellSource<'a> =
     dyn FnMut(&[Cell], &[u64], &dyn Fn(&Cell) -> bool) -> Result<Vec<CellResult>> + 'a;
 
 /// The study's steps on cell results from `cells(cells, seeds, in_gain_sweep)` — run here
-/// ([`run_study`]) or read from a merged sweep ([`cells::results_from_cells`]): the gain
-/// choice on the selection seeds (both modes), the one-factor cells and the factorial on
-/// the report seeds. The factor-2 part is left empty.
+/// ([`run_study`]) or read from a merged sweep ([`cells::results_from_cells`]): the choices
+/// on the selection seeds (position mode), the one-factor cells and the factorial on the
+/// report seeds. The factor-2 part is left empty.
 ///
 /// # Errors
 /// Those of `cells`.
@@ -1002,14 +1070,23 @@ pub(crate) fn assemble(
     lab_sigma0: f64,
     cells: &mut CellSource<'_>,
 ) -> Result<StudyResults> {
-    let sel = cells(&design.gain_cells(), &design.selection_seeds, &|_| true)?;
-    let best_gain = GainSelection::choose(&sel, design.baseline.gain);
+    let sel = cells(&design.selection_cells(), &design.selection_seeds, &|_| false)?;
+    let b = design.baseline;
+    let gains: Vec<CellResult> =
+        sel.iter().filter(|r| design.in_gain_sweep(&r.cell)).cloned().collect();
+    let hs: Vec<CellResult> = sel
+        .iter()
+        .filter(|r| Cell { sample_period: b.sample_period, ..r.cell }.same(&b))
+        .cloned()
+        .collect();
+    let best_gain = Selection::choose(&gains, b.gain);
+    let best_sample_period = Selection::choose_sample_period(&hs, design.ideal.sample_period);
     let tagged = design.one_factor_cells();
     let one: Vec<Cell> = tagged.iter().map(|(_, c)| *c).collect();
     let results = cells(&one, &design.report_seeds, &|c| design.in_gain_sweep(c))?;
     let one_factor: Vec<(Option<Factor>, CellResult)> =
         tagged.iter().map(|(f, _)| *f).zip(results).collect();
-    let ideal = Cell { gain: best_gain, ..design.ideal };
+    let ideal = Cell { gain: best_gain, sample_period: best_sample_period, ..design.ideal };
     let factorial = if design.factorial {
         let fc = design.factorial_cells(&ideal);
         let fcells: Vec<Cell> = fc.iter().map(|(_, c)| *c).collect();
@@ -1022,7 +1099,7 @@ pub(crate) fn assemble(
         design: design.clone(),
         lab_sigma0,
         lab_integral_rate: crate::registry::LAB_OBSERVER_GAIN * lab_sigma0,
-        selection: GainSelection { cells: sel, best_gain },
+        selection: Selection { cells: sel, best_gain, best_sample_period },
         one_factor,
         ideal,
         factorial,

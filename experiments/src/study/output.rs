@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::analysis::{Analysis, analyse, conclusions};
+use super::analysis::{Analysis, analyse, conclusions, describe_cell, p_text};
 use super::factor2::{self, Factor2Results};
 use super::stats::Estimate;
 use super::{
@@ -25,12 +25,15 @@ fn num(x: Option<f64>) -> String {
 
 fn cell_columns(c: &Cell) -> String {
     format!(
-        "{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{}",
         c.sample_period,
         c.noise,
+        c.encoder_counts,
+        super::wiring::counts_at(c),
         c.plant.name(),
         c.parameters.label().replace(' ', ""),
-        c.gain
+        c.gain,
+        if c.torques { "present" } else { "removed" }
     )
 }
 
@@ -39,20 +42,22 @@ fn status_name(s: RunStatus) -> &'static str {
         RunStatus::Stable => "stable",
         RunStatus::Unstable => "unstable",
         RunStatus::Diverged => "diverged",
+        RunStatus::IdentificationFailed => "identification-failed",
     }
 }
 
 fn stats_columns(st: &CellStats) -> String {
     let e = st.estimate;
     format!(
-        "{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{}",
         e.map_or(0, |e| e.n),
         num(e.map(|e| e.mean)),
         num(e.and_then(|e| e.se)),
         num(e.and_then(|e| e.lo)),
         num(e.and_then(|e| e.hi)),
         st.unstable,
-        st.diverged
+        st.diverged,
+        st.identification_failed
     )
 }
 
@@ -74,7 +79,7 @@ fn seed_columns(st: &CellStats, seeds: usize) -> String {
 pub fn cells_csv(results: &StudyResults) -> String {
     let seeds = results.design.report_seeds.len().max(results.design.selection_seeds.len());
     let mut s = String::from(
-        "section,factor,mask,seed_set,mode,sample_period,noise,plant,parameters,gain_multiple,method,n,mean,se,ci_lo,ci_hi,unstable,diverged,gap_mean,gap_se,gap_ci_lo,gap_ci_hi",
+        "section,factor,mask,seed_set,mode,sample_period,noise,encoder_counts_at_10ms,encoder_counts,plant,parameters,gain_multiple,torques,method,n,mean,se,ci_lo,ci_hi,unstable,diverged,identification_failed,gap_mean,gap_se,gap_ci_lo,gap_ci_hi",
     );
     for i in 0..seeds {
         let _ = write!(s, ",J_{i},status_{i}");
@@ -104,7 +109,8 @@ pub fn cells_csv(results: &StudyResults) -> String {
         }
     };
     for r in &results.selection.cells {
-        rows("gain-selection", "k", "", "selection", r);
+        let f = if results.design.in_gain_sweep(&r.cell) { "k" } else { "h" };
+        rows("selection", f, "", "selection", r);
     }
     for (f, r) in &results.one_factor {
         rows("one-factor", f.map_or("baseline", Factor::short), "", "report", r);
@@ -117,7 +123,9 @@ pub fn cells_csv(results: &StudyResults) -> String {
 
 /// `factor2.csv`.
 pub fn factor2_csv(r: &Factor2Results, seeds: usize) -> String {
-    let mut s = String::from("actuator_gain,factor,method,n,mean,se,ci_lo,ci_hi,unstable,diverged");
+    let mut s = String::from(
+        "actuator_gain,factor,method,n,mean,se,ci_lo,ci_hi,unstable,diverged,identification_failed",
+    );
     for i in 0..seeds {
         let _ = write!(s, ",J_{i},status_{i}");
     }
@@ -228,37 +236,47 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
         series,
     };
     let h = one_factor_points(results, Factor::SamplePeriod, |c| Some(c.sample_period * 1e3));
-    let rate = results.lab_integral_rate;
-    let k = one_factor_points(results, Factor::Gain, |c| Some((c.gain * rate).log10()));
+    let k = one_factor_points(results, Factor::Gain, |c| {
+        Some((c.gain * crate::registry::LAB_OBSERVER_GAIN).log10())
+    });
+    let n = one_factor_points(results, Factor::EncoderCounts, |c| {
+        Some(f64::from(c.encoder_counts).log2())
+    });
     let e = one_factor_points(results, Factor::ParameterError, |c| match c.parameters {
         ParameterError::Identified => None,
         ParameterError::Relative { error } => Some(100.0 * error),
     });
-    let mut e_series = method_series(&e, &[Method::Observer], Mode::Position);
-    if let Some(first) = e_series.first_mut() {
+    // Every study figure draws the methods in the order none, friction feedback, observer,
+    // so each method has the same colour in every figure (the palette follows series order).
+    let mut e_series = Vec::new();
+    let base = results.one_factor.iter().find(|(f, _)| f.is_none()).map(|(_, r)| r);
+    let xs: Vec<f64> = e.iter().map(|(x, _)| *x).collect();
+    let constant = |m: Method, label: &str, out: &mut Vec<Series>| {
+        let est = base.and_then(|b| b.methods.get(&m)).and_then(|s| s.estimate);
+        let y = est.map_or(f64::NAN, |e| e.mean);
+        out.push(Series::line(label, xs.clone(), vec![y; xs.len()], LineStyle::Dashed));
+        let lo = est.and_then(|e| e.lo).unwrap_or(f64::NAN);
+        let hi = est.and_then(|e| e.hi).unwrap_or(f64::NAN);
+        out.push(Series::error_bars(&xs, &vec![lo; xs.len()], &vec![hi; xs.len()]));
+    };
+    constant(Method::None, "no compensation (lab baseline)", &mut e_series);
+    constant(Method::FrictionFeedback, "friction feedback (lab baseline)", &mut e_series);
+    let mut true_series = method_series(&e, &[Method::Observer], Mode::Position);
+    if let Some(first) = true_series.first_mut() {
         "Dahl observer, true × (1 + e)".clone_into(&mut first.label);
     }
-    if let Some((_, base)) = results.one_factor.iter().find(|(f, _)| f.is_none()) {
-        let xs: Vec<f64> = e.iter().map(|(x, _)| *x).collect();
-        for (m, label) in [
-            (Method::Observer, "Dahl observer, identified"),
-            (Method::FrictionFeedback, "friction feedback"),
-        ] {
-            let est = base.methods.get(&m).and_then(|s| s.estimate);
-            let y = est.map_or(f64::NAN, |e| e.mean);
-            e_series.push(Series::line(label, xs.clone(), vec![y; xs.len()], LineStyle::Dashed));
-            let lo = est.and_then(|e| e.lo).unwrap_or(f64::NAN);
-            let hi = est.and_then(|e| e.hi).unwrap_or(f64::NAN);
-            e_series.push(Series::error_bars(&xs, &vec![lo; xs.len()], &vec![hi; xs.len()]));
-        }
-    }
+    e_series.extend(true_series);
+    constant(Method::Observer, "Dahl observer, identified (lab baseline)", &mut e_series);
     let f2 = &results.factor2;
     let f2_panels = factor2::FACTORS
         .iter()
         .map(|&f| {
             let mut off = Vec::new();
-            let mut series: Vec<Series> = factor2::METHODS
+            // none, ffb, observer first: the colours of the other study figures.
+            let order = ["lab-none", "lab-ffb", "lab-dahl-observer", "lab-static", "lab-pi"];
+            let mut series: Vec<Series> = order
                 .iter()
+                .filter(|m| factor2::METHODS.contains(m))
                 .flat_map(|m| {
                     let stats: Vec<Option<&CellStats>> =
                         f2.gains.iter().map(|&g| f2.cell(g, f, m).map(|c| &c.stats)).collect();
@@ -293,7 +311,7 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
             Figure {
                 title: "study-observer: J against the sample period".into(),
                 panels: vec![panel(
-                    "lab baseline, h swept",
+                    "lab baseline, h swept (velocity quantum held: N·h = const)",
                     "sample period h (ms)",
                     method_series(&h, &all, Mode::Position),
                 )],
@@ -307,16 +325,28 @@ pub fn figures(results: &StudyResults) -> Vec<(&'static str, Figure)> {
                 panels: vec![
                     panel(
                         "position mode, lab baseline, gain swept",
-                        "log10 of the integral rate σ0 k (1/s)",
+                        "log10 of the observer gain k (identified model)",
                         method_series(&k, &all, Mode::Position),
                     ),
                     panel(
                         "velocity mode, lab baseline, gain swept",
-                        "log10 of the integral rate σ0 k (1/s)",
+                        "log10 of the observer gain k (identified model)",
                         method_series(&k, &all, Mode::Velocity),
                     ),
                 ],
                 columns: 2,
+            },
+        ),
+        (
+            "j-vs-encoder-counts",
+            Figure {
+                title: "study-observer: J against the encoder resolution".into(),
+                panels: vec![panel(
+                    "lab baseline, h = 10 ms, counts swept",
+                    "log2 of the encoder counts per revolution",
+                    method_series(&n, &all, Mode::Position),
+                )],
+                columns: 1,
             },
         ),
         (
@@ -346,27 +376,40 @@ fn fmt_stats(r: &CellResult, m: Method) -> String {
     r.methods.get(&m).map_or_else(
         || "-".to_owned(),
         |s| {
-            let lost = match (s.unstable, s.diverged) {
-                (0, 0) => String::new(),
-                (u, 0) => format!(" ({u} unstable)"),
-                (0, d) => format!(" ({d} diverged)"),
-                (u, d) => format!(" ({u} unstable, {d} diverged)"),
-            };
+            let mut lost = Vec::new();
+            if s.unstable > 0 {
+                lost.push(format!("{} unstable", s.unstable));
+            }
+            if s.diverged > 0 {
+                lost.push(format!("{} diverged", s.diverged));
+            }
+            if s.identification_failed > 0 {
+                lost.push(format!("{} identification failed", s.identification_failed));
+            }
+            let lost =
+                if lost.is_empty() { String::new() } else { format!(" ({})", lost.join(", ")) };
             s.estimate
                 .map_or_else(|| format!("none stable{lost}"), |e| format!("{}{lost}", e.mean_se(3)))
         },
     )
 }
 
-fn describe_cell(c: &Cell) -> String {
-    format!(
-        "h = {} ms, noise × {}, {} plant, {} parameters, gain × {:.3}",
-        c.sample_period * 1e3,
-        c.noise,
-        c.plant.name(),
-        c.parameters.label(),
-        c.gain
-    )
+/// The caveat on the cells without velocity noise, from their numbers: the seed also sets
+/// the encoders' count phase, so those cells still differ between seeds.
+pub fn noise_free_caveat(analysis: &Analysis) -> Option<String> {
+    let e = analysis.noise_free_none?;
+    let sd = e.sd?;
+    Some(if sd > 0.0 {
+        format!(
+            "Without velocity noise (noise × 0) the seeds still differ — the seed also sets the encoders' count phase — so those cells have intervals like any other: no compensation gives J = {} there (standard deviation between seeds {sd:.3}).\n",
+            e.mean_se(3)
+        )
+    } else {
+        format!(
+            "Without velocity noise (noise × 0) every seed ran the same (no compensation: J = {:.3} on each of {} seeds), so those intervals have zero width and say nothing about the lab's rounding-level sensitivity.\n",
+            e.mean, e.n
+        )
+    })
 }
 
 /// The study's Markdown section (figure links relative to `link_prefix`).
@@ -384,73 +427,111 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     );
     let _ = writeln!(
         md,
-        "Designed experiment on the virtual lab (`experiments::study`): one factor at a time around the lab baseline ({}), then the 2⁵ factorial of every factor at its baseline and its ideal level ({}); {} s runs, position mode (the gain sweep also in velocity mode). Gap = J(Dahl observer) − J(friction feedback), paired by seed. The gain is the observer's integral rate σ̂0 k as a multiple of the lab's, κ_lab = {:.2} 1/s (lab k = {} × identified σ̂0 = {:.3}); each run uses k = κ/σ̂0 with its own model.\n",
+        "Designed experiment on the calibrated virtual lab (`experiments::study`): every cell is a registered `lab-*` scenario with only the cell's factors changed (the baseline cell is `lab-none-pos`, `lab-ffb-pos` and `lab-dahl-observer-pos` themselves, per noise seed). One factor at a time around the lab baseline ({}), then the 2⁶⁻¹ half fraction (I = ABCDEF, resolution VI) of the six factors h, sensors, plant, parameters, gain and torques at their baseline and ideal levels ({}); {} s runs, position mode (the gain sweep also in velocity mode); {} runs in all. Gap = J(Dahl observer) − J(friction feedback), paired by seed. The sample period is varied with the velocity quantum 2π/(N h) held (N·h fixed, plant sub-step 1 ms). An identified observer uses k = gain × {} (the lab's k); one with given parameters k = gain × κ_lab/σ̂0, κ_lab = {:.2} 1/s (lab k × the baseline identification's σ̂0 = {:.3}).\n",
         describe_cell(&d.baseline),
         describe_cell(&results.ideal),
         d.horizon,
-        results.lab_integral_rate,
+        super::run_count(d),
         crate::registry::LAB_OBSERVER_GAIN,
+        results.lab_integral_rate,
         results.lab_sigma0
     );
     let _ = writeln!(
         md,
-        "Seeds: the ideal gain is chosen on the selection seeds {} ({} seeds; smallest observer J_pos + J_vel among levels stable in every run); every number below is on the report seeds {} ({} seeds): mean ± standard error, or mean ± half-width of the 95 % t-interval where marked \"95 %\"; \"significant\" means the 95 % interval excludes 0. A run is unstable when it diverged or its J exceeds {} × no compensation's J (same cell, seed and mode); unstable runs are left out of every mean, ranking and sentence (largest stable ratio seen: {}, smallest unstable: {}).\n",
+        "Seeds: the ideal gain and h are chosen on the selection seeds {} ({} seeds) on the analysed metric (position mode: smallest observer J, smallest gap); every number below is on the report seeds {} ({} seeds): mean ± standard error, or mean ± half-width of the 95 % t-interval where marked \"95 %\". A single estimate is \"significant\" when its 95 % interval excludes 0; the factorial's 21 tests are Holm-adjusted (family-wise α = {}). A run is unstable when its J exceeds {} × no compensation's J (same cell, seed and mode); diverged when the divergence rule stopped it; identification failed when the identification gave non-physical estimates (no observer to run). All three are counted apart and left out of every mean, ranking and sentence (largest stable ratio seen: {}, smallest unstable: {}).\n",
         seeds(&d.selection_seeds),
         d.selection_seeds.len(),
         seeds(&d.report_seeds),
         d.report_seeds.len(),
+        super::analysis::ALPHA,
         super::UNSTABLE_RATIO,
         analysis.ratio_gap.0.map_or("-".to_owned(), |x| format!("{x:.2}")),
         analysis.ratio_gap.1.map_or("-".to_owned(), |x| format!("{x:.1}")),
     );
-    if d.noise_levels.contains(&0.0) {
-        let _ = writeln!(
-            md,
-            "The seed drives only the velocity noise: in cells with noise × 0 every seed runs the same, so their intervals have zero width and say nothing about the lab's rounding-level sensitivity (a few percent of J: the lab section states each method's spread between seeds); read differences there against that, not against the interval.\n"
-        );
+    if let Some(c) = noise_free_caveat(analysis) {
+        let _ = writeln!(md, "{c}");
     }
     let _ =
         writeln!(md, "### Conclusions (generated from the numbers)\n\n{}\n", conclusions(analysis));
     let _ = writeln!(
         md,
-        "### Effect of each factor on the gap (2⁵ factorial, report seeds)\n\nMain effect = mean over the 16 pairs of G(ideal) − G(baseline), per seed, then over seeds; negative moves the gap in the observer's favour.\n\n| factor | main effect (J), 95 % | significant | alone (J), 95 % | pairs |\n| --- | --- | --- | --- | --- |"
+        "### Effect of each factor on the gap (2⁶⁻¹ factorial, report seeds)\n\nMain effect = mean gap over the 16 cells with the factor ideal − mean over the 16 with it at the lab's level, per seed, then over seeds; negative moves the gap in the observer's favour. p: two-sided t-test over seeds; Holm: adjusted over the 21 tests.\n\n| factor | main effect (J), 95 % | p | Holm p | significant (Holm) |\n| --- | --- | --- | --- | --- |"
     );
     let txt = |e: Option<Estimate>| e.map_or("-".to_owned(), |e| e.text(3, true));
+    let pt = |p: Option<f64>| p.map_or("-".to_owned(), p_text);
     for e in &analysis.effects {
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} |",
             e.factor.name(),
             txt(e.main_effect),
-            if e.main_effect.is_some_and(|m| m.significant()) { "yes" } else { "no" },
-            txt(e.alone),
-            e.pairs
+            pt(e.p),
+            pt(e.p_holm),
+            if e.significant() { "yes" } else { "no" }
         );
     }
     if !analysis.interactions.is_empty() {
-        let _ =
-            writeln!(md, "\n| interaction | effect (J), 95 % | significant |\n| --- | --- | --- |");
+        let _ = writeln!(
+            md,
+            "\n| interaction | effect (J), 95 % | p | Holm p | significant (Holm) |\n| --- | --- | --- | --- | --- |"
+        );
         for i in &analysis.interactions {
             let _ = writeln!(
                 md,
-                "| {} × {} | {} | {} |",
+                "| {} × {} | {} | {} | {} | {} |",
                 i.a.short(),
                 i.b.short(),
                 i.effect.text(3, true),
-                if i.effect.significant() { "yes" } else { "no" }
+                pt(i.p),
+                pt(i.p_holm),
+                if i.significant() { "yes" } else { "no" }
+            );
+        }
+    }
+    if !analysis.within.is_empty() {
+        let _ = writeln!(
+            md,
+            "\nMain effects with an interaction at least {} × their size, read within the interacting factor:\n\n| factor | within | effect at its lab level, 95 % | effect with it ideal, 95 % |\n| --- | --- | --- | --- |",
+            super::analysis::COMPARABLE
+        );
+        for w in &analysis.within {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} |",
+                w.factor.short(),
+                w.other.short(),
+                txt(w.at_lab),
+                txt(w.at_ideal)
             );
         }
     }
     let _ = writeln!(
         md,
-        "\n### Gain choice\n\n| gain × | selection J_pos + J_vel (all stable?) | report J_pos | report J_vel | unstable pos / vel |\n| --- | --- | --- | --- | --- |"
+        "\n### Choices on the selection seeds\n\n| h (ms) | selection mean gap (all stable?) |\n| --- | --- |"
+    );
+    for (h, g, ok) in &analysis.gain.sample_period_selection {
+        let _ = writeln!(
+            md,
+            "| {}{} | {} ({}) |",
+            h * 1e3,
+            if *h == analysis.gain.best_sample_period { " (chosen)" } else { "" },
+            g.map_or("-".to_owned(), |g| format!("{g:+.3}")),
+            if *ok { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n| gain × | selection J_pos (all stable?) | report J_pos | report J_vel | lost pos / vel |\n| --- | --- | --- | --- | --- |"
     );
     let fmt = |e: Option<Estimate>| e.map_or("-".to_owned(), |e| e.mean_se(3));
     for l in &analysis.gain.report {
         let sel = analysis.gain.selection.iter().find(|s| s.0 == l.gain);
-        let sel = sel.map_or("-".to_owned(), |(_, p, v, ok)| match (p, v) {
-            (Some(p), Some(v)) => format!("{:.3} ({})", p + v, if *ok { "yes" } else { "no" }),
-            _ => format!("- ({})", if *ok { "yes" } else { "no" }),
+        let sel = sel.map_or("-".to_owned(), |(_, p, ok)| {
+            format!(
+                "{} ({})",
+                p.map_or("-".to_owned(), |p| format!("{p:.3}")),
+                if *ok { "yes" } else { "no" }
+            )
         });
         let _ = writeln!(
             md,
@@ -468,21 +549,43 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     }
     let _ = writeln!(
         md,
-        "\n### One factor at a time (J mean ± standard error over the stable report seeds)\n\n| factor | cell | none | friction feedback | Dahl observer | gap, 95 % |\n| --- | --- | --- | --- | --- | --- |"
+        "\n### One factor at a time (J mean ± standard error over the stable report seeds)\n\n| factor | cell | none | friction feedback | Dahl observer | gap, 95 % | change from baseline, 95 % |\n| --- | --- | --- | --- | --- | --- | --- |"
     );
     for (f, r) in &results.one_factor {
+        let change = f.and_then(|f| {
+            let label = super::analysis::level_label(f, &r.cell);
+            analysis.one_factor_gaps.iter().find(|l| l.factor == f && l.level == label)
+        });
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             f.map_or("baseline", Factor::short),
             describe_cell(&r.cell),
             fmt_stats(r, Method::None),
             fmt_stats(r, Method::FrictionFeedback),
             fmt_stats(r, Method::Observer),
-            txt(r.gap)
+            txt(r.gap),
+            change.map_or("-".to_owned(), |l| txt(l.change))
         );
     }
-    for (stem, _) in figures(results).iter().take(3) {
+    if !analysis.wins.is_empty() {
+        let _ = writeln!(
+            md,
+            "\n### Cells where the observer's mean J is below friction feedback's\n\n| cell | section | gap, 95 % | Dahl observer | friction feedback |\n| --- | --- | --- | --- | --- |"
+        );
+        for w in &analysis.wins {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} |",
+                w.label,
+                w.section,
+                w.gap.text(3, true),
+                fmt(w.observer),
+                fmt(w.ffb)
+            );
+        }
+    }
+    for (stem, _) in figures(results).iter().take(4) {
         let _ = writeln!(md, "\n![{stem}]({link_prefix}{stem}.png)");
     }
     let _ = writeln!(
@@ -492,7 +595,7 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     );
     let _ = writeln!(
         md,
-        "J mean ± standard error over the stable report seeds; \"fell d/n\": runs stopped by the divergence rule.\n\n| actuator gain | factor | {} |\n| --- | --- |{}",
+        "J mean ± standard error over the stable report seeds; where a run was lost, n is the number of seeds the mean is over and \"fell d/n\" counts the runs stopped by the divergence rule.\n\n| actuator gain | factor | {} |\n| --- | --- |{}",
         factor2::METHODS.join(" | "),
         " --- |".repeat(factor2::METHODS.len())
     );
@@ -503,11 +606,12 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
                 .map(|m| {
                     results.factor2.cell(g, f, m).map_or("-".to_owned(), |c| {
                         let mean = c.stats.estimate.map_or("-".to_owned(), |e| e.mean_se(3));
-                        if c.stats.diverged + c.stats.unstable == 0 {
+                        if c.stats.lost() == 0 {
                             mean
                         } else {
                             format!(
-                                "{mean} (fell {}, unstable {})",
+                                "{mean} (n = {}; fell {}, unstable {})",
+                                c.stats.estimate.map_or(0, |e| e.n),
                                 factor2::fallen(&c.stats),
                                 c.stats.unstable
                             )

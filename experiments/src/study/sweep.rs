@@ -1,4 +1,4 @@
-//! The study as a sweep (issue 17): the sweep file of the study's whole grid, generated from
+//! The study as a sweep (issue 17): the sweep file of the study's sweepable grid, generated from
 //! its design in code ([`observer_sweep_toml`], written to
 //! `experiments/sweeps/observer-study.toml` by `cargo xtask write-observer-sweep`), and the
 //! mapping from the study's runs to that sweep's cells ([`Job`]), with which the study's
@@ -6,13 +6,18 @@
 //!
 //! # The grid
 //!
-//! A sweep is a full factorial, so the file is the grid the study's designs are drawn from:
-//! `h` × `noise` × `plant` × `method` × `mode` × seeds, where
+//! A sweep is a full factorial of independent scenario fields, so the file holds the study's
+//! *sweepable* design ([`StudyDesign::sweepable`]): `h` × `noise` × `plant` × `method` ×
+//! `mode` × seeds at the lab's sample period, encoder resolution and torques. The study's
+//! `h` factor moves the sample period and the encoder counts together, and its torques
+//! factor three fields of two tables; as independent factors their product with the rest
+//! would be hundreds of times the runs the study needs and over a sweep's size limit, so
+//! those factors run in code only ([`super::run_study`]).
 //!
-//! - `h` sets `sample_period` (the lab's DARE design is redone at each `h`);
-//! - `noise` sets `sensors.noise_std` = [`crate::lab::NOISE_STD`] × level (the encoders'
-//!   quantisation and the bent pendulum stay);
-//! - `plant` sets `friction`: the lab's (the template's), or the Dahl model closest to it
+//! - `h` sets `sample_period` (one level: the lab's);
+//! - `noise` sets `sensors.noise_std` = the member's × level (the encoders' quantisation
+//!   and the bent pendulum stay);
+//! - `plant` sets `friction`: the member's (the template's), or its Dahl equivalent
 //!   ([`super::dahl_equivalent`]);
 //! - `method` sets `compensator`: `none`, `ffb`, then the Dahl observer for every parameter
 //!   level × every gain level;
@@ -20,20 +25,12 @@
 //! - the seeds are [`crate::lab::SEED`] plus the design's seed indices (0, the baseline
 //!   identification's, and the selection and report seeds).
 //!
-//! Every level is taken from the scenario the study itself builds for it
-//! ([`Job::spec`]), so the file follows the lab's calibration and the registry: regenerate it
-//! when they change.
-//!
-//! # What a sweep cannot express
-//!
-//! The study identifies once per `(h, noise, plant, seed)` and gives the observer
-//! `k = gain · κ_lab / σ̂0` with that run's own `σ̂0`. A level cannot depend on another run's
-//! result, so an identified cell of the sweep runs its own identification (the scenario's
-//! two-run procedure) and uses `k = gain · k_lab`, i.e. the baseline's `σ̂0`: at the baseline
-//! `(h, noise, plant)` this is the study's `k`, elsewhere the rate differs by
-//! `σ̂0 / σ̂0_baseline` (the identified `σ̂0` is an output, so it can be checked). Cells with
-//! given parameters are the study's runs exactly (`k = gain · κ_lab / σ0`, `κ_lab` from the
-//! baseline identification run in code when the file is generated).
+//! Every cell's scenario is the run the study itself makes ([`Job::spec`] is
+//! [`super::wiring::run_spec`]): an identified observer is the registered two-run
+//! procedure with `k = gain · k_lab` in its own mode, the study's run exactly (the study
+//! shares one identification between such cells; identifications are deterministic, so the
+//! numbers are the same), and observers with given parameters use `k = gain · κ_lab / σ0`,
+//! `κ_lab` from the baseline identification run in code when the file is generated.
 
 use std::fmt::Write as _;
 
@@ -41,7 +38,7 @@ use toml::Value;
 
 use super::{Cell, Method, Mode, ParameterError, StudyDesign};
 use crate::error::{ExperimentError, Result};
-use crate::spec::{CompensatorSpec, DahlSource, ScenarioSpec};
+use crate::spec::ScenarioSpec;
 
 /// The sweep's name.
 pub const NAME: &str = "observer-study";
@@ -113,38 +110,13 @@ impl Job {
         ]
     }
 
-    /// The scenario of this cell of the sweep, built by the study's functions: the study's
-    /// own run, except that an identified observer has `k = gain · k_lab` (module docs).
+    /// The scenario of this cell of the sweep: the study's own run (module docs).
     /// `lab_rate` is `κ_lab`.
     ///
     /// # Errors
     /// As [`super::cell_spec`].
     pub fn spec(&self, horizon: f64, lab_rate: f64) -> Result<ScenarioSpec> {
-        let c = &self.cell;
-        match (self.method, c.parameters) {
-            (Method::Observer, ParameterError::Relative { .. }) => {
-                let model = super::observer_model(c, None)?.ok_or(missing_model())?;
-                super::observer_spec_in(c, self.seed, horizon, model, lab_rate, self.mode)
-            }
-            (Method::Observer, ParameterError::Identified) => {
-                let mut spec =
-                    super::cell_spec_in(c, Method::Observer, self.seed, horizon, self.mode)?;
-                spec.compensator = CompensatorSpec::DahlObserver {
-                    parameters: DahlSource::Identified,
-                    k: c.gain * crate::registry::LAB_OBSERVER_GAIN,
-                };
-                Ok(spec)
-            }
-            (m, _) => super::cell_spec_in(c, m, self.seed, horizon, self.mode),
-        }
-    }
-}
-
-fn missing_model() -> ExperimentError {
-    ExperimentError::InvalidParameter {
-        name: "study.parameter_errors",
-        value: f64::NAN,
-        reason: "a relative parameter level has no model",
+        super::wiring::run_spec(&self.cell, self.method, self.seed, horizon, self.mode, lab_rate)
     }
 }
 
@@ -177,8 +149,11 @@ pub fn method_levels(design: &StudyDesign) -> Vec<(Method, ParameterError, f64)>
 }
 
 /// Every cell of the sweep of `design` as a [`Job`], in the sweep's cell order (factors
-/// `h`, `noise`, `plant`, `method`, `mode`, the first slowest, the seed innermost).
+/// `h`, `noise`, `plant`, `method`, `mode`, the first slowest, the seed innermost): the grid
+/// of `design`'s sweepable part ([`StudyDesign::sweepable`]).
 pub fn jobs(design: &StudyDesign) -> Vec<Job> {
+    let design = &design.sweepable();
+    let b = design.baseline;
     let seeds = seed_indices(design);
     let methods = method_levels(design);
     let mut out = Vec::new();
@@ -188,7 +163,7 @@ pub fn jobs(design: &StudyDesign) -> Vec<Job> {
                 for &(method, parameters, gain) in &methods {
                     for mode in [Mode::Position, Mode::Velocity] {
                         for &seed in &seeds {
-                            let cell = Cell { sample_period, noise, plant, parameters, gain };
+                            let cell = Cell { sample_period, noise, plant, parameters, gain, ..b };
                             out.push(Job { cell, method, mode, seed });
                         }
                     }
@@ -213,6 +188,7 @@ fn to_value<T: serde::Serialize>(what: &'static str, x: &T) -> Result<Value> {
 
 /// The factors, each level read off the scenario the study builds for it ([`Job::spec`]).
 fn factors(design: &StudyDesign, lab_rate: f64) -> Result<Vec<FactorText>> {
+    let design = &design.sweepable();
     let b = design.baseline;
     let job = |cell: Cell, method: Method, mode: Mode| Job { cell, method, mode, seed: 0 };
     let spec = |j: Job| j.spec(design.horizon, lab_rate);
@@ -281,12 +257,13 @@ fn quoted(items: &[String]) -> String {
     q.join(", ")
 }
 
-/// The sweep file of `design`'s whole grid (module docs), with `κ_lab` = `lab_rate`
+/// The sweep file of `design`'s sweepable grid (module docs), with `κ_lab` = `lab_rate`
 /// ([`lab_rate`]): the text `cargo xtask write-observer-sweep` writes.
 ///
 /// # Errors
 /// As [`Job::spec`], or a level that cannot be written as TOML.
 pub fn observer_sweep_toml_with(design: &StudyDesign, lab_rate: f64) -> Result<String> {
+    let design = &design.sweepable();
     let factors = factors(design, lab_rate)?;
     let seeds = seed_indices(design);
     let cells: usize = factors.iter().map(|f| f.levels.len()).product::<usize>() * seeds.len();
@@ -297,17 +274,16 @@ pub fn observer_sweep_toml_with(design: &StudyDesign, lab_rate: f64) -> Result<S
          # (experiments::study::sweep::observer_sweep_toml, StudyDesign::full()); do not edit:\n\
          # regenerate it when the lab's calibration or the registry change (a test compares).\n\
          #\n\
-         # `study-observer` (experiments/src/study/mod.rs) as a sweep: its whole grid, h x noise\n\
-         # x plant x method (none, ffb, observer parameters x gain) x mode x seeds = {cells}\n\
-         # cells. Every level is the study's own scenario field; identified observers use\n\
-         # k = gain x k_lab (the baseline's sigma0_hat) where the study uses each cell's own\n\
-         # identification (module docs of experiments::study::sweep). kappa_lab = {lab_rate} 1/s.\n\
+         # `study-observer` (experiments/src/study/mod.rs) as a sweep: its sweepable grid at the\n\
+         # lab's h, encoder counts and torques, h x noise x plant x method (none, ffb, observer\n\
+         # parameters x gain) x mode x seeds = {cells} cells. Every cell is the study's own run\n\
+         # (module docs of experiments::study::sweep). kappa_lab = {lab_rate} 1/s.\n\
          # `furuta study --cells DIR` analyses a merged run of it."
     );
     let _ = writeln!(t, "\n[sweep]\nname = \"{NAME}\"");
     let _ = writeln!(
         t,
-        "description = \"study-observer's whole grid: h x noise x plant x method x mode x seeds, {} s\"",
+        "description = \"study-observer's sweepable grid: h x noise x plant x method x mode x seeds, {} s\"",
         design.horizon
     );
     let _ = writeln!(t, "seeds = {}", seeds_text(&seeds));
