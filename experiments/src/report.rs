@@ -10,6 +10,7 @@
 //! Compare summaries with [`ScenarioSummary::deterministic`], which zeroes them; `report.md`
 //! contains no wall times.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -17,6 +18,7 @@ use crate::error::{ExperimentError, Result};
 use crate::output::{TimeSeries, ensure_dir, write_atomic};
 use crate::plot::{Figure, LineStyle, Panel, Series};
 use crate::result::{ScenarioResult, ScenarioSummary, Status, Summary};
+use crate::spec::CompensatorSpec;
 
 /// The workspace root: the parent of this crate's manifest folder.
 pub fn workspace_root() -> PathBuf {
@@ -73,6 +75,46 @@ fn friction_panel(ts: &TimeSeries, title: &str, columns: &[(&str, &str, LineStyl
                 style: *style,
             })
             .collect(),
+    }
+}
+
+/// ` — diverged at t s (run stopped)` for a run the divergence rule stopped, else empty: a
+/// figure of a diverged run says so instead of ending without a word.
+fn diverged_note(r: &ScenarioResult) -> String {
+    match (r.summary.status, r.summary.diverged_at) {
+        (Status::Ok, _) => String::new(),
+        (_, Some(t)) => format!(" — diverged at {t:.2} s (run stopped)"),
+        _ => " — diverged (run stopped)".to_owned(),
+    }
+}
+
+/// The §4.1 estimate against the true friction on one axis in one unit: the estimate is
+/// computed from the commanded torque, so it is in commanded-torque units; the plant's
+/// friction acts on the delivered torque (the actuator gain times the command), so it is
+/// drawn divided by the scenario's actuator gain.
+fn commanded_units_panel(r: &ScenarioResult) -> Panel {
+    let gain = crate::registry::find(&r.summary.id).map_or(1.0, |s| s.actuator.gain);
+    let ts = &r.trace;
+    let t = col(ts, "t");
+    let truth: Vec<f64> = col(ts, "friction").iter().map(|f| f / gain).collect();
+    Panel {
+        title: format!("{}{}", r.summary.id, diverged_note(r)),
+        x_label: "t (s)".into(),
+        y_label: "N·m of commanded torque".into(),
+        series: vec![
+            Series {
+                label: "estimated (§4.1, from the command)".into(),
+                x: t.clone(),
+                y: col(ts, "friction_estimate"),
+                style: LineStyle::Solid,
+            },
+            Series {
+                label: format!("true friction / actuator gain {gain:.3}"),
+                x: t,
+                y: truth,
+                style: LineStyle::Dashed,
+            },
+        ],
     }
 }
 
@@ -204,8 +246,11 @@ fn thesis_figure(f: &ThesisFigure, results: &[ScenarioResult]) -> Option<Figure>
     let vel = find(results, &format!("{}-vel", f.stem))?;
     let panels = match f.kind {
         FigureKind::Responses => vec![
-            response_panel(pos, &format!("{}: φ_ref = 0", pos.summary.id)),
-            response_panel(vel, &format!("{}: φ̇_ref = sin(−πt/10)", vel.summary.id)),
+            response_panel(pos, &format!("{}: φ_ref = 0{}", pos.summary.id, diverged_note(pos))),
+            response_panel(
+                vel,
+                &format!("{}: φ̇_ref = sin(−πt/10){}", vel.summary.id, diverged_note(vel)),
+            ),
         ],
         FigureKind::PlantFriction => vec![
             friction_panel(
@@ -219,24 +264,9 @@ fn thesis_figure(f: &ThesisFigure, results: &[ScenarioResult]) -> Option<Figure>
                 &[("friction", "plant friction", LineStyle::Solid)],
             ),
         ],
-        FigureKind::EstimatedFriction => vec![
-            friction_panel(
-                &pos.trace,
-                &pos.summary.id,
-                &[
-                    ("friction_estimate", "estimated", LineStyle::Solid),
-                    ("friction", "true", LineStyle::Dashed),
-                ],
-            ),
-            friction_panel(
-                &vel.trace,
-                &vel.summary.id,
-                &[
-                    ("friction_estimate", "estimated", LineStyle::Solid),
-                    ("friction", "true", LineStyle::Dashed),
-                ],
-            ),
-        ],
+        FigureKind::EstimatedFriction => {
+            vec![commanded_units_panel(pos), commanded_units_panel(vel)]
+        }
         FigureKind::ObserverVersusEstimate => {
             // A third run: compensation off, the observer (identified parameters) alongside.
             let spec = crate::registry::find(&pos.summary.id).ok()?;
@@ -575,13 +605,89 @@ pub fn lab_seeds_markdown(
     md
 }
 
+/// The held-out predictions beside the fitted `J` (issue 25): every `J` of the table of means
+/// was in the calibration's cost, so its agreement with the thesis is a fit; the held-out
+/// column is the `J` of a member calibrated without that one number, a prediction.
+pub fn held_out_markdown(
+    rep: &crate::lab::calibrate::Report,
+    held: &[crate::lab::calibrate::HeldOut],
+) -> String {
+    let mut md = String::from(
+        "**Fitted and held-out** (the table above and the deviations below it are fit residuals: each J was in the calibration's cost; a held-out prediction is the J of the member calibrated without that number, on the report seeds):\n\n| method | thesis J | fitted J ± s.e. | deviation | held-out prediction ± s.e. | deviation |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    for h in held {
+        let fit = rep.j.iter().find(|m| m.method == h.method);
+        let (f, fd) = fit.map_or(("-".to_owned(), "-".to_owned()), |m| {
+            (
+                format!("{:.3} ± {:.3}", m.mean, m.se),
+                format!("{:+.1} %", 100.0 * (m.mean - m.thesis) / m.thesis),
+            )
+        });
+        let _ = writeln!(
+            md,
+            "| {} | {} | {f} | {fd} | {:.3} ± {:.3} | {:+.1} % |",
+            h.method, h.thesis, h.predicted, h.se, h.error_pct
+        );
+    }
+    md
+}
+
+/// The flag on the static map's identified levels (issue 25): a Coulomb or viscous level
+/// below 0 is not friction. The thesis's procedure fits them unconstrained by RLS, and the
+/// lab keeps that procedure and its numbers; the report says which levels are negative and
+/// why instead of constraining the fit (which would change the method the thesis ran).
+pub fn static_map_flag(identified: &BTreeMap<String, f64>, scenario: &str) -> Option<String> {
+    let negative: Vec<String> = identified
+        .iter()
+        .filter(|(k, v)| (k.starts_with("coulomb") || k.starts_with("viscous")) && **v < 0.0)
+        .map(|(k, v)| format!("{k} = {v:.4}"))
+        .collect();
+    (!negative.is_empty()).then(|| {
+        format!(
+            "**Flag: non-physical static map.** `{scenario}` identified {} (negative Coulomb or viscous levels are not friction): on the lab the per-direction RLS fit absorbs the rig's constant torque and cogging, which a friction map cannot represent. The thesis's unconstrained procedure and its numbers are kept (constraining the fit would change the method being reproduced); read the static map's J as that of this fit, not of a friction model.",
+            negative.join(", ")
+        )
+    })
+}
+
+/// The thesis's §6.3.3 observation, that friction feedback without the saturation and the
+/// filter makes the simulated loop unstable, against our run of it: `raw` is `J` of
+/// `sim-dahl-ffb-pos` with neither (`None`: it diverged), `with` the registered scenario's.
+pub fn raw_ffb_sentence(raw: Option<f64>, with: Option<f64>) -> String {
+    let w = with.map_or("diverged".to_owned(), |j| format!("J = {j:.3}"));
+    match raw {
+        None => format!(
+            "Thesis §6.3.3: friction feedback without saturation and filter destabilises the simulated loop. Reproduced: `sim-dahl-ffb-pos` with neither diverges (with them: {w})."
+        ),
+        Some(j) => format!(
+            "Thesis §6.3.3: friction feedback without saturation and filter destabilises the simulated loop. Not reproduced: `sim-dahl-ffb-pos` with neither (a 1 ns low-pass and a 10⁹ N·m limit, which act on nothing) stays stable in our simulation, J = {j:.3} (with them: {w}); the instability the thesis saw needs something our model of its simulation lacks."
+        ),
+    }
+}
+
+/// Runs `sim-dahl-ffb-pos` without saturation and filter for [`raw_ffb_sentence`].
+///
+/// # Errors
+/// An unregistered scenario or a scenario error.
+pub fn raw_ffb_run() -> Result<Option<f64>> {
+    let mut spec = crate::registry::find("sim-dahl-ffb-pos")?;
+    spec.id = "sim-dahl-ffb-raw-pos".to_owned();
+    spec.compensator =
+        // The compensator needs a positive time constant and a finite limit: 1 ns and 10⁹ N·m
+        // act on nothing (the filter passes every sample through, the limit is never met).
+        CompensatorSpec::FrictionFeedback { time_constant: 1e-9, saturation: 1e9 };
+    Ok(crate::scenario::run(&spec)?.summary.j)
+}
+
 /// The Markdown report: J tables beside the thesis, figures, golden experiments;
-/// `lab_seeds` ([`lab_seeds_markdown`]) follows the single-seed lab table.
+/// `lab_seeds` ([`lab_seeds_markdown`]) follows the single-seed lab table, `simulation_notes`
+/// ([`raw_ffb_sentence`]) the simulation table.
 pub fn report_markdown(
     results: &[ScenarioResult],
     figures: &[(u32, String, String)],
     golden: &str,
     lab_seeds: &str,
+    simulation_notes: &str,
 ) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# Friction compensation on the Furuta pendulum: reproduction report\n");
@@ -607,6 +713,9 @@ pub fn report_markdown(
         .collect();
     for stem in stems.iter().filter(|s| s.starts_with("sim-")) {
         row(&mut md, results, stem, &TableKind::Simulation);
+    }
+    if !simulation_notes.is_empty() {
+        let _ = writeln!(md, "\n{simulation_notes}");
     }
     let _ = writeln!(
         md,
@@ -636,6 +745,11 @@ pub fn report_markdown(
         crate::registry::find("lab-none-pos")
             .map_or(crate::lab::ACTUATOR_GAIN, |s| s.actuator.gain)
     );
+    if let Some(flag) = find(results, "lab-static-pos")
+        .and_then(|r| static_map_flag(&r.summary.identified, &r.summary.id))
+    {
+        let _ = writeln!(md, "\n{flag}");
+    }
     let others: Vec<&ScenarioResult> = results
         .iter()
         .filter(|r| !r.summary.id.ends_with("-pos") && !r.summary.id.ends_with("-vel"))
@@ -891,18 +1005,22 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
         settings.horizon,
         !serial,
     )?;
-    let lab_seeds = lab_seeds_markdown(
+    let mut lab_seeds = lab_seeds_markdown(
         &lab_rep,
         &checks,
         crate::lab::calibrated::OBSERVER_GAIN,
         settings.report_seeds.len(),
     );
+    lab_seeds.push('\n');
+    lab_seeds.push_str(&held_out_markdown(&lab_rep, &cal.held_out));
+    let with = find(&results, "sim-dahl-ffb-pos").and_then(|r| r.summary.j);
+    let raw_ffb = raw_ffb_sentence(raw_ffb_run()?, with);
     let ensemble = crate::study::ensemble::run(&cal, &settings, !serial)?;
     let mut json = serde_json::to_string_pretty(&ensemble)
         .map_err(|e| ExperimentError::Serialise { what: "ensemble.json", reason: e.to_string() })?;
     json.push('\n');
     write_atomic(&dir.join("study-observer").join("ensemble.json"), json.as_bytes())?;
-    let mut md = report_markdown(&results, &figures, &golden, &lab_seeds);
+    let mut md = report_markdown(&results, &figures, &golden, &lab_seeds, &raw_ffb);
     md.push('\n');
     md.push_str(&study);
     md.push('\n');
@@ -916,6 +1034,35 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
 mod tests {
     use super::*;
     use crate::lab::calibrate::{MethodJ, ProcedureCheck, Report};
+
+    #[test]
+    fn static_map_flag_names_exactly_the_negative_levels() {
+        let m: BTreeMap<String, f64> = [
+            ("coulomb_positive", -0.01),
+            ("viscous_positive", 0.02),
+            ("coulomb_negative", 0.03),
+            ("viscous_negative", -0.004),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_owned(), v))
+        .collect();
+        let f = static_map_flag(&m, "lab-static-pos").unwrap();
+        assert!(f.contains("coulomb_positive = -0.0100, viscous_negative = -0.0040"), "{f}");
+        assert!(!f.contains("viscous_positive") && !f.contains("coulomb_negative ="), "{f}");
+        let ok: BTreeMap<String, f64> = m.into_iter().map(|(k, v)| (k, v.abs())).collect();
+        assert!(static_map_flag(&ok, "lab-static-pos").is_none());
+    }
+
+    #[test]
+    fn raw_friction_feedback_sentence_follows_the_run() {
+        let s = raw_ffb_sentence(Some(0.5612), Some(0.4));
+        assert!(s.contains("Not reproduced") && s.contains("J = 0.561 (with them: J = 0.400)"));
+        let s = raw_ffb_sentence(None, Some(0.4));
+        assert!(s.contains("Reproduced: `sim-dahl-ffb-pos` with neither diverges"), "{s}");
+        // The run itself is accepted by the compensator's checks.
+        let r = raw_ffb_run();
+        assert!(r.is_ok(), "{r:?}");
+    }
 
     #[test]
     fn lab_seeds_markdown_states_the_single_run_spread_and_the_checks() {

@@ -76,7 +76,7 @@ fn every_sweep_file_in_the_repository_is_valid() {
             let expected = match s.name.as_str() {
                 "smoke" => 18,
                 "lab-methods" => 40,
-                "observer-study" => 5 * 3 * 2 * 56 * 2 * 16,
+                "observer-study" => 3 * 2 * 56 * 2 * 16,
                 "observer-study-factor2" => 3 * 2 * 5 * 4,
                 other => panic!("unexpected sweep {other}"),
             };
@@ -441,8 +441,9 @@ fn generated_observer_sweep_cells_are_the_studys_scenarios() {
     let text = ss::observer_sweep_toml_with(&design, rate).unwrap();
     let s = Sweep::parse(&text, Path::new("observer-study.toml")).unwrap();
     let jobs = ss::jobs(&design);
-    // 2 h x 2 noise x 2 plants x (none, ffb, 2 parameters x 2 gains) x 2 modes x seeds 0-2.
-    assert_eq!((s.len(), jobs.len()), (288, 288));
+    // The sweepable design: 1 h x 2 noise x 2 plants x (none, ffb, 2 parameters x 2 gains)
+    // x 2 modes x seeds 0-2.
+    assert_eq!((s.len(), jobs.len()), (144, 144));
     let strip = |mut a: ScenarioSpec| {
         a.id.clear();
         a.description.clear();
@@ -509,7 +510,7 @@ fn the_study_from_a_merged_sweep_equals_the_same_cells_run_in_code() {
     let json = |r| serde_json::to_string(r).unwrap();
     assert_eq!(json(&a), json(&b));
     assert_eq!(conclusions(&analyse(&a)), conclusions(&analyse(&b)));
-    assert_eq!(a.one_factor.len(), design.one_factor_cells().len());
+    assert_eq!(a.one_factor.len(), design.sweepable().one_factor_cells().len());
     assert_eq!(a.factorial.len(), 32);
     assert!(a.one_factor.iter().any(|(_, r)| r.mean(Method::FrictionFeedback).is_some()));
     // A J read from the cells is the run's J.
@@ -562,7 +563,8 @@ fn the_study_from_cells_agrees_with_run_study_where_the_runs_are_the_same() {
     let text = ss::observer_sweep_toml(&design).unwrap();
     let s = Sweep::parse(&text, Path::new("observer-study.toml")).unwrap();
     let cells = results_from_cells(&design, &CellTable::run(&s, true).unwrap()).unwrap();
-    let own = run_study(&design, true, &|| {}).unwrap();
+    // The sweep holds the design's sweepable part.
+    let own = run_study(&design.sweepable(), true, &|| {}).unwrap();
     assert_eq!(cells.lab_sigma0, own.lab_sigma0);
     assert_eq!(cells.lab_integral_rate, own.lab_integral_rate);
     let mut compared = 0;
