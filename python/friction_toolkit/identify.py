@@ -1,0 +1,132 @@
+"""Friction identification from arrays: the fits of the Rust crate ``estimation``, each
+with a report that gives standard errors and says which parameter combination the data
+do not pin down (singular values of the relative-sensitivity Jacobian).
+
+Bad or too few data raise :class:`friction_toolkit.errors.EstimationInputError` (a
+``ValueError``); a fit that breaks down or recovers a non-physical value raises
+:class:`friction_toolkit.errors.IdentificationError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Dict, List, Tuple
+
+from ._native import identify as _i
+
+__all__ = [
+    "Parameter",
+    "FitReport",
+    "StribeckFit",
+    "fit_stribeck",
+    "fit_presliding_stiffness",
+    "fit_lugre_dynamics",
+    "fit_coulomb_viscous",
+]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A fitted parameter: value and standard error (``inf`` if the data do not
+    determine it at all)."""
+
+    name: str
+    value: float
+    std_error: float
+
+    @property
+    def relative_std_error(self) -> float:
+        """``std_error / |value|``."""
+        return self.std_error / abs(self.value)
+
+
+@dataclass(frozen=True)
+class FitReport:
+    """How well a least-squares fit pins its parameters down.
+
+    ``singular_values`` (largest first) are those of the Jacobian with each column scaled
+    by its parameter; a small last one (a large ``condition_number``) means the
+    combination ``weakest_direction`` (in relative changes of the parameters) is not
+    determined by the data, whatever the noise.
+    """
+
+    parameters: List[Parameter]
+    rms_residual: float
+    singular_values: List[float]
+    weakest_direction: List[float]
+    condition_number: float
+    evaluations: int
+
+    @classmethod
+    def _from(cls, d: Dict[str, Any]) -> "FitReport":
+        return cls(
+            parameters=[Parameter(**p) for p in d["parameters"]],
+            rms_residual=d["rms_residual"],
+            singular_values=list(d["singular_values"]),
+            weakest_direction=list(d["weakest_direction"]),
+            condition_number=d["condition_number"],
+            evaluations=d["evaluations"],
+        )
+
+    def __getitem__(self, name: str) -> Parameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+
+@dataclass(frozen=True)
+class StribeckFit:
+    """The Stribeck curve fitted to steady-state friction."""
+
+    coulomb: float
+    stiction: float
+    stribeck_velocity: float
+    viscous: float
+    report: FitReport
+
+
+def fit_stribeck(velocity: Any, force: Any) -> StribeckFit:
+    """Fits ``F = sgn(v)(fc + (fs - fc) exp(-(v/vs)^2)) + fv v`` to steady-state
+    velocity/friction pairs (SPEC §4.4 stage 1)."""
+    d = _i.fit_stribeck(velocity, force)
+    return StribeckFit(
+        coulomb=d["coulomb"],
+        stiction=d["stiction"],
+        stribeck_velocity=d["stribeck_velocity"],
+        viscous=d["viscous"],
+        report=FitReport._from(d["report"]),
+    )
+
+
+def fit_presliding_stiffness(displacement: Any, force: Any, stiction: float) -> Tuple[float, FitReport]:
+    """``sigma0, report``: the bristle stiffness from the presliding slope ``F ≈ σ0 x``
+    (forces below ``stiction``; SPEC §4.4 stage 2)."""
+    sigma0, r = _i.fit_presliding_stiffness(displacement, force, stiction)
+    return sigma0, FitReport._from(r)
+
+
+def fit_lugre_dynamics(
+    velocity: Any,
+    force: Any,
+    h: float,
+    *,
+    coulomb: float,
+    stiction: float,
+    stribeck_velocity: float,
+    viscous: float,
+    sigma0_start: float,
+) -> Tuple[float, float, FitReport]:
+    """``sigma0, sigma1, report``: output-error fit of the LuGre dynamics to a record
+    sampled every ``h`` that starts at rest, the steady-state part held (SPEC §4.4 stage 3)."""
+    s0, s1, r = _i.fit_lugre_dynamics(
+        velocity, force, h, coulomb, stiction, stribeck_velocity, viscous, sigma0_start
+    )
+    return s0, s1, FitReport._from(r)
+
+
+def fit_coulomb_viscous(velocity: Any, force: Any, dead_band: float) -> Dict[str, Dict[str, float]]:
+    """Coulomb + viscous friction per direction and symmetric (SPEC §4.2), least squares
+    on the samples outside ``|v| <= dead_band``: ``{"positive"|"negative"|"symmetric":
+    {"coulomb", "viscous", "samples"}}``."""
+    return _i.fit_coulomb_viscous(velocity, force, dead_band)

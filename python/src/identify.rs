@@ -1,0 +1,156 @@
+//! `friction_toolkit._native.identify`: the `estimation` crate's fits on arrays, each with
+//! its report (standard errors, singular values of the relative-sensitivity Jacobian, the
+//! weakest parameter combination).
+
+use estimation::nls::SteadyStateParams;
+use estimation::{
+    FitReport, RecursiveEstimator, StaticIdentifier, fit_lugre_dynamics, fit_presliding_stiffness,
+    fit_stribeck,
+};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::arrays::{Vector, to_vec};
+use crate::errors;
+
+/// A fit report as a dict: `parameters` (a list of `{name, value, std_error}`),
+/// `rms_residual`, `singular_values`, `weakest_direction`, `condition_number`,
+/// `evaluations`.
+///
+/// # Errors
+/// A Python error if the dict cannot be filled.
+pub fn report<'py>(py: Python<'py>, r: &FitReport) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let params = PyList::empty(py);
+    for p in &r.parameters {
+        let e = PyDict::new(py);
+        e.set_item("name", p.name)?;
+        e.set_item("value", p.value)?;
+        e.set_item("std_error", p.std_error)?;
+        params.append(e)?;
+    }
+    d.set_item("parameters", params)?;
+    d.set_item("rms_residual", r.rms_residual)?;
+    d.set_item("singular_values", r.singular_values.clone())?;
+    d.set_item("weakest_direction", r.weakest_direction.clone())?;
+    d.set_item("condition_number", r.condition_number())?;
+    d.set_item("evaluations", r.evaluations)?;
+    Ok(d)
+}
+
+/// Fits the Stribeck curve `F = sgn(v)(fc + (fs − fc) e^{−(v/vs)²}) + fv v` to steady-state
+/// velocity/friction pairs (SPEC §4.4 stage 1). Returns a dict `coulomb`, `stiction`,
+/// `stribeck_velocity`, `viscous`, `report`.
+#[pyfunction]
+#[pyo3(name = "fit_stribeck")]
+fn fit_stribeck_py<'py>(
+    py: Python<'py>,
+    velocity: Vector<'py>,
+    force: Vector<'py>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (v, f) = (to_vec(&velocity), to_vec(&force));
+    let fit = py.detach(|| fit_stribeck(&v, &f)).map_err(|e| errors::estimation(&e))?;
+    let d = PyDict::new(py);
+    d.set_item("coulomb", fit.coulomb)?;
+    d.set_item("stiction", fit.stiction)?;
+    d.set_item("stribeck_velocity", fit.stribeck_velocity)?;
+    d.set_item("viscous", fit.viscous)?;
+    d.set_item("report", report(py, &fit.report)?)?;
+    Ok(d)
+}
+
+/// The bristle stiffness `σ0` from the presliding slope `F ≈ σ0 x` of small displacements
+/// (forces below `stiction`; SPEC §4.4 stage 2). Returns `(sigma0, report)`.
+#[pyfunction]
+#[pyo3(name = "fit_presliding_stiffness")]
+fn fit_presliding_stiffness_py<'py>(
+    py: Python<'py>,
+    displacement: Vector<'py>,
+    force: Vector<'py>,
+    stiction: f64,
+) -> PyResult<(f64, Bound<'py, PyDict>)> {
+    let (x, f) = (to_vec(&displacement), to_vec(&force));
+    let (sigma0, r) = py
+        .detach(|| fit_presliding_stiffness(&x, &f, stiction))
+        .map_err(|e| errors::estimation(&e))?;
+    Ok((sigma0, report(py, &r)?))
+}
+
+/// The dynamic LuGre parameters `σ0`, `σ1` by output-error least squares on a
+/// velocity/friction record sampled every `h` that starts at rest, the steady-state part
+/// held at the given values (SPEC §4.4 stage 3). Returns `(sigma0, sigma1, report)`.
+#[pyfunction]
+#[pyo3(name = "fit_lugre_dynamics")]
+#[allow(clippy::too_many_arguments)]
+fn fit_lugre_dynamics_py<'py>(
+    py: Python<'py>,
+    velocity: Vector<'py>,
+    force: Vector<'py>,
+    h: f64,
+    coulomb: f64,
+    stiction: f64,
+    stribeck_velocity: f64,
+    viscous: f64,
+    sigma0_start: f64,
+) -> PyResult<(f64, f64, Bound<'py, PyDict>)> {
+    let (v, f) = (to_vec(&velocity), to_vec(&force));
+    let ss = SteadyStateParams { coulomb, stiction, stribeck_velocity, viscous };
+    let (sigma0, sigma1, r) = py
+        .detach(|| fit_lugre_dynamics(&ss, &v, &f, h, sigma0_start))
+        .map_err(|e| errors::estimation(&e))?;
+    Ok((sigma0, sigma1, report(py, &r)?))
+}
+
+/// Coulomb + viscous friction per direction and symmetric (SPEC §4.2) by least squares on
+/// velocity/friction samples outside `|v| ≤ dead_band`. Returns a dict `positive`,
+/// `negative`, `symmetric`, each `{coulomb, viscous, samples}`.
+#[pyfunction]
+fn fit_coulomb_viscous<'py>(
+    py: Python<'py>,
+    velocity: Vector<'py>,
+    force: Vector<'py>,
+    dead_band: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (v, f) = (to_vec(&velocity), to_vec(&force));
+    if v.len() != f.len() {
+        return Err(errors::argument(format!(
+            "velocity has {} samples, force {}: they must match",
+            v.len(),
+            f.len()
+        )));
+    }
+    let estimate = py
+        .detach(|| {
+            let mut id = StaticIdentifier::new(dead_band)?;
+            for (v, &f) in v.iter().zip(&f) {
+                id.update(v, f)?;
+            }
+            id.try_estimate()
+        })
+        .map_err(|e| errors::estimation(&e))?;
+    let d = PyDict::new(py);
+    for (name, e) in [
+        ("positive", estimate.positive),
+        ("negative", estimate.negative),
+        ("symmetric", estimate.symmetric),
+    ] {
+        let s = PyDict::new(py);
+        s.set_item("coulomb", e.coulomb)?;
+        s.set_item("viscous", e.viscous)?;
+        s.set_item("samples", e.samples)?;
+        d.set_item(name, s)?;
+    }
+    Ok(d)
+}
+
+/// Registers the functions on the `identify` submodule.
+///
+/// # Errors
+/// A Python error if a function cannot be added.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(fit_stribeck_py, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_presliding_stiffness_py, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_lugre_dynamics_py, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_coulomb_viscous, m)?)?;
+    Ok(())
+}
