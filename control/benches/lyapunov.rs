@@ -6,7 +6,7 @@
 //! (comma-separated) overrides the sizes 4, 50, 200.
 #![allow(clippy::unwrap_used, clippy::cast_precision_loss)]
 
-use control::lyapunov::{LyapunovOptions, dlyap, lyap, solve_sylvester};
+use control::lyapunov::{LyapunovOptions, dlyap_with, lyap_with, solve_sylvester};
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
 use std::hint::black_box;
@@ -38,18 +38,18 @@ fn bench(c: &mut Criterion) {
         let q = Mat::<f64>::identity(n, n);
         // The discrete problem: A scaled so that most, not all, modes are inside the disc.
         let ad = &a * faer::Scale(1.5 / (n as f64).sqrt());
-        let x = lyap(a.as_ref(), q.as_ref(), &opts).unwrap();
-        let xd = dlyap(ad.as_ref(), q.as_ref(), &opts).unwrap();
+        let x = lyap_with(a.as_ref(), q.as_ref(), &opts).unwrap();
+        let xd = dlyap_with(ad.as_ref(), q.as_ref(), &opts).unwrap();
         let xs = solve_sylvester(a.as_ref(), b.as_ref(), q.as_ref(), &opts).unwrap();
         eprintln!(
             "n = {n}: residual lyap {:.1e}, dlyap {:.1e}, sylvester {:.1e}; gap {:.1e} / {:.1e}",
             x.residual, xd.residual, xs.residual, x.eigenvalue_gap, xd.eigenvalue_gap
         );
         group.bench_function(format!("lyap/n={n}"), |bch| {
-            bch.iter(|| lyap(black_box(a.as_ref()), q.as_ref(), &opts).unwrap());
+            bch.iter(|| lyap_with(black_box(a.as_ref()), q.as_ref(), &opts).unwrap());
         });
         group.bench_function(format!("dlyap/n={n}"), |bch| {
-            bch.iter(|| dlyap(black_box(ad.as_ref()), q.as_ref(), &opts).unwrap());
+            bch.iter(|| dlyap_with(black_box(ad.as_ref()), q.as_ref(), &opts).unwrap());
         });
         // For scale: nalgebra's real Schur form of A alone (the Lyapunov solvers need one,
         // the Sylvester solver two).

@@ -9,8 +9,10 @@
 mod riccati_problems;
 
 use control::lq::{dlqr_static, lqr_static};
-use control::riccati::{RiccatiOptions, RiccatiProblem, care, dare, solve_care, solve_dare};
-use control::weights::Weights;
+use control::riccati::{
+    RiccatiOptions, RiccatiProblem, care_with, dare_with, solve_care, solve_dare,
+};
+use control::thesis::Weights;
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
 use furuta_dynamics::{FurutaParams, linearize_position};
@@ -64,26 +66,26 @@ fn bench(c: &mut Criterion) {
     let (a, b, q) = (faer_of(&p.a), faer_of(&p.b), faer_of(&w.q));
     c.bench_function("care_reference/4", |bch| {
         bch.iter(|| {
-            care(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r1.as_ref(), &opts).unwrap()
+            care_with(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r1.as_ref(), &opts).unwrap()
         });
     });
     let (a, b) = (faer_of(&ad4), faer_of(&bd4));
     c.bench_function("dare_reference/4", |bch| {
         bch.iter(|| {
-            dare(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r1.as_ref(), &opts).unwrap()
+            dare_with(black_box(a.as_ref()), b.as_ref(), q.as_ref(), r1.as_ref(), &opts).unwrap()
         });
     });
     let one = Mat::from_fn(1, 1, |_, _| 1.0);
     let (a, b, q) = (faer_of(&a10), faer_of(&b10), faer_of(&q10));
     c.bench_function("care_reference/10", |bch| {
         bch.iter(|| {
-            care(black_box(a.as_ref()), b.as_ref(), q.as_ref(), one.as_ref(), &opts).unwrap()
+            care_with(black_box(a.as_ref()), b.as_ref(), q.as_ref(), one.as_ref(), &opts).unwrap()
         });
     });
     let (a, b) = (faer_of(&ad10), faer_of(&bd10));
     c.bench_function("dare_reference/10", |bch| {
         bch.iter(|| {
-            dare(black_box(a.as_ref()), b.as_ref(), q.as_ref(), one.as_ref(), &opts).unwrap()
+            dare_with(black_box(a.as_ref()), b.as_ref(), q.as_ref(), one.as_ref(), &opts).unwrap()
         });
     });
 }

@@ -2,11 +2,12 @@
 //! whole 20 s run of `VelocityTracking` at h = 1 ms.
 #![allow(clippy::unwrap_used)]
 
-use control::controller::{Controller, Design, VelocityTracking};
+use control::Controller;
 use control::discretize::zoh_static;
 use control::lq::{dlqr_static, dlqr_warm_static, lqr_static, lqr_warm_static};
 use control::riccati::RiccatiOptions;
-use control::weights::Weights;
+use control::thesis::Weights;
+use control::thesis::{Design, VelocityTracking};
 use criterion::{Criterion, criterion_group, criterion_main};
 use furuta_dynamics::{FurutaParams, linearize_velocity};
 use nalgebra::{Matrix3, Vector3};

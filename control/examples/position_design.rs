@@ -4,7 +4,7 @@
 
 use control::discretize::zoh_static;
 use control::lq::{dlqr_static, lqr_static};
-use control::weights::Weights;
+use control::thesis::Weights;
 use nalgebra::{Matrix4, Vector4};
 
 fn main() -> Result<(), control::ControlError> {

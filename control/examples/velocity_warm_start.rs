@@ -4,7 +4,8 @@
 //!
 //! Run with `cargo run --release -p control --example velocity_warm_start`.
 
-use control::controller::{Controller, Design, VelocityTracking};
+use control::Controller;
+use control::thesis::{Design, VelocityTracking};
 use furuta_dynamics::{FurutaParams, linearize_velocity};
 use nalgebra::{Matrix3, Vector3};
 use std::time::Instant;

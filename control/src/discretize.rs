@@ -16,6 +16,7 @@ use faer::{Mat, MatRef};
 use nalgebra::{DMatrix, SMatrix};
 
 use crate::error::ControlError;
+use crate::matrix::AsMatRef;
 
 /// Operator 1-norm (largest absolute column sum).
 fn norm_one(m: MatRef<'_, f64>) -> f64 {
@@ -106,16 +107,17 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>, ControlError> {
 /// use control::discretize::zoh;
 /// use faer::mat;
 /// // Double integrator: A_d = [[1, h], [0, 1]], B_d = [h²/2, h].
-/// let (ad, bd) = zoh(mat![[0.0, 1.0], [0.0, 0.0]].as_ref(), mat![[0.0], [1.0]].as_ref(), 0.1)?;
+/// let (ad, bd) = zoh(&mat![[0.0, 1.0], [0.0, 0.0]], &mat![[0.0], [1.0]], 0.1)?;
 /// assert!((ad[(0, 1)] - 0.1).abs() < 1e-15);
 /// assert!((bd[(0, 0)] - 0.005).abs() < 1e-15);
 /// # Ok::<(), control::ControlError>(())
 /// ```
 pub fn zoh(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
+    a: impl AsMatRef,
+    b: impl AsMatRef,
     h: f64,
 ) -> Result<(Mat<f64>, Mat<f64>), ControlError> {
+    let (a, b) = (a.as_mat_ref(), b.as_mat_ref());
     let n = a.nrows();
     let m = b.ncols();
     if a.ncols() != n {
@@ -150,6 +152,29 @@ pub fn zoh(
     Ok((ad, bd))
 }
 
+/// Zero-order-hold discretisation `(A_d, B_d)` of `ẋ = Ax + Bu` with sample period `h`:
+/// python-control's `c2d(sys, h, 'zoh')` and MATLAB's `c2d(sys, h)` on the state
+/// matrices (this crate has no system type), the same as [`zoh`].
+///
+/// # Errors
+/// As [`zoh`].
+///
+/// # Example
+/// ```
+/// // ẋ = −x + u at h = 0.1: a_d = e^(−0.1), b_d = 1 − e^(−0.1).
+/// let (ad, bd) = control::c2d(-1.0, 1.0, 0.1)?;
+/// assert!((ad[(0, 0)] - (-0.1f64).exp()).abs() < 1e-15);
+/// assert!((bd[(0, 0)] - (1.0 - (-0.1f64).exp())).abs() < 1e-15);
+/// # Ok::<(), control::ControlError>(())
+/// ```
+pub fn c2d(
+    a: impl AsMatRef,
+    b: impl AsMatRef,
+    h: f64,
+) -> Result<(Mat<f64>, Mat<f64>), ControlError> {
+    zoh(a, b, h)
+}
+
 /// [`zoh`] on nalgebra dynamic matrices.
 ///
 /// # Errors
@@ -161,7 +186,7 @@ pub fn zoh_dynamic(
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), ControlError> {
     let af = Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
     let bf = Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)]);
-    let (ad, bd) = zoh(af.as_ref(), bf.as_ref(), h)?;
+    let (ad, bd) = zoh(&af, &bf, h)?;
     Ok((
         DMatrix::from_fn(ad.nrows(), ad.ncols(), |i, j| ad[(i, j)]),
         DMatrix::from_fn(bd.nrows(), bd.ncols(), |i, j| bd[(i, j)]),

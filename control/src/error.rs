@@ -232,6 +232,27 @@ pub enum ControlError {
         /// The configured limit (`RiccatiOptions::max_workspace_bytes`).
         limit_bytes: usize,
     },
+    /// A Riccati problem with no states (`A` is 0 × 0): there is nothing to solve.
+    #[error("the {equation} Riccati problem is empty (A is 0×0, no states): nothing to solve")]
+    EmptyProblem {
+        /// Which equation.
+        equation: Equation,
+    },
+    /// The reduction of a generalised Riccati problem to a standard one overflowed: the
+    /// descriptor `E` (through `E⁻¹`) or the cross term `S` is scaled beyond double
+    /// precision's range, although each matrix is finite and `R` is positive definite.
+    #[error(
+        "the reduction of the {equation} Riccati problem to standard form overflows in {quantity}: \
+         {cause}; rescale the data"
+    )]
+    ReductionOverflow {
+        /// Which equation.
+        equation: Equation,
+        /// The quantity that is no longer finite, e.g. `"E⁻¹A, E⁻¹B"`.
+        quantity: &'static str,
+        /// What in the data causes it.
+        cause: &'static str,
+    },
     /// The descriptor matrix `E` of a generalised Riccati problem is numerically singular.
     #[error("the descriptor matrix E is numerically singular (reciprocal condition {rcond:e})")]
     SingularDescriptor {

@@ -3,9 +3,10 @@
 
 use control::ControlError;
 use control::compensator::{
-    Compensator, CompensatorInput, DeadZone, FrictionFeedback, LowPass, NoCompensation,
-    ObserverCompensation, PiParams, Saturation, StaticMapCompensation,
+    Compensator, CompensatorInput, DeadZone, LowPass, NoCompensation, ObserverCompensation,
+    PiParams, Saturation, StaticMapCompensation,
 };
+use control::thesis::FrictionFeedback;
 use proptest::prelude::*;
 
 fn input(t: f64, h: f64, velocity: f64, friction_estimate: f64) -> CompensatorInput {

@@ -2,12 +2,10 @@
 #![allow(clippy::unwrap_used)]
 
 use control::ControlError;
-use control::controller::{
-    Controller, Design, Mode, ModeSwitching, StateFeedback, VelocityTracking,
-};
+use control::controller::{Controller, StateFeedback};
 use control::discretize::zoh_static;
 use control::lq::{dlqr_static, lqr_static};
-use control::weights::Weights;
+use control::thesis::{Design, Mode, ModeSwitching, VelocityTracking, Weights};
 use furuta_dynamics::{FurutaParams, linearize_position, linearize_velocity};
 use nalgebra::{Matrix3, RowVector4, Vector3, Vector4};
 

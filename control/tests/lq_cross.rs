@@ -6,6 +6,7 @@
 
 use control::ControlError;
 use control::lq::{dlqr, dlqr_cross, lqr, lqr_cross};
+use control::matrix::to_nalgebra as na;
 use nalgebra::DMatrix;
 
 fn scalar(v: f64) -> DMatrix<f64> {
@@ -19,15 +20,15 @@ fn scalar_closed_forms() {
     let d =
         lqr_cross(&scalar(0.0), &scalar(1.0), &scalar(1.0), &scalar(1.0), &scalar(0.5)).unwrap();
     assert!((d.s[(0, 0)] - 0.5).abs() < 1e-12);
-    assert!((d.gain[(0, 0)] - 1.0).abs() < 1e-12);
-    assert!((d.closed_loop_poles[0].re + 1.0).abs() < 1e-12);
+    assert!((d.k[(0, 0)] - 1.0).abs() < 1e-12);
+    assert!((d.e[0].re + 1.0).abs() < 1e-12);
     // Discrete, a = b = q = r = 1, n = 1/2: s = s − (s + n)²/(1 + s) + 1, i.e.
     // (s + 1/2)² = 1 + s, s = √3/2; L = (s + n)/(1 + s).
     let d =
         dlqr_cross(&scalar(1.0), &scalar(1.0), &scalar(1.0), &scalar(1.0), &scalar(0.5)).unwrap();
     let s = 3f64.sqrt() / 2.0;
     assert!((d.s[(0, 0)] - s).abs() < 1e-12);
-    assert!((d.gain[(0, 0)] - (s + 0.5) / (1.0 + s)).abs() < 1e-12);
+    assert!((d.k[(0, 0)] - (s + 0.5) / (1.0 + s)).abs() < 1e-12);
     assert!(d.residual < 1e-12);
 }
 
@@ -50,25 +51,25 @@ fn cross_term_equals_the_reduced_standard_problem() {
 
     let cross = lqr_cross(&a, &b, &q, &r, &n).unwrap();
     let reduced = lqr(&a_bar, &b, &q_bar, &r).unwrap();
-    assert!((&cross.s - &reduced.s).amax() < 1e-10 * reduced.s.amax());
-    let gain = &r_inv * (b.transpose() * &cross.s + n.transpose());
-    assert!((&cross.gain - &gain).amax() < 1e-10 * gain.amax());
-    assert!(cross.closed_loop_poles.iter().all(|p| p.re < 0.0));
+    assert!((&na(&cross.s) - &na(&reduced.s)).amax() < 1e-10 * na(&reduced.s).amax());
+    let gain = &r_inv * (b.transpose() * &na(&cross.s) + n.transpose());
+    assert!((&na(&cross.k) - &gain).amax() < 1e-10 * gain.amax());
+    assert!(cross.e.iter().all(|p| p.re < 0.0));
 
     // Discrete: the same system scaled, the reduction with R + BᵀSB.
     let ad = &a * 0.4;
     let cross = dlqr_cross(&ad, &b, &q, &r, &n).unwrap();
-    let s = &cross.s;
+    let s = &na(&cross.s);
     let gain = (&r + b.transpose() * s * &b).try_inverse().unwrap()
         * (b.transpose() * s * &ad + n.transpose());
-    assert!((&cross.gain - &gain).amax() < 1e-10 * gain.amax());
+    assert!((&na(&cross.k) - &gain).amax() < 1e-10 * gain.amax());
     let k = &ad.transpose() * s * &b + &n;
     let res = ad.transpose() * s * &ad
         - s
         - &k * (&r + b.transpose() * s * &b).try_inverse().unwrap() * k.transpose()
         + &q;
     assert!(res.amax() < 1e-10 * s.amax());
-    assert!(cross.closed_loop_poles.iter().all(|p| p.norm() < 1.0));
+    assert!(cross.e.iter().all(|p| p.norm() < 1.0));
 }
 
 #[test]
@@ -77,12 +78,12 @@ fn zero_cross_term_is_lqr() {
     let zero = DMatrix::zeros(3, 2);
     let cross = lqr_cross(&a, &b, &q, &r, &zero).unwrap();
     let plain = lqr(&a, &b, &q, &r).unwrap();
-    assert!((&cross.s - &plain.s).amax() < 1e-10 * plain.s.amax());
-    assert!((&cross.gain - &plain.gain).amax() < 1e-10 * plain.gain.amax());
+    assert!((&na(&cross.s) - &na(&plain.s)).amax() < 1e-10 * na(&plain.s).amax());
+    assert!((&na(&cross.k) - &na(&plain.k)).amax() < 1e-10 * na(&plain.k).amax());
     let ad = &a * 0.4;
     let cross = dlqr_cross(&ad, &b, &q, &r, &zero).unwrap();
     let plain = dlqr(&ad, &b, &q, &r).unwrap();
-    assert!((&cross.gain - &plain.gain).amax() < 1e-10 * plain.gain.amax());
+    assert!((&na(&cross.k) - &na(&plain.k)).amax() < 1e-10 * na(&plain.k).amax());
 }
 
 #[test]

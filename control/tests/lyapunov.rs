@@ -8,8 +8,9 @@
 
 use control::lyapunov::{
     LyapunovOptions, LyapunovSolution, controllability_gramian, discrete_controllability_gramian,
-    discrete_observability_gramian, dlyap, lyap, observability_gramian, solve_continuous_lyapunov,
-    solve_discrete_lyapunov, solve_stein, solve_sylvester, workspace_bytes,
+    discrete_observability_gramian, dlyap_with, lyap_with, observability_gramian,
+    solve_continuous_lyapunov, solve_discrete_lyapunov, solve_stein, solve_sylvester,
+    workspace_bytes,
 };
 use control::{ControlError, MatrixEquation};
 use faer::linalg::solvers::Solve;
@@ -102,14 +103,14 @@ fn scalar_closed_forms() {
     // 2ax + q = 0: x = −q/(2a), for stable and unstable a.
     for (a, q) in [(-2.0, 3.0), (2.0, 3.0), (-0.5, -1.0), (1e-3, 1.0)] {
         let (am, qm) = (rows(&[[a]]), rows(&[[q]]));
-        let x = lyap(am.as_ref(), qm.as_ref(), &opts()).unwrap();
+        let x = lyap_with(am.as_ref(), qm.as_ref(), &opts()).unwrap();
         assert!((x.x[(0, 0)] + q / (2.0 * a)).abs() <= 1e-15 * (q / a).abs());
         assert_eq!(x.equation, MatrixEquation::ContinuousLyapunov);
         // SciPy's sign: 2ax = q.
         let s = solve_continuous_lyapunov(am.as_ref(), qm.as_ref(), &opts()).unwrap();
         assert!((s.x[(0, 0)] - q / (2.0 * a)).abs() <= 1e-15 * (q / a).abs());
         // a²x − x + q = 0: x = q/(1 − a²).
-        let d = dlyap(am.as_ref(), qm.as_ref(), &opts()).unwrap();
+        let d = dlyap_with(am.as_ref(), qm.as_ref(), &opts()).unwrap();
         let expected = q / (1.0 - a * a);
         assert!((d.x[(0, 0)] - expected).abs() <= 1e-14 * expected.abs());
         assert_eq!(d.equation, MatrixEquation::DiscreteLyapunov);
@@ -122,8 +123,8 @@ fn diagonal_closed_forms_with_nonsymmetric_q() {
     let d = [-3.0, 0.5, 2.5, -0.25];
     let a = Mat::from_fn(4, 4, |i, j| if i == j { d[i] } else { 0.0 });
     let q = Mat::from_fn(4, 4, |i, j| 1.0 + i as f64 - 0.7 * j as f64);
-    let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
-    let xd = dlyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+    let x = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
+    let xd = dlyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
     for i in 0..4 {
         for j in 0..4 {
             let e = -q[(i, j)] / (d[i] + d[j]);
@@ -141,14 +142,14 @@ fn scaled_rotations_give_multiples_of_identity() {
     for (sigma, omega) in [(-0.5, 3.0), (0.25, -1.0), (-2.0, 0.1)] {
         let a = rows(&[[sigma, omega], [-omega, sigma]]);
         let i2 = Mat::<f64>::identity(2, 2);
-        let x = lyap(a.as_ref(), i2.as_ref(), &opts()).unwrap();
+        let x = lyap_with(a.as_ref(), i2.as_ref(), &opts()).unwrap();
         assert!(max_abs_diff(x.x.as_ref(), (&i2 * faer::Scale(-0.5 / sigma)).as_ref()) < 1e-14);
         assert!(is_exactly_symmetric(x.x.as_ref()));
     }
     for (r, theta) in [(0.9_f64, 0.3_f64), (1.5, 2.0), (0.1, -1.0)] {
         let a = rows(&[[r * theta.cos(), -r * theta.sin()], [r * theta.sin(), r * theta.cos()]]);
         let i2 = Mat::<f64>::identity(2, 2);
-        let x = dlyap(a.as_ref(), i2.as_ref(), &opts()).unwrap();
+        let x = dlyap_with(a.as_ref(), i2.as_ref(), &opts()).unwrap();
         let expected = &i2 * faer::Scale(1.0 / (1.0 - r * r));
         assert!(max_abs_diff(x.x.as_ref(), expected.as_ref()) < 1e-13);
     }
@@ -160,7 +161,7 @@ fn hand_checked_two_by_two() {
     // X = [[7, −4.5], [−4.5, 4.75]] (AX = [[−1, 2.5], [−2.5, −0.25]], AX + (AX)ᵀ = −Q).
     let a = rows(&[[0.5, 1.0], [-1.0, -1.0]]);
     let q = rows(&[[2.0, 0.0], [0.0, 0.5]]);
-    let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+    let x = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
     let expected = rows(&[[7.0, -4.5], [-4.5, 4.75]]);
     assert!(max_abs_diff(x.x.as_ref(), expected.as_ref()) < 1e-13);
     assert!(x.residual < 1e-15);
@@ -168,7 +169,7 @@ fn hand_checked_two_by_two() {
     // (AX = [[−0.5, −0.5], [−0.5, −1]]).
     let a = rows(&[[3.0, 4.0], [5.0, 6.0]]);
     let q = rows(&[[1.0, 1.0], [1.0, 2.0]]);
-    let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+    let x = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
     let expected = rows(&[[0.5, -0.5], [-0.5, 0.25]]);
     assert!(max_abs_diff(x.x.as_ref(), expected.as_ref()) < 1e-13);
     assert!(is_exactly_symmetric(x.x.as_ref()));
@@ -267,7 +268,7 @@ fn scipy_lyapunov_cases_continuous_and_discrete() {
         assert!(max_abs_diff(x.x.as_ref(), reference.as_ref()) < 1e-11 * scale, "case {k}");
         assert!(x.residual < 1e-13, "case {k}: {:e}", x.residual);
         // And MATLAB's sign gives the negative.
-        let xl = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+        let xl = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
         assert!(max_abs_diff(xl.x.as_ref(), (&x.x * faer::Scale(-1.0)).as_ref()) < 1e-12 * scale);
         // SciPy's discrete check: AXAᵀ − X = −Q.
         let d = solve_discrete_lyapunov(a.as_ref(), q.as_ref(), &opts()).unwrap();
@@ -276,7 +277,7 @@ fn scipy_lyapunov_cases_continuous_and_discrete() {
             kronecker(true, a.as_ref(), a.transpose(), (&q * faer::Scale(-1.0)).as_ref());
         let scale = reference.norm_max();
         assert!(max_abs_diff(d.x.as_ref(), reference.as_ref()) < 1e-10 * scale, "case {k}");
-        let same = dlyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+        let same = dlyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
         assert_eq!(same.x, d.x);
         if k >= 1 {
             assert!(is_exactly_symmetric(x.x.as_ref()) && is_exactly_symmetric(d.x.as_ref()));
@@ -339,10 +340,10 @@ fn scipy_sylvester_cases() {
 #[test]
 fn empty_problems() {
     let e = Mat::<f64>::zeros(0, 0);
-    let x = lyap(e.as_ref(), e.as_ref(), &opts()).unwrap();
+    let x = lyap_with(e.as_ref(), e.as_ref(), &opts()).unwrap();
     assert_eq!((x.x.nrows(), x.x.ncols()), (0, 0));
     assert_eq!(x.residual, 0.0);
-    let x = dlyap(e.as_ref(), e.as_ref(), &opts()).unwrap();
+    let x = dlyap_with(e.as_ref(), e.as_ref(), &opts()).unwrap();
     assert_eq!((x.x.nrows(), x.x.ncols()), (0, 0));
     // SciPy: A 0 × 0, B 2 × 2, C 0 × 2 and the transpose.
     let b = Mat::<f64>::identity(2, 2);
@@ -359,7 +360,7 @@ fn cyclic_permutation_and_other_hard_schur_inputs() {
     for n in [3, 4, 5, 8] {
         let p = Mat::from_fn(n, n, |i, j| if i == (j + 1) % n { 1.0 } else { 0.0 });
         let q = Mat::from_fn(n, n, |i, j| 1.0 / (1.0 + i as f64 + j as f64));
-        match lyap(p.as_ref(), q.as_ref(), &opts()) {
+        match lyap_with(p.as_ref(), q.as_ref(), &opts()) {
             Ok(x) => {
                 assert!(lyap_residual(p.as_ref(), x.x.as_ref(), q.as_ref()) < 1e-12, "n = {n}");
                 let reference =
@@ -386,7 +387,7 @@ fn cyclic_permutation_and_other_hard_schur_inputs() {
         }
     });
     let q = Mat::<f64>::identity(6, 6);
-    let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+    let x = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
     assert!(lyap_residual(a.as_ref(), x.x.as_ref(), q.as_ref()) < 1e-14);
     assert!(min_eigenvalue(x.x.as_ref()) > 0.0);
 }
@@ -408,13 +409,13 @@ fn larger_general_problems() {
         let a = lcg_matrix(n, n, seed);
         let g = lcg_matrix(n, n, seed + 100);
         let q = &g + g.transpose();
-        let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+        let x = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
         assert!(lyap_residual(a.as_ref(), x.x.as_ref(), q.as_ref()) < 1e-13, "n = {n}");
         assert!(is_exactly_symmetric(x.x.as_ref()));
-        let x = lyap(a.as_ref(), g.as_ref(), &opts()).unwrap();
+        let x = lyap_with(a.as_ref(), g.as_ref(), &opts()).unwrap();
         assert!(lyap_residual(a.as_ref(), x.x.as_ref(), g.as_ref()) < 1e-13, "n = {n}");
         let ad = &a * faer::Scale(1.2 / (n as f64).sqrt());
-        let x = dlyap(ad.as_ref(), q.as_ref(), &opts()).unwrap();
+        let x = dlyap_with(ad.as_ref(), q.as_ref(), &opts()).unwrap();
         assert!(dlyap_residual(ad.as_ref(), x.x.as_ref(), q.as_ref()) < 1e-13, "n = {n}");
         assert!(is_exactly_symmetric(x.x.as_ref()));
     }
@@ -431,13 +432,13 @@ fn larger_general_problems() {
 
 #[test]
 fn extreme_scales() {
-    // lyap(cA, Q) = X/c and lyap(A, cQ) = cX: no overflow of the norms' squares.
+    // lyap_with(cA, Q) = X/c and lyap_with(A, cQ) = cX: no overflow of the norms' squares.
     let a = rows(&[[0.5, 1.0, 0.0], [-1.0, -1.0, 2.0], [0.0, 0.3, -2.0]]);
     let q = rows(&[[2.0, 0.1, 0.0], [0.1, 0.5, 0.0], [0.0, 0.0, 1.0]]);
-    let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+    let x = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
     for c in [1e200, 1e-200, 1e150, 1e-150] {
         let ac = &a * faer::Scale(c);
-        let xc = lyap(ac.as_ref(), q.as_ref(), &opts()).unwrap();
+        let xc = lyap_with(ac.as_ref(), q.as_ref(), &opts()).unwrap();
         let expected = &x.x * faer::Scale(1.0 / c);
         assert!(
             max_abs_diff(xc.x.as_ref(), expected.as_ref()) < 1e-13 * expected.norm_max(),
@@ -451,7 +452,7 @@ fn extreme_scales() {
             x.eigenvalue_gap
         );
         let qc = &q * faer::Scale(c);
-        let xq = lyap(a.as_ref(), qc.as_ref(), &opts()).unwrap();
+        let xq = lyap_with(a.as_ref(), qc.as_ref(), &opts()).unwrap();
         let expected = &x.x * faer::Scale(c);
         assert!(
             max_abs_diff(xq.x.as_ref(), expected.as_ref()) < 1e-13 * expected.norm_max(),
@@ -472,16 +473,18 @@ fn gramians() {
     let w =
         discrete_controllability_gramian(rows(&[[0.5]]).as_ref(), rows(&[[1.0]]).as_ref(), &opts());
     assert!((w.unwrap().x[(0, 0)] - 4.0 / 3.0).abs() < 1e-15);
-    // A damped oscillator, two inputs / outputs: the Gramians are lyap(A, BBᵀ) and
-    // lyap(Aᵀ, CᵀC), PSD, and duality Wo(A, C) = Wc(Aᵀ, Cᵀ).
+    // A damped oscillator, two inputs / outputs: the Gramians are lyap_with(A, BBᵀ) and
+    // lyap_with(Aᵀ, CᵀC), PSD, and duality Wo(A, C) = Wc(Aᵀ, Cᵀ).
     let a = rows(&[[0.0, 1.0, 0.0], [-2.0, -0.3, 1.0], [0.0, 0.0, -1.5]]);
     let b = rows(&[[0.0, 1.0], [1.0, 0.0], [0.5, 1.0]]);
     let c = rows(&[[1.0, 0.0, 0.0], [0.0, 0.0, 2.0]]);
     let wc = controllability_gramian(a.as_ref(), b.as_ref(), &opts()).unwrap();
     let bbt = &b * b.transpose();
     assert!(
-        max_abs_diff(wc.x.as_ref(), lyap(a.as_ref(), bbt.as_ref(), &opts()).unwrap().x.as_ref())
-            < 1e-15
+        max_abs_diff(
+            wc.x.as_ref(),
+            lyap_with(a.as_ref(), bbt.as_ref(), &opts()).unwrap().x.as_ref()
+        ) < 1e-15
     );
     assert!(lyap_residual(a.as_ref(), wc.x.as_ref(), bbt.as_ref()) < 1e-14);
     assert!(min_eigenvalue(wc.x.as_ref()) > 0.0 && is_exactly_symmetric(wc.x.as_ref()));
@@ -542,11 +545,11 @@ fn gramians() {
 fn shape_finiteness_options_and_size_errors() {
     let sq = Mat::<f64>::identity(3, 3);
     let nsq = Mat::<f64>::zeros(3, 2);
-    let err = lyap(nsq.as_ref(), sq.as_ref(), &opts()).unwrap_err();
+    let err = lyap_with(nsq.as_ref(), sq.as_ref(), &opts()).unwrap_err();
     assert!(matches!(err, ControlError::DimensionMismatch { name: "A", .. }), "{err}");
-    let err = lyap(sq.as_ref(), nsq.as_ref(), &opts()).unwrap_err();
+    let err = lyap_with(sq.as_ref(), nsq.as_ref(), &opts()).unwrap_err();
     assert!(matches!(err, ControlError::DimensionMismatch { name: "Q", .. }), "{err}");
-    let err = dlyap(sq.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), &opts()).unwrap_err();
+    let err = dlyap_with(sq.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), &opts()).unwrap_err();
     assert!(matches!(err, ControlError::DimensionMismatch { name: "Q", expected_rows: 3, .. }));
     let err = solve_sylvester(sq.as_ref(), nsq.as_ref(), nsq.as_ref(), &opts()).unwrap_err();
     assert!(matches!(err, ControlError::DimensionMismatch { name: "B", .. }), "{err}");
@@ -556,10 +559,10 @@ fn shape_finiteness_options_and_size_errors() {
 
     let mut bad = Mat::<f64>::identity(3, 3);
     bad[(1, 2)] = f64::NAN;
-    let err = lyap(bad.as_ref(), sq.as_ref(), &opts()).unwrap_err();
+    let err = lyap_with(bad.as_ref(), sq.as_ref(), &opts()).unwrap_err();
     assert_eq!(err, ControlError::NonFinite { name: "A", row: 1, col: 2 });
     bad[(1, 2)] = f64::INFINITY;
-    let err = dlyap(sq.as_ref(), bad.as_ref(), &opts()).unwrap_err();
+    let err = dlyap_with(sq.as_ref(), bad.as_ref(), &opts()).unwrap_err();
     assert_eq!(err, ControlError::NonFinite { name: "Q", row: 1, col: 2 });
     let err = solve_sylvester(sq.as_ref(), bad.as_ref(), sq.as_ref(), &opts()).unwrap_err();
     assert_eq!(err, ControlError::NonFinite { name: "B", row: 1, col: 2 });
@@ -568,7 +571,7 @@ fn shape_finiteness_options_and_size_errors() {
         [(f64::NAN, 1e-10), (-1.0, 1e-10), (1e-10, f64::INFINITY), (1e-10, 1.0)]
     {
         let o = LyapunovOptions { singularity_tolerance, residual_tolerance, ..opts() };
-        let err = lyap(sq.as_ref(), sq.as_ref(), &o).unwrap_err();
+        let err = lyap_with(sq.as_ref(), sq.as_ref(), &o).unwrap_err();
         assert!(matches!(err, ControlError::InvalidParameter { .. }), "{err}");
     }
 
@@ -577,7 +580,7 @@ fn shape_finiteness_options_and_size_errors() {
     let huge_n = 100_000;
     let zero = 0.0_f64;
     let huge = faer::MatRef::from_repeated_ref(&zero, huge_n, huge_n);
-    let err = lyap(huge, huge, &opts()).unwrap_err();
+    let err = lyap_with(huge, huge, &opts()).unwrap_err();
     assert_eq!(
         err,
         ControlError::MatrixEquationTooLarge {
@@ -589,7 +592,7 @@ fn shape_finiteness_options_and_size_errors() {
         }
     );
     let small = LyapunovOptions { max_workspace_bytes: 500, ..opts() };
-    let err = dlyap(sq.as_ref(), sq.as_ref(), &small).unwrap_err();
+    let err = dlyap_with(sq.as_ref(), sq.as_ref(), &small).unwrap_err();
     assert!(matches!(err, ControlError::MatrixEquationTooLarge { rows: 3, cols: 3, .. }));
     assert_eq!(workspace_bytes(3, 3), 8 * (27 + 27 + 54));
     assert_eq!(workspace_bytes(usize::MAX, usize::MAX), usize::MAX);
@@ -602,25 +605,25 @@ fn singular_equations_are_refused() {
     let i2 = Mat::<f64>::identity(2, 2);
     // λ₁ + λ₂ = 0.
     let a = rows(&[[1.0, 5.0], [0.0, -1.0]]);
-    assert_eq!(singular_equation(&lyap(a.as_ref(), i2.as_ref(), &opts())), Some(c));
+    assert_eq!(singular_equation(&lyap_with(a.as_ref(), i2.as_ref(), &opts())), Some(c));
     assert_eq!(
         singular_equation(&solve_continuous_lyapunov(a.as_ref(), i2.as_ref(), &opts())),
         Some(c)
     );
     // A zero eigenvalue: 0 + 0 = 0; the zero matrix.
     let a = rows(&[[0.0, 1.0], [0.0, -3.0]]);
-    assert_eq!(singular_equation(&lyap(a.as_ref(), i2.as_ref(), &opts())), Some(c));
+    assert_eq!(singular_equation(&lyap_with(a.as_ref(), i2.as_ref(), &opts())), Some(c));
     let z = Mat::<f64>::zeros(2, 2);
-    assert_eq!(singular_equation(&lyap(z.as_ref(), i2.as_ref(), &opts())), Some(c));
+    assert_eq!(singular_equation(&lyap_with(z.as_ref(), i2.as_ref(), &opts())), Some(c));
     // Eigenvalues ±iω (λ + λ̄ = 0).
     let a = rows(&[[0.0, 2.0], [-2.0, 0.0]]);
-    assert_eq!(singular_equation(&lyap(a.as_ref(), i2.as_ref(), &opts())), Some(c));
+    assert_eq!(singular_equation(&lyap_with(a.as_ref(), i2.as_ref(), &opts())), Some(c));
     // Discrete: λ₁λ₂ = 1, |λ| = 1, A = I.
     let a = rows(&[[2.0, 1.0], [0.0, 0.5]]);
-    assert_eq!(singular_equation(&dlyap(a.as_ref(), i2.as_ref(), &opts())), Some(d));
+    assert_eq!(singular_equation(&dlyap_with(a.as_ref(), i2.as_ref(), &opts())), Some(d));
     let a = rows(&[[0.6, -0.8], [0.8, 0.6]]);
-    assert_eq!(singular_equation(&dlyap(a.as_ref(), i2.as_ref(), &opts())), Some(d));
-    assert_eq!(singular_equation(&dlyap(i2.as_ref(), i2.as_ref(), &opts())), Some(d));
+    assert_eq!(singular_equation(&dlyap_with(a.as_ref(), i2.as_ref(), &opts())), Some(d));
+    assert_eq!(singular_equation(&dlyap_with(i2.as_ref(), i2.as_ref(), &opts())), Some(d));
     // Sylvester with B = −A and Stein with B = A⁻¹.
     let a = rows(&[[1.0, 2.0], [0.5, 3.0]]);
     let minus_a = &a * faer::Scale(-1.0);
@@ -631,17 +634,17 @@ fn singular_equations_are_refused() {
     assert_eq!(singular_equation(&r), Some(MatrixEquation::Stein));
     // Nearly singular relative to the scale: λ = 1e6 and −1e6 + 1e-6.
     let a = rows(&[[1e6, 1.0], [0.0, -1e6 + 1e-6]]);
-    assert_eq!(singular_equation(&lyap(a.as_ref(), i2.as_ref(), &opts())), Some(c));
+    assert_eq!(singular_equation(&lyap_with(a.as_ref(), i2.as_ref(), &opts())), Some(c));
     // The same is solvable once the tolerance allows it.
     let loose =
         LyapunovOptions { singularity_tolerance: 1e-14, residual_tolerance: 1e-8, ..opts() };
     let a = rows(&[[1e3, 1.0], [0.0, -1e3 + 1e-7]]);
-    assert_eq!(singular_equation(&lyap(a.as_ref(), i2.as_ref(), &opts())), Some(c));
-    let x = lyap(a.as_ref(), i2.as_ref(), &loose).unwrap();
+    assert_eq!(singular_equation(&lyap_with(a.as_ref(), i2.as_ref(), &opts())), Some(c));
+    let x = lyap_with(a.as_ref(), i2.as_ref(), &loose).unwrap();
     assert!(x.eigenvalue_gap < 1e-10 && x.eigenvalue_gap > 1e-11, "{:e}", x.eigenvalue_gap);
     assert!(lyap_residual(a.as_ref(), x.x.as_ref(), i2.as_ref()) < 1e-12);
     // The error's display names the equation.
-    let err = dlyap(i2.as_ref(), i2.as_ref(), &opts()).unwrap_err().to_string();
+    let err = dlyap_with(i2.as_ref(), i2.as_ref(), &opts()).unwrap_err().to_string();
     assert!(err.contains("discrete Lyapunov equation AXAᵀ − X + Q = 0"), "{err}");
 }
 
@@ -708,7 +711,7 @@ proptest! {
     #[test]
     fn random_continuous_problems((a, q) in general_problem()) {
         prop_assume!(continuous_gap(a.as_ref()) > 1e-3);
-        let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+        let x = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
         prop_assert!(x.residual <= 1e-10, "{:e}", x.residual);
         prop_assert!(lyap_residual(a.as_ref(), x.x.as_ref(), q.as_ref()) <= 1e-10);
         prop_assert!(is_exactly_symmetric(x.x.as_ref()));
@@ -725,7 +728,7 @@ proptest! {
     #[test]
     fn random_discrete_problems((a, q) in general_problem()) {
         prop_assume!(discrete_gap(a.as_ref()) > 1e-3);
-        let x = dlyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+        let x = dlyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
         prop_assert!(x.residual <= 1e-10, "{:e}", x.residual);
         prop_assert!(dlyap_residual(a.as_ref(), x.x.as_ref(), q.as_ref()) <= 1e-10);
         prop_assert!(is_exactly_symmetric(x.x.as_ref()));
@@ -782,17 +785,17 @@ proptest! {
         let q = cf.transpose() * &cf;
         let abscissa = eigenvalues(m.as_ref()).iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
         let a = &m - &(Mat::<f64>::identity(n, n) * faer::Scale(abscissa + margin));
-        let x = lyap(a.as_ref(), q.as_ref(), &opts()).unwrap();
+        let x = lyap_with(a.as_ref(), q.as_ref(), &opts()).unwrap();
         prop_assert!(is_exactly_symmetric(x.x.as_ref()));
         prop_assert!(min_eigenvalue(x.x.as_ref()) >= -1e-12 * x.x.norm_l2());
         let w = observability_gramian(a.transpose(), cf.as_ref(), &opts());
-        // observability_gramian(Aᵀ, C) solves A W + W Aᵀ + CᵀC = 0 = lyap(A, Q).
+        // observability_gramian(Aᵀ, C) solves A W + W Aᵀ + CᵀC = 0 = lyap_with(A, Q).
         let w = w.unwrap();
         prop_assert!(max_abs_diff(w.x.as_ref(), x.x.as_ref()) <= 1e-12 * x.x.norm_max().max(1e-300) * 1e2);
         // Discrete: A scaled to spectral radius 1 − margin/2.
         let radius = eigenvalues(m.as_ref()).iter().map(|z| z.norm()).fold(0.0, f64::max);
         let ad = &m * faer::Scale((1.0 - 0.5 * margin) / radius);
-        let xd = dlyap(ad.as_ref(), q.as_ref(), &opts()).unwrap();
+        let xd = dlyap_with(ad.as_ref(), q.as_ref(), &opts()).unwrap();
         prop_assert!(is_exactly_symmetric(xd.x.as_ref()));
         prop_assert!(min_eigenvalue(xd.x.as_ref()) >= -1e-12 * xd.x.norm_l2());
         prop_assert!(xd.residual <= 1e-10);
@@ -825,9 +828,9 @@ proptest! {
         let q = mat(n, n, &q);
         let q = &q + q.transpose();
         let result = if discrete {
-            dlyap(a.as_ref(), q.as_ref(), &opts())
+            dlyap_with(a.as_ref(), q.as_ref(), &opts())
         } else {
-            lyap(a.as_ref(), q.as_ref(), &opts())
+            lyap_with(a.as_ref(), q.as_ref(), &opts())
         };
         let expected = if discrete { MatrixEquation::DiscreteLyapunov } else { MatrixEquation::ContinuousLyapunov };
         prop_assert_eq!(singular_equation(&result), Some(expected), "{:?}", result.map(|s| s.residual));

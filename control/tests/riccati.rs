@@ -1,8 +1,9 @@
 //! Riccati solvers: closed forms, properties on random stabilisable systems, errors.
 #![allow(clippy::unwrap_used)]
 
-use control::lq::{Solver, dlqr, dlqr_static, lqr, lqr_static};
-use control::riccati::{RiccatiOptions, care, care_residual, dare, dare_residual};
+use control::lq::{Solver, dlqr_static, lqr_static};
+use control::matrix::to_nalgebra;
+use control::riccati::{RiccatiOptions, care_residual, care_with, dare_residual, dare_with};
 use control::{ControlError, NoSolutionReason};
 use faer::{Mat, mat};
 use nalgebra::{DMatrix, Matrix2, SMatrix, SVector, Vector2};
@@ -20,6 +21,36 @@ fn opts() -> RiccatiOptions {
     RiccatiOptions::default()
 }
 
+/// An LQ design with nalgebra matrices, for the nalgebra-based checks below.
+struct NaDesign {
+    s: DMatrix<f64>,
+    k: DMatrix<f64>,
+    e: Vec<faer::c64>,
+    residual: f64,
+}
+
+fn na_design(d: control::Lqr) -> NaDesign {
+    NaDesign { s: to_nalgebra(&d.s), k: to_nalgebra(&d.k), e: d.e, residual: d.residual }
+}
+
+fn lqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<NaDesign, ControlError> {
+    control::lqr(a, b, q, r).map(na_design)
+}
+
+fn dlqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<NaDesign, ControlError> {
+    control::dlqr(a, b, q, r).map(na_design)
+}
+
 fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
 }
@@ -28,7 +59,7 @@ fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
 fn scalar_care_closed_form() {
     for &(a, b, q, r) in &[(1.0_f64, 1.0, 1.0, 1.0), (-3.0, 0.5, 2.0, 0.1), (0.0, 2.0, 3.0, 4.0)] {
         let s_exact = r * (a + (a * a + b * b * q / r).sqrt()) / (b * b);
-        let sol = care(
+        let sol = care_with(
             mat![[a]].as_ref(),
             mat![[b]].as_ref(),
             mat![[q]].as_ref(),
@@ -36,9 +67,9 @@ fn scalar_care_closed_form() {
             &opts(),
         )
         .unwrap();
-        assert!((sol.s[(0, 0)] - s_exact).abs() <= 1e-12 * s_exact.abs().max(1.0));
+        assert!((sol.x[(0, 0)] - s_exact).abs() <= 1e-12 * s_exact.abs().max(1.0));
         let pole = a - b * b * s_exact / r;
-        assert!((sol.closed_loop_poles[0].re - pole).abs() < 1e-10);
+        assert!((sol.l[0].re - pole).abs() < 1e-10);
     }
 }
 
@@ -47,7 +78,7 @@ fn scalar_dare_closed_form() {
     for &(a, b, q, r) in &[(2.0_f64, 1.0, 1.0, 1.0), (0.5, 0.3, 2.0, 0.1), (-1.5, 2.0, 0.5, 4.0)] {
         let c = r - a * a * r - q * b * b;
         let s_exact = (-c + (c * c + 4.0 * b * b * q * r).sqrt()) / (2.0 * b * b);
-        let sol = dare(
+        let sol = dare_with(
             mat![[a]].as_ref(),
             mat![[b]].as_ref(),
             mat![[q]].as_ref(),
@@ -55,9 +86,9 @@ fn scalar_dare_closed_form() {
             &opts(),
         )
         .unwrap();
-        assert!((sol.s[(0, 0)] - s_exact).abs() <= 1e-12 * s_exact.max(1.0));
+        assert!((sol.x[(0, 0)] - s_exact).abs() <= 1e-12 * s_exact.max(1.0));
         let gain = b * s_exact * a / (r + b * b * s_exact);
-        assert!((sol.gain[(0, 0)] - gain).abs() < 1e-12 * gain.abs().max(1.0));
+        assert!((sol.g[(0, 0)] - gain).abs() < 1e-12 * gain.abs().max(1.0));
         let st = dlqr_static(
             &SMatrix::<f64, 1, 1>::new(a),
             &SVector::<f64, 1>::new(b),
@@ -160,12 +191,12 @@ proptest! {
         prop_assert!(d.residual <= 1e-10);
         prop_assert!((&d.s - d.s.transpose()).norm() <= 1e-12 * d.s.norm());
         prop_assert!(min_symmetric_eigenvalue(&d.s) >= -1e-9 * d.s.norm());
-        let acl = &a - &b * &d.gain;
+        let acl = &a - &b * &d.k;
         let poles = acl.complex_eigenvalues();
         prop_assert!(poles.iter().all(|p| p.re < 0.0));
         // L = R⁻¹BᵀS.
         let gain = r.clone().lu().solve(&(b.transpose() * &d.s)).unwrap();
-        prop_assert!((gain - &d.gain).norm() <= 1e-9 * d.gain.norm().max(1.0));
+        prop_assert!((gain - &d.k).norm() <= 1e-9 * d.k.norm().max(1.0));
     }
 
     #[test]
@@ -175,11 +206,11 @@ proptest! {
             to_faer(&q).as_ref(), to_faer(&r).as_ref(), to_faer(&d.s).as_ref()).unwrap();
         prop_assert!(residual <= 1e-10, "residual {residual:e}");
         prop_assert!(min_symmetric_eigenvalue(&d.s) >= -1e-9 * d.s.norm());
-        let acl = &a - &b * &d.gain;
+        let acl = &a - &b * &d.k;
         prop_assert!(acl.complex_eigenvalues().iter().all(|p| p.norm() < 1.0));
         // L = (R + BᵀSB)⁻¹BᵀSA.
         let gain = (&r + b.transpose() * &d.s * &b).lu().solve(&(b.transpose() * &d.s * &a)).unwrap();
-        prop_assert!((gain - &d.gain).norm() <= 1e-9 * d.gain.norm().max(1.0));
+        prop_assert!((gain - &d.k).norm() <= 1e-9 * d.k.norm().max(1.0));
     }
 
     #[test]
@@ -238,10 +269,10 @@ fn unstabilisable_pair_is_an_error() {
     let b = mat![[0.0], [1.0]];
     let q = mat![[1.0, 0.0], [0.0, 1.0]];
     let r = mat![[1.0]];
-    let e = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts()).unwrap_err();
+    let e = care_with(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts()).unwrap_err();
     assert!(is_no_solution(&e), "{e}");
     let ad = mat![[2.0, 0.0], [0.0, 0.5]];
-    let e = dare(ad.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts()).unwrap_err();
+    let e = dare_with(ad.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts()).unwrap_err();
     assert!(is_no_solution(&e), "{e}");
     // The static paths fall back to the reference solver and report the same.
     let sa = Matrix2::new(1.0, 0.0, 0.0, -1.0);
@@ -256,16 +287,18 @@ fn eigenvalues_on_the_stability_boundary_are_an_error() {
     // ẋ = u with no state weight: S = 0 solves the CARE but leaves the pole at 0.
     let zero = mat![[0.0]];
     let one = mat![[1.0]];
-    let e = care(zero.as_ref(), one.as_ref(), zero.as_ref(), one.as_ref(), &opts()).unwrap_err();
+    let e =
+        care_with(zero.as_ref(), one.as_ref(), zero.as_ref(), one.as_ref(), &opts()).unwrap_err();
     assert!(is_no_solution(&e), "{e}");
     // Undamped, unactuated oscillator: Hamiltonian eigenvalues ±i.
     let a = mat![[0.0, 1.0], [-1.0, 0.0]];
     let b = mat![[0.0], [0.0]];
     let q = mat![[1.0, 0.0], [0.0, 1.0]];
-    let e = care(a.as_ref(), b.as_ref(), q.as_ref(), one.as_ref(), &opts()).unwrap_err();
+    let e = care_with(a.as_ref(), b.as_ref(), q.as_ref(), one.as_ref(), &opts()).unwrap_err();
     assert!(is_no_solution(&e), "{e}");
     // x_{k+1} = x_k + u_k with no state weight: the pole stays on the unit circle.
-    let e = dare(one.as_ref(), one.as_ref(), zero.as_ref(), one.as_ref(), &opts()).unwrap_err();
+    let e =
+        dare_with(one.as_ref(), one.as_ref(), zero.as_ref(), one.as_ref(), &opts()).unwrap_err();
     assert!(is_no_solution(&e) || matches!(e, ControlError::NoConvergence { .. }), "{e}");
 }
 
@@ -277,8 +310,8 @@ fn ill_posed_data_is_rejected() {
     let r = mat![[1.0]];
     let run = |a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>| {
         (
-            care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts()).unwrap_err(),
-            dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts()).unwrap_err(),
+            care_with(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts()).unwrap_err(),
+            dare_with(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts()).unwrap_err(),
         )
     };
     let (c, d) = run(&a, &b, &mat![[1.0, 0.5], [0.0, 1.0]], &r);
@@ -333,7 +366,7 @@ fn residual_tolerance_is_enforced() {
     let b = mat![[0.0], [1.0], [0.5]];
     let q = mat![[2.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 3.0]];
     let r = mat![[0.7]];
-    match care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &tight) {
+    match care_with(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &tight) {
         Err(ControlError::NoStabilisingSolution {
             reason: NoSolutionReason::ResidualTooLarge { residual, .. },
             ..
@@ -363,11 +396,11 @@ fn twenty_state_problems_are_solved_and_checked() {
     let r = DMatrix::from_row_slice(2, 2, &[1.0, 0.2, 0.2, 2.0]);
     let d = lqr(&a, &b, &q, &r).unwrap();
     assert!(d.residual <= 1e-10, "{:e}", d.residual);
-    assert!(d.closed_loop_poles.iter().all(|p| p.re < 0.0));
+    assert!(d.e.iter().all(|p| p.re < 0.0));
     let ad = &a * 0.05 + DMatrix::identity(n, n);
     let d = dlqr(&ad, &b, &q, &r).unwrap();
     assert!(d.residual <= 1e-10, "{:e}", d.residual);
-    assert!(d.closed_loop_poles.iter().all(|p| p.norm() < 1.0));
+    assert!(d.e.iter().all(|p| p.norm() < 1.0));
 }
 
 /// A deterministic random single-input problem: `A` dense with unstable modes, `Q`
@@ -396,9 +429,12 @@ fn small_single_input_problems_take_the_fixed_size_path_with_the_same_diagnostic
             for discrete in [false, true] {
                 let (a, b, q, r) = lcg_problem(n, seed, discrete);
                 let (a, b, q, r) = (a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
-                let fixed =
-                    if discrete { dare(a, b, q, r, &opts()) } else { care(a, b, q, r, &opts()) }
-                        .unwrap();
+                let fixed = if discrete {
+                    dare_with(a, b, q, r, &opts())
+                } else {
+                    care_with(a, b, q, r, &opts())
+                }
+                .unwrap();
                 // A zero cross term is the same equation on the reference path.
                 let zero = Mat::<f64>::zeros(n, 1);
                 let p = RiccatiProblem::new(a, b, q, r).with_cross(zero.as_ref());
@@ -422,26 +458,25 @@ fn small_single_input_problems_take_the_fixed_size_path_with_the_same_diagnostic
                 // The reported residual is the solution's, by the same definition and
                 // evaluation as the reference path's.
                 let reported = if discrete {
-                    general.dare_residual(fixed.s.as_ref())
+                    general.dare_residual(fixed.x.as_ref())
                 } else {
-                    general.care_residual(fixed.s.as_ref())
+                    general.care_residual(fixed.x.as_ref())
                 }
                 .unwrap();
                 assert_eq!(fixed.residual, reported, "{label}");
                 let recomputed = if discrete {
-                    dare_residual(a, b, q, r, fixed.s.as_ref())
+                    dare_residual(a, b, q, r, fixed.x.as_ref())
                 } else {
-                    care_residual(a, b, q, r, fixed.s.as_ref())
+                    care_residual(a, b, q, r, fixed.x.as_ref())
                 }
                 .unwrap();
                 assert!(fixed.residual <= 1e-10 && recomputed <= 1e-10, "{label}");
-                let scale = reference.s.norm_l2();
+                let scale = reference.x.norm_l2();
                 let condition = reference.condition_estimate.unwrap();
                 let bound = 1e-12_f64.max(condition * 1e-14);
-                assert!((&fixed.s - &reference.s).norm_l2() <= bound * scale, "{label}");
+                assert!((&fixed.x - &reference.x).norm_l2() <= bound * scale, "{label}");
                 assert!(
-                    (&fixed.gain - &reference.gain).norm_l2()
-                        <= bound * 10.0 * reference.gain.norm_l2(),
+                    (&fixed.g - &reference.g).norm_l2() <= bound * 10.0 * reference.g.norm_l2(),
                     "{label}"
                 );
                 // The same condition estimate (same formula, same closed loop).
@@ -450,28 +485,21 @@ fn small_single_input_problems_take_the_fixed_size_path_with_the_same_diagnostic
                     (kappa - condition).abs() <= 1e-6 * condition,
                     "{label}: {kappa:e} vs {condition:e}"
                 );
-                assert_eq!(fixed.closed_loop_poles.len(), n);
+                assert_eq!(fixed.l.len(), n);
                 // The same closed-loop eigenvalues as the reference path's.
-                let pole_scale = reference.closed_loop_poles.iter().map(|p| p.norm()).sum::<f64>();
-                for p in &fixed.closed_loop_poles {
-                    let nearest = reference
-                        .closed_loop_poles
-                        .iter()
-                        .map(|r| (p - r).norm())
-                        .fold(f64::INFINITY, f64::min);
+                let pole_scale = reference.l.iter().map(|p| p.norm()).sum::<f64>();
+                for p in &fixed.l {
+                    let nearest =
+                        reference.l.iter().map(|r| (p - r).norm()).fold(f64::INFINITY, f64::min);
                     assert!(nearest <= 1e-8 * pole_scale, "{label}: pole {p} off by {nearest:e}");
                 }
-                assert!(fixed.closed_loop_poles.iter().all(|p| if discrete {
-                    p.norm() < 1.0
-                } else {
-                    p.re < 0.0
-                }));
+                assert!(fixed.l.iter().all(|p| if discrete { p.norm() < 1.0 } else { p.re < 0.0 }));
                 // Without the condition estimate, none is reported.
                 let no_kappa = RiccatiOptions { estimate_condition: false, ..opts() };
                 let plain = if discrete {
-                    dare(a, b, q, r, &no_kappa)
+                    dare_with(a, b, q, r, &no_kappa)
                 } else {
-                    care(a, b, q, r, &no_kappa)
+                    care_with(a, b, q, r, &no_kappa)
                 }
                 .unwrap();
                 assert!(plain.condition_estimate.is_none());
@@ -488,11 +516,11 @@ fn problems_outside_the_fixed_size_class_take_the_reference_path() {
     // Two inputs.
     let b2 = Mat::from_fn(4, 2, |i, j| b[(i, 0)] + j as f64 * 0.3 * (i as f64 - 1.5));
     let r2 = Mat::<f64>::identity(2, 2);
-    let sol = care(a.as_ref(), b2.as_ref(), q.as_ref(), r2.as_ref(), &opts()).unwrap();
+    let sol = care_with(a.as_ref(), b2.as_ref(), q.as_ref(), r2.as_ref(), &opts()).unwrap();
     assert_eq!(sol.method, Method::SignFunction);
     // Eleven states.
     let (a11, b11, q11, r11) = lcg_problem(11, 9, false);
-    let sol = care(a11.as_ref(), b11.as_ref(), q11.as_ref(), r11.as_ref(), &opts()).unwrap();
+    let sol = care_with(a11.as_ref(), b11.as_ref(), q11.as_ref(), r11.as_ref(), &opts()).unwrap();
     assert_eq!(sol.method, Method::SignFunction);
     // A descriptor (even E = I) and a singular Q.
     let e = Mat::<f64>::identity(4, 4);
@@ -506,7 +534,7 @@ fn problems_outside_the_fixed_size_class_take_the_reference_path() {
         [0.0, 0.0, 0.0, 1.0],
         [-1.0, -2.0, -3.0, -2.0]
     ];
-    if let Ok(sol) = care(a0.as_ref(), b.as_ref(), q0.as_ref(), r.as_ref(), &opts()) {
+    if let Ok(sol) = care_with(a0.as_ref(), b.as_ref(), q0.as_ref(), r.as_ref(), &opts()) {
         assert_eq!(sol.method, Method::SignFunction);
     }
 }

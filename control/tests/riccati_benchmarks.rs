@@ -29,7 +29,7 @@ fn check(bm: &Benchmark) -> Result<String, String> {
     let result = solve(bm);
     match (bm.expect, result) {
         (Expect::Solvable, Ok(sol)) => {
-            let x = &sol.s;
+            let x = &sol.x;
             let asym = (x - x.transpose()).norm_l2() / x.norm_l2().max(f64::MIN_POSITIVE);
             if asym > 1e-14 {
                 return Err(format!("X not symmetric ({asym:e})"));
@@ -47,8 +47,8 @@ fn check(bm: &Benchmark) -> Result<String, String> {
                 return Err(format!("recomputed residual {res:e}"));
             }
             let stable = match bm.equation {
-                Equation::Continuous => sol.closed_loop_poles.iter().all(|p| p.re < 0.0),
-                Equation::Discrete => sol.closed_loop_poles.iter().all(|p| p.norm() < 1.0),
+                Equation::Continuous => sol.l.iter().all(|p| p.re < 0.0),
+                Equation::Discrete => sol.l.iter().all(|p| p.norm() < 1.0),
             };
             if !stable {
                 return Err("closed loop not stable".into());

@@ -89,7 +89,7 @@ fn check_solution(
     p: &RiccatiProblem<'_>,
     sol: &RiccatiSolution,
 ) -> Result<(), TestCaseError> {
-    let x = &sol.s;
+    let x = &sol.x;
     prop_assert!(sol.residual <= 1e-10, "residual {:e}", sol.residual);
     let res = match eq {
         Equation::Continuous => p.care_residual(x.as_ref()).unwrap(),
@@ -100,7 +100,7 @@ fn check_solution(
     // The closed loop E⁻¹(A − BL), recomputed from the returned gain.
     let e_inv =
         p.e.map_or_else(|| Mat::identity(x.nrows(), x.nrows()), |e| e.partial_piv_lu().inverse());
-    let acl = &e_inv * (p.a - p.b * &sol.gain);
+    let acl = &e_inv * (p.a - p.b * &sol.g);
     let poles = acl.eigenvalues().unwrap();
     match eq {
         Equation::Continuous => prop_assert!(poles.iter().all(|z| z.re < 0.0)),
@@ -137,8 +137,8 @@ proptest! {
         let opts = RiccatiOptions::default();
         let p = RiccatiProblem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
         let general = solve_care(&p, &opts).unwrap();
-        let lq = control::riccati::care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts).unwrap();
-        prop_assert!((&general.s - &lq.s).norm_l2() <= 1e-12 * lq.s.norm_l2());
+        let lq = control::riccati::care_with(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts).unwrap();
+        prop_assert!((&general.x - &lq.x).norm_l2() <= 1e-12 * lq.x.norm_l2());
     }
 
     /// A singular `R` in the DARE: `R = 0` with `B` of full column rank (so `BᵀXB ≻ 0` at
@@ -171,7 +171,7 @@ fn is_error_not_matrix(result: Result<RiccatiSolution, ControlError>) -> Result<
     match result {
         Ok(sol) => Err(TestCaseError::fail(format!(
             "ill-posed problem returned a matrix (residual {:e}, poles {:?})",
-            sol.residual, sol.closed_loop_poles
+            sol.residual, sol.l
         ))),
         Err(ControlError::NoStabilisingSolution { .. } | ControlError::NoConvergence { .. }) => {
             Ok(())
@@ -268,8 +268,8 @@ fn invalid_options_are_typed_errors() {
         for result in [
             solve_care(&p, &opts),
             solve_dare(&p, &opts),
-            control::riccati::care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts),
-            control::riccati::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts),
+            control::riccati::care_with(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts),
+            control::riccati::dare_with(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts),
         ] {
             match result {
                 Err(ControlError::InvalidParameter { name, .. }) => assert_eq!(name, field),
@@ -383,16 +383,16 @@ fn descriptor_matches_transformed_standard_problem() {
         let (ah, bh) = (&e_inv * &a, &e_inv * &b);
         let standard = match eq {
             Equation::Continuous => {
-                control::riccati::care(ah.as_ref(), bh.as_ref(), q.as_ref(), r.as_ref(), &opts)
+                control::riccati::care_with(ah.as_ref(), bh.as_ref(), q.as_ref(), r.as_ref(), &opts)
             }
             Equation::Discrete => {
-                control::riccati::dare(ah.as_ref(), bh.as_ref(), q.as_ref(), r.as_ref(), &opts)
+                control::riccati::dare_with(ah.as_ref(), bh.as_ref(), q.as_ref(), r.as_ref(), &opts)
             }
         }
         .unwrap();
-        let x = e_inv.transpose() * &standard.s * &e_inv;
-        assert!((&general.s - &x).norm_l2() <= 1e-12 * x.norm_l2(), "{eq:?}");
-        assert!((&general.gain - &standard.gain).norm_l2() <= 1e-11 * standard.gain.norm_l2());
+        let x = e_inv.transpose() * &standard.x * &e_inv;
+        assert!((&general.x - &x).norm_l2() <= 1e-12 * x.norm_l2(), "{eq:?}");
+        assert!((&general.g - &standard.g).norm_l2() <= 1e-11 * standard.g.norm_l2());
     }
 }
 
@@ -443,5 +443,37 @@ proptest! {
             Err(ControlError::NoStabilisingSolution { .. } | ControlError::NoConvergence { .. }) => {}
             Err(e) => prop_assert!(false, "unexpected error kind: {e}"),
         }
+    }
+}
+
+/// Issue 26's messages: an empty problem says so; a descriptor or cross term scaled beyond
+/// double precision names the overflow, not `R` (which is 1 and positive definite).
+#[test]
+fn empty_and_overflowing_problems_say_why() {
+    let opts = RiccatiOptions::default();
+    let empty = Mat::<f64>::zeros(0, 0);
+    let e = solve_care(
+        &RiccatiProblem::new(empty.as_ref(), empty.as_ref(), empty.as_ref(), empty.as_ref()),
+        &opts,
+    )
+    .unwrap_err();
+    assert!(matches!(e, ControlError::EmptyProblem { .. }), "{e}");
+    assert!(e.to_string().contains("empty"), "{e}");
+
+    let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [-1.0, -1.0]][i][j]);
+    let b = Mat::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+    let q = Mat::<f64>::identity(2, 2);
+    let r = Mat::<f64>::identity(1, 1);
+    let tiny_e = Mat::<f64>::identity(2, 2) * faer::Scale(1e-200);
+    let huge_s = Mat::from_fn(2, 1, |_, _| 1e200);
+    let base = RiccatiProblem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
+    for (problem, cause) in [
+        (base.with_descriptor(tiny_e.as_ref()), "descriptor"),
+        (base.with_cross(huge_s.as_ref()), "cross term"),
+    ] {
+        let e = solve_care(&problem, &opts).unwrap_err();
+        assert!(matches!(e, ControlError::ReductionOverflow { .. }), "{e}");
+        assert!(e.to_string().contains(cause), "{e}");
+        assert!(!e.to_string().contains("not positive definite"), "{e}");
     }
 }

@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
 use control::lq::{Solver, lqr, lqr_static};
-use control::weights::Weights;
+use control::thesis::Weights;
 use furuta_dynamics::{FurutaParams, linearize_position};
 use nalgebra::DMatrix;
 
@@ -48,10 +48,10 @@ fn reference_path_reproduces_thesis_riccati_solution_and_poles() {
         for j in 0..4 {
             assert!((design.s[(i, j)] - THESIS_S[i][j]).abs() < 1e-4);
         }
-        assert!((design.gain[(0, i)] - THESIS_L[i]).abs() < 5e-5);
+        assert!((design.k[(0, i)] - THESIS_L[i]).abs() < 5e-5);
     }
     assert!(design.residual <= 1e-12);
-    let mut poles = design.closed_loop_poles.clone();
+    let mut poles = design.e.clone();
     poles.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     let expected = [(-48.97, 0.0), (-9.78, 0.0), (-2.36, -1.65), (-2.36, 1.65)];
     for (p, (re, im)) in poles.iter().zip(expected) {

@@ -2,13 +2,14 @@
 //! reference (SPEC §5), through `VelocityTracking`, on random systems, and its fallback.
 #![allow(clippy::unwrap_used)]
 
-use control::controller::{Controller, Design, VelocityTracking};
+use control::Controller;
 use control::discretize::zoh_static;
 use control::lq::{
     LqDesignN, Solver, WARM_MAX_STEPS, dlqr_static, dlqr_warm_static, lqr_static, lqr_warm_static,
 };
 use control::riccati::RiccatiOptions;
-use control::weights::Weights;
+use control::thesis::Weights;
+use control::thesis::{Design, VelocityTracking};
 use furuta_dynamics::{FurutaParams, linearize_velocity};
 use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 use proptest::prelude::*;
@@ -111,7 +112,7 @@ fn velocity_tracking_warm_equals_cold_along_the_sine() {
         assert!(stats.warm_steps <= 2 * stats.warm);
         assert_eq!(stats.fallback_rate(), 0.0);
         c.reset();
-        assert_eq!(c.design_stats(), control::controller::DesignStats::default());
+        assert_eq!(c.design_stats(), control::thesis::DesignStats::default());
     }
 }
 

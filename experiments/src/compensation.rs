@@ -2,9 +2,10 @@
 //! compensators, so the simulation loop stays monomorphic.
 
 use control::compensator::{
-    Compensator, CompensatorInput, DeadZone, FrictionFeedback, LowPass, NoCompensation,
-    ObserverCompensation, Pi, PiParams, Saturation, StaticMapCompensation,
+    Compensator, CompensatorInput, DeadZone, LowPass, NoCompensation, ObserverCompensation, Pi,
+    PiParams, Saturation, StaticMapCompensation,
 };
+use control::thesis::FrictionFeedback;
 
 use crate::error::Result;
 

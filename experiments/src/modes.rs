@@ -6,9 +6,10 @@
 //! zero-order hold at the sample period (`control::discretize::zoh_static`) and solve the DARE. The gain may be multiplied by a factor (the lab's 2, thesis §7).
 
 use control::ControlError;
-use control::controller::{Controller, Design, StateFeedback, VelocityTracking};
+use control::controller::{Controller, StateFeedback};
 use control::discretize::zoh_static;
 use control::lq::{dlqr_static, lqr_static};
+use control::thesis::{Design, VelocityTracking};
 use control::weights::Weights;
 use furuta_dynamics::{
     FurutaParams, FurutaState, Measurement, linearize_position, linearize_velocity,

@@ -73,6 +73,11 @@ impl Benchmark {
         Self::new("scalable", Equation::Continuous, a, b, q, r)
     }
 
+    /// A discrete problem without published solution.
+    pub fn discrete(name: &str, a: Mat<f64>, b: Mat<f64>, q: Mat<f64>, r: Mat<f64>) -> Self {
+        Self::new(name, Equation::Discrete, a, b, q, r)
+    }
+
     /// Number of states.
     pub fn n(&self) -> usize {
         self.a.nrows()

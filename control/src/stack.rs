@@ -1,39 +1,14 @@
-//! LQ design on nalgebra matrices: the ergonomic layer used by the other crates.
-//!
-//! - [`lqr`] / [`dlqr`]: dynamic sizes, any number of inputs, solved by the faer reference
-//!   solvers of [`crate::riccati`]; [`lqr_cross`] / [`dlqr_cross`] with a cross weight `N`
-//!   (python-control's `lqr(A, B, Q, R, N)`).
-//! - [`lqr_static`] / [`dlqr_static`]: static sizes and one input, for the small per-sample
-//!   designs of the controllers. They run the structure-preserving doubling algorithm on
-//!   stack matrices (for the continuous equation after a Cayley transform of the
-//!   Hamiltonian), check the result exactly as the reference solvers do and fall back to the
-//!   reference solver when the check fails, so their answer is always a checked one.
-//! - [`lqr_warm_static`] / [`dlqr_warm_static`]: the per-sample fast path of a slowly
-//!   moving design. From the previous sample's `S`, at most [`WARM_MAX_STEPS`]
-//!   Newton–Kleinman / Hewer steps, each a Lyapunov/Stein solve in the `N(N+1)/2`
-//!   symmetric unknowns (for `N = 3` a 6×6 LU on the stack); the same self-check as the
-//!   cold path, and the cold path whenever the iteration or the check fails.
+//! Riccati equations of single-input problems on stack matrices (nalgebra `SMatrix`): the
+//! structure-preserving doubling (Chu, Fan & Lin 2005; the CARE after a Cayley transform of
+//! the Hamiltonian), its residual check and Lyapunov stability certificate, and the
+//! closed-loop Gramian of the condition estimate. The fast path of [`crate::lq`]'s static
+//! designs and of [`crate::riccati`]'s small problems; it uses neither of them.
 
-use faer::{Mat, MatRef};
-use nalgebra::{Complex, DMatrix, RowSVector, SMatrix, SVector};
+use faer::Mat;
+use nalgebra::{Complex, RowSVector, SMatrix, SVector};
 
 use crate::error::{ControlError, Equation};
-use crate::riccati::{self, RiccatiOptions, RiccatiSolution};
-
-/// An LQ design for dynamic sizes.
-#[derive(Debug, Clone)]
-pub struct LqDesign {
-    /// Stabilising Riccati solution `S`.
-    pub s: DMatrix<f64>,
-    /// Gain `L` (m × n), `u = −Lx`.
-    pub gain: DMatrix<f64>,
-    /// Eigenvalues of `A − BL`.
-    pub closed_loop_poles: Vec<Complex<f64>>,
-    /// Sign-function or doubling iterations.
-    pub iterations: usize,
-    /// Relative residual of `S`.
-    pub residual: f64,
-}
+use crate::riccati::options::RiccatiOptions;
 
 /// Which algorithm produced a static-size design.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,500 +51,6 @@ impl<const N: usize> LqDesignN<N> {
             .eigenvalues()
             .map_err(|_| ControlError::EigenvalueFailure { name: "A − bL" })
     }
-}
-
-fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
-    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
-}
-
-fn to_nalgebra(m: MatRef<'_, f64>) -> DMatrix<f64> {
-    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
-}
-
-fn from_solution(sol: RiccatiSolution) -> LqDesign {
-    LqDesign {
-        s: to_nalgebra(sol.s.as_ref()),
-        gain: to_nalgebra(sol.gain.as_ref()),
-        closed_loop_poles: sol.closed_loop_poles,
-        iterations: sol.iterations,
-        residual: sol.residual,
-    }
-}
-
-/// Continuous LQ design (SPEC §3.1): the stabilising solution of
-/// `AᵀS + SA − SBR⁻¹BᵀS + Q = 0` and `L = R⁻¹BᵀS`.
-///
-/// # Errors
-/// See [`riccati::care`].
-pub fn lqr(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<LqDesign, ControlError> {
-    lqr_with(a, b, q, r, &RiccatiOptions::default())
-}
-
-/// [`lqr`] with explicit solver options.
-///
-/// # Errors
-/// See [`riccati::care`].
-pub fn lqr_with(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    options: &RiccatiOptions,
-) -> Result<LqDesign, ControlError> {
-    let (a, b, q, r) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r));
-    riccati::care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), options).map(from_solution)
-}
-
-/// Discrete LQ design (SPEC §3.1): the stabilising solution of
-/// `S = AᵀSA − AᵀSB(R + BᵀSB)⁻¹BᵀSA + Q` and `L = (R + BᵀSB)⁻¹BᵀSA`.
-///
-/// # Errors
-/// See [`riccati::dare`].
-pub fn dlqr(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<LqDesign, ControlError> {
-    dlqr_with(a, b, q, r, &RiccatiOptions::default())
-}
-
-/// [`dlqr`] with explicit solver options.
-///
-/// # Errors
-/// See [`riccati::dare`].
-pub fn dlqr_with(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    options: &RiccatiOptions,
-) -> Result<LqDesign, ControlError> {
-    let (a, b, q, r) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r));
-    riccati::dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), options).map(from_solution)
-}
-
-/// Continuous LQ design with a cross term (python-control's `lqr(A, B, Q, R, N)`): the
-/// cost `∫ xᵀQx + 2xᵀNu + uᵀRu dt`, the stabilising solution of
-/// `AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0` and `L = R⁻¹(BᵀS + Nᵀ)`, `N` n × m.
-/// Delegates to [`riccati::solve_care`] with [`riccati::RiccatiProblem::with_cross`], so `Q`
-/// may be indefinite as long as a stabilising solution exists (for a proper LQ problem
-/// the joint weight `[[Q, N], [Nᵀ, R]]` is positive semidefinite and `R ≻ 0`).
-///
-/// # Errors
-/// See [`riccati::solve_care`] (`N` must be n × m and finite; errors name it `"S"`, the
-/// cross term's name in [`crate::riccati`]).
-///
-/// # Example
-/// ```
-/// use control::lq::lqr_cross;
-/// use nalgebra::DMatrix;
-/// // a = 0, b = q = r = 1, n = 1/2: −(s + 1/2)² + 1 = 0 gives s = 1/2, L = s + n = 1.
-/// let one = DMatrix::from_element(1, 1, 1.0);
-/// let d = lqr_cross(&DMatrix::zeros(1, 1), &one, &one, &one, &DMatrix::from_element(1, 1, 0.5))?;
-/// assert!((d.s[(0, 0)] - 0.5).abs() < 1e-12 && (d.gain[(0, 0)] - 1.0).abs() < 1e-12);
-/// # Ok::<(), control::ControlError>(())
-/// ```
-pub fn lqr_cross(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    n: &DMatrix<f64>,
-) -> Result<LqDesign, ControlError> {
-    lqr_cross_with(a, b, q, r, n, &RiccatiOptions::default())
-}
-
-/// [`lqr_cross`] with explicit solver options.
-///
-/// # Errors
-/// See [`riccati::solve_care`].
-pub fn lqr_cross_with(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    n: &DMatrix<f64>,
-    options: &RiccatiOptions,
-) -> Result<LqDesign, ControlError> {
-    cross_design(a, b, q, r, n, options, riccati::solve_care)
-}
-
-/// Discrete LQ design with a cross term (python-control's `dlqr(A, B, Q, R, N)`): the cost
-/// `Σ xₖᵀQxₖ + 2xₖᵀNuₖ + uₖᵀRuₖ`, the stabilising solution of
-/// `S = AᵀSA − (AᵀSB + N)(R + BᵀSB)⁻¹(BᵀSA + Nᵀ) + Q` and
-/// `L = (R + BᵀSB)⁻¹(BᵀSA + Nᵀ)`. Delegates to [`riccati::solve_dare`] with
-/// [`riccati::RiccatiProblem::with_cross`].
-///
-/// # Errors
-/// See [`riccati::solve_dare`] (`N` must be n × m and finite; errors name it `"S"`).
-pub fn dlqr_cross(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    n: &DMatrix<f64>,
-) -> Result<LqDesign, ControlError> {
-    dlqr_cross_with(a, b, q, r, n, &RiccatiOptions::default())
-}
-
-/// [`dlqr_cross`] with explicit solver options.
-///
-/// # Errors
-/// See [`riccati::solve_dare`].
-pub fn dlqr_cross_with(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    n: &DMatrix<f64>,
-    options: &RiccatiOptions,
-) -> Result<LqDesign, ControlError> {
-    cross_design(a, b, q, r, n, options, riccati::solve_dare)
-}
-
-type RiccatiSolve =
-    fn(&riccati::RiccatiProblem<'_>, &RiccatiOptions) -> Result<RiccatiSolution, ControlError>;
-
-/// A design with cross term `n` by `solve` ([`riccati::solve_care`] or [`riccati::solve_dare`]).
-fn cross_design(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    n: &DMatrix<f64>,
-    options: &RiccatiOptions,
-    solve: RiccatiSolve,
-) -> Result<LqDesign, ControlError> {
-    let (a, b, q, r, n) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r), to_faer(n));
-    let problem = riccati::RiccatiProblem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
-        .with_cross(n.as_ref());
-    solve(&problem, options).map(from_solution)
-}
-
-/// Static-size continuous LQ design with one input: `(A, b, Q, r)` as in [`lqr`].
-///
-/// # Errors
-/// See [`riccati::care`].
-///
-/// # Example
-/// ```
-/// use control::lq::lqr_static;
-/// use nalgebra::{Matrix2, Vector2};
-/// // Double integrator, Q = I, r = 1: L = [1, √3].
-/// let a = Matrix2::new(0.0, 1.0, 0.0, 0.0);
-/// let b = Vector2::new(0.0, 1.0);
-/// let design = lqr_static(&a, &b, &Matrix2::identity(), 1.0)?;
-/// assert!((design.gain[0] - 1.0).abs() < 1e-10);
-/// assert!((design.gain[1] - 3f64.sqrt()).abs() < 1e-10);
-/// # Ok::<(), control::ControlError>(())
-/// ```
-pub fn lqr_static<const N: usize>(
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-) -> Result<LqDesignN<N>, ControlError> {
-    lqr_static_with(a, b, q, r, &RiccatiOptions::default())
-}
-
-/// [`lqr_static`] with explicit solver options.
-///
-/// # Errors
-/// See [`riccati::care`].
-pub fn lqr_static_with<const N: usize>(
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-    options: &RiccatiOptions,
-) -> Result<LqDesignN<N>, ControlError> {
-    static_design(Equation::Continuous, a, b, q, r, options)
-}
-
-/// Static-size discrete LQ design with one input: `(A, b, Q, r)` as in [`dlqr`].
-///
-/// # Errors
-/// See [`riccati::dare`].
-pub fn dlqr_static<const N: usize>(
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-) -> Result<LqDesignN<N>, ControlError> {
-    dlqr_static_with(a, b, q, r, &RiccatiOptions::default())
-}
-
-/// [`dlqr_static`] with explicit solver options.
-///
-/// # Errors
-/// See [`riccati::dare`].
-pub fn dlqr_static_with<const N: usize>(
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-    options: &RiccatiOptions,
-) -> Result<LqDesignN<N>, ControlError> {
-    static_design(Equation::Discrete, a, b, q, r, options)
-}
-
-/// Most Newton–Kleinman / Hewer steps of a warm start before it gives up and falls back
-/// to the cold solve.
-pub const WARM_MAX_STEPS: usize = 4;
-
-/// A warm start stops once the predicted relative error (Frobenius norm) of its `S` is at
-/// most this. The predicted error of iterate `k` is the relative size of the next step's
-/// correction, solved from the exact residual `−ΔLᵀ m ΔL` of iterate `k` (`ΔL` the change
-/// of the gain, `m = r` or `r + bᵀSb`) with step `k`'s factorised Lyapunov/Stein operator;
-/// the steps converge quadratically, so the next iterate's error is negligible beside it.
-/// It is computed once a step changes `S` by at most 1e-6 relative.
-pub const WARM_TOLERANCE: f64 = 1e-15;
-
-/// Warm-started continuous LQ design: `(A, b, Q, r)` as in [`lqr_static`], started from
-/// `previous`, the solution of a nearby problem (the previous sample of a design that is
-/// recomputed every sample).
-///
-/// `M` must be `N(N+1)/2`, the number of symmetric unknowns of the Lyapunov steps (a
-/// compile-time check): `lqr_warm_static::<3, 6>`, `lqr_warm_static::<4, 10>`.
-///
-/// Newton–Kleinman: with `L_k = r⁻¹bᵀS_k`, `S_{k+1}` solves
-/// `(A − bL_k)ᵀS + S(A − bL_k) = −(Q + L_kᵀ r L_k)`. The result passes the cold path's
-/// check (relative residual ≤ `options.residual_tolerance`, `S ≻ 0` and `Q − Res ≻ 0`,
-/// which certify a Hurwitz closed loop) and has `solver == Solver::WarmStart`; if the
-/// steps do not settle within [`WARM_MAX_STEPS`] or the check fails, the answer is that of
-/// [`lqr_static_with`] (its `solver` says which).
-///
-/// # Errors
-/// See [`riccati::care`] (only the cold path reports errors).
-///
-/// # Example
-/// ```
-/// use control::lq::{Solver, lqr_static, lqr_warm_static};
-/// use control::riccati::RiccatiOptions;
-/// use nalgebra::{Matrix2, Vector2};
-/// let a = |k: f64| Matrix2::new(0.0, 1.0, -k, 0.0);
-/// let b = Vector2::new(0.0, 1.0);
-/// let q = Matrix2::identity();
-/// let cold = lqr_static(&a(1.0), &b, &q, 1.0)?;
-/// let warm = lqr_warm_static::<2, 3>(&a(1.001), &b, &q, 1.0, &cold.s, &RiccatiOptions::default())?;
-/// assert_eq!(warm.solver, Solver::WarmStart);
-/// let exact = lqr_static(&a(1.001), &b, &q, 1.0)?;
-/// assert!((warm.gain - exact.gain).norm() <= 1e-12 * exact.gain.norm());
-/// # Ok::<(), control::ControlError>(())
-/// ```
-pub fn lqr_warm_static<const N: usize, const M: usize>(
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-    previous: &SMatrix<f64, N, N>,
-    options: &RiccatiOptions,
-) -> Result<LqDesignN<N>, ControlError> {
-    warm_design::<N, M>(Equation::Continuous, a, b, q, r, previous, options)
-}
-
-/// Warm-started discrete LQ design: `(A, b, Q, r)` as in [`dlqr_static`], started from
-/// `previous`; `M = N(N+1)/2` as in [`lqr_warm_static`].
-///
-/// Hewer: with `L_k = (r + bᵀS_k b)⁻¹bᵀS_kA`, `S_{k+1}` solves the Stein equation
-/// `S = (A − bL_k)ᵀS(A − bL_k) + Q + L_kᵀ r L_k`. Checked and with the same fallback as
-/// [`lqr_warm_static`] (`S ≻ 0`, `Q − Res ≻ 0` certify a Schur closed loop).
-///
-/// # Errors
-/// See [`riccati::dare`] (only the cold path reports errors).
-pub fn dlqr_warm_static<const N: usize, const M: usize>(
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-    previous: &SMatrix<f64, N, N>,
-    options: &RiccatiOptions,
-) -> Result<LqDesignN<N>, ControlError> {
-    warm_design::<N, M>(Equation::Discrete, a, b, q, r, previous, options)
-}
-
-fn warm_design<const N: usize, const M: usize>(
-    equation: Equation,
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-    previous: &SMatrix<f64, N, N>,
-    options: &RiccatiOptions,
-) -> Result<LqDesignN<N>, ControlError> {
-    const { assert!(M == N * (N + 1) / 2, "M must be N(N+1)/2") };
-    options.validate()?;
-    if N > 0
-        && quick_valid(a, b, q, r)
-        && previous.iter().all(|x| x.is_finite())
-        && let Some((s, steps)) = newton_steps::<N, M>(equation, a, b, q, r, previous)
-        && let Some(mut design) = finish_static(equation, a, b, q, r, &s, steps, options)
-    {
-        design.solver = Solver::WarmStart;
-        return Ok(design);
-    }
-    static_design(equation, a, b, q, r, options)
-}
-
-/// Newton–Kleinman / Hewer steps from `s0` until the predicted error is at most
-/// [`WARM_TOLERANCE`]; `None` if that takes more than [`WARM_MAX_STEPS`] or a solve is
-/// singular or not finite.
-fn newton_steps<const N: usize, const M: usize>(
-    equation: Equation,
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-    s0: &SMatrix<f64, N, N>,
-) -> Option<(SMatrix<f64, N, N>, usize)> {
-    let mut s = symmetric_part(s0);
-    let mut gain = optimal_gain(equation, a, b, r, &s)?;
-    for step in 1..=WARM_MAX_STEPS {
-        let acl = a - b * gain;
-        // Correction form: the step's Lyapunov/Stein equation for Δ = S_{k+1} − S_k has
-        // the Riccati residual of S_k on the right, so the solve's relative error (the
-        // conditioning of the Lyapunov operator times ε) applies to the small Δ, not to S.
-        let feedback = gain.transpose() * gain * r + q;
-        let residual = match equation {
-            Equation::Continuous => acl.transpose() * s + s * acl + feedback,
-            Equation::Discrete => acl.transpose() * s * acl + feedback - s,
-        };
-        let (lu, pairs) = lyapunov_lu::<N, M>(equation, &acl)?;
-        let delta = lyapunov_solve(equation, &lu, &pairs, &symmetric_part(&residual))?;
-        s += delta;
-        let scale = s.norm();
-        if !(delta.norm().is_finite() && scale.is_finite() && scale > 0.0) {
-            return None;
-        }
-        let change = delta.norm() / scale;
-        let next_gain = optimal_gain(equation, a, b, r, &s)?;
-        // Predicted error of S_{k+1}: the next step's correction. S_{k+1} solves the
-        // step's equation for the gain L_k exactly, so its Riccati residual is
-        // −(L_{k+1} − L_k)ᵀ m (L_{k+1} − L_k) with m = r (CARE) or r + bᵀS_{k+1}b (DARE),
-        // a product of small terms without cancellation; the next correction solves the
-        // Lyapunov/Stein equation of A − bL_{k+1}, which differs from this step's by
-        // O(‖Δ‖), so this step's factorisation predicts it to first order. Skipped (one
-        // more step instead) while the steps are too large for the quadratic model to be
-        // trusted or to reach the tolerance.
-        if change <= 1e-6 {
-            let gain_change = next_gain - gain;
-            let m = match equation {
-                Equation::Continuous => r,
-                Equation::Discrete => r + (b.transpose() * s * b)[(0, 0)],
-            };
-            let next_residual = -(gain_change.transpose() * gain_change) * m;
-            let next = lyapunov_solve(equation, &lu, &pairs, &next_residual)?;
-            if next.norm() / scale <= WARM_TOLERANCE {
-                return Some((s, step));
-            }
-        }
-        gain = next_gain;
-    }
-    None
-}
-
-/// The optimal gain of `S`: `r⁻¹bᵀS` (CARE) or `(r + bᵀSb)⁻¹bᵀSA` (DARE); `None` when
-/// the discrete denominator is not positive and finite.
-fn optimal_gain<const N: usize>(
-    equation: Equation,
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    r: f64,
-    s: &SMatrix<f64, N, N>,
-) -> Option<RowSVector<f64, N>> {
-    match equation {
-        Equation::Continuous => Some((s * b).transpose() / r),
-        Equation::Discrete => {
-            let m = r + (b.transpose() * s * b)[(0, 0)];
-            (m > 0.0 && m.is_finite()).then(|| b.transpose() * s * a / m)
-        }
-    }
-}
-
-fn indicator(condition: bool) -> f64 {
-    if condition { 1.0 } else { 0.0 }
-}
-
-/// The LU of the operator of `A_clᵀX + XA_cl = −W` (continuous) or `X − A_clᵀXA_cl = W`
-/// (discrete) on symmetric `X` in its `M = N(N+1)/2` upper-triangle unknowns (half the
-/// unknowns of the Kronecker form, no allocation), with the unknowns' `(i, j)` positions;
-/// [`lyapunov_solve`] solves with it, so a step's factorisation serves twice.
-fn lyapunov_lu<const N: usize, const M: usize>(
-    equation: Equation,
-    acl: &SMatrix<f64, N, N>,
-) -> Option<(StaticLu<M>, [(usize, usize); M])> {
-    let mut pairs = [(0, 0); M];
-    let mut p = 0;
-    for i in 0..N {
-        for j in i..N {
-            pairs[p] = (i, j);
-            p += 1;
-        }
-    }
-    // Column (k, l) holds the operator applied to the symmetric basis matrix E_kl
-    // (ones at (k, l) and (l, k)), read off at the upper-triangle entries (i, j).
-    let operator = SMatrix::<f64, M, M>::from_fn(|row, col| {
-        let (i, j) = pairs[row];
-        let (k, l) = pairs[col];
-        let off = indicator(k != l);
-        match equation {
-            Equation::Continuous => {
-                acl[(k, i)] * indicator(l == j)
-                    + off * acl[(l, i)] * indicator(k == j)
-                    + acl[(l, j)] * indicator(i == k)
-                    + off * acl[(k, j)] * indicator(i == l)
-            }
-            Equation::Discrete => {
-                indicator(i == k && j == l)
-                    - acl[(k, i)] * acl[(l, j)]
-                    - off * acl[(l, i)] * acl[(k, j)]
-            }
-        }
-    });
-    Some((StaticLu::new(operator)?, pairs))
-}
-
-/// Solves the equation of [`lyapunov_lu`] for symmetric `W`; `None` if not finite.
-fn lyapunov_solve<const N: usize, const M: usize>(
-    equation: Equation,
-    lu: &StaticLu<M>,
-    pairs: &[(usize, usize); M],
-    w: &SMatrix<f64, N, N>,
-) -> Option<SMatrix<f64, N, N>> {
-    let sign = match equation {
-        Equation::Continuous => -1.0,
-        Equation::Discrete => 1.0,
-    };
-    let rhs = SMatrix::<f64, M, 1>::from_fn(|row, _| sign * w[pairs[row]]);
-    let x = lu.solve(&rhs);
-    let mut out = SMatrix::<f64, N, N>::zeros();
-    for (row, &(i, j)) in pairs.iter().enumerate() {
-        out[(i, j)] = x[row];
-        out[(j, i)] = x[row];
-    }
-    out.iter().all(|v| v.is_finite()).then_some(out)
-}
-
-fn static_design<const N: usize>(
-    equation: Equation,
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-    options: &RiccatiOptions,
-) -> Result<LqDesignN<N>, ControlError> {
-    // A NaN tolerance would switch the fast path's residual check off.
-    options.validate()?;
-    if let Some(design) = fast_design(equation, a, b, q, r, options) {
-        return Ok(design);
-    }
-    reference_design(equation, a, b, q, r, options)
 }
 
 /// The fast path alone: the quick validation, the doubling and its check; `None` if any
@@ -638,7 +119,7 @@ pub(crate) fn closed_loop_gramian<const N: usize>(
 /// The cheap part of the validation: finite data, exactly symmetric `Q`, `r > 0` and `Q`
 /// positive definite by Cholesky. Anything else goes to the reference solver, which
 /// validates fully and reports the precise error.
-fn quick_valid<const N: usize>(
+pub(crate) fn quick_valid<const N: usize>(
     a: &SMatrix<f64, N, N>,
     b: &SVector<f64, N>,
     q: &SMatrix<f64, N, N>,
@@ -653,7 +134,7 @@ fn quick_valid<const N: usize>(
         && q.cholesky().is_some()
 }
 
-fn symmetric_part<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+pub(crate) fn symmetric_part<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
     (m + m.transpose()) * 0.5
 }
 
@@ -664,7 +145,7 @@ fn symmetric_part<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> 
 /// next to an eigenvalue of `A`, where `A − γI` is nearly singular and the result loses
 /// digits: on the n = 10 scalable CARE a residual of 9e-13 instead of 2e-14 for one step
 /// fewer. Guarding against that took as long as the step saved.)
-fn cayley_gamma<const N: usize>(
+pub(crate) fn cayley_gamma<const N: usize>(
     a: &SMatrix<f64, N, N>,
     u: &SVector<f64, N>,
     q: &SMatrix<f64, N, N>,
@@ -685,7 +166,7 @@ fn cayley_gamma<const N: usize>(
 /// `W_γ⁻¹ = A_γ⁻¹ − v wᵀ/δ`, `w = A_γ⁻ᵀQv`; then `G₀ = u₀u₀ᵀ` with `u₀ = v √(2γ/δ)`
 /// (as `W_γ⁻¹u = v/δ`) and `H₀ = 2γ (A_γ⁻ᵀQA_γ⁻¹ − wwᵀ/δ)`. Returns `(E₀, u₀, H₀)`.
 #[allow(clippy::type_complexity)]
-fn cayley_start<const N: usize>(
+pub(crate) fn cayley_start<const N: usize>(
     a: &SMatrix<f64, N, N>,
     u: &SVector<f64, N>,
     q: &SMatrix<f64, N, N>,
@@ -709,7 +190,7 @@ fn cayley_start<const N: usize>(
 }
 
 /// `(M + Mᵀ)/2` in place.
-fn symmetrize_in_place<const N: usize>(m: &mut SMatrix<f64, N, N>) {
+pub(crate) fn symmetrize_in_place<const N: usize>(m: &mut SMatrix<f64, N, N>) {
     for j in 0..N {
         for i in 0..j {
             let v = 0.5 * (m[(i, j)] + m[(j, i)]);
@@ -722,7 +203,7 @@ fn symmetrize_in_place<const N: usize>(m: &mut SMatrix<f64, N, N>) {
 /// `Σ|xᵢ|` with four independent partial sums: a single running sum is a chain of
 /// dependent additions, several times slower than the arithmetic it checks. Not finite
 /// if any entry is not finite (or the sum overflows).
-fn abs_sum(xs: &[f64]) -> f64 {
+pub(crate) fn abs_sum(xs: &[f64]) -> f64 {
     let mut partial = [0.0_f64; 4];
     let mut chunks = xs.chunks_exact(4);
     for chunk in &mut chunks {
@@ -736,19 +217,22 @@ fn abs_sum(xs: &[f64]) -> f64 {
 
 /// Whether every entry is finite, by [`abs_sum`] (an overflowing sum also counts as not
 /// finite, which only sends such data to the reference solver).
-fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
+pub(crate) fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
     abs_sum(m.as_slice()).is_finite()
 }
 
 /// Relative change `‖ΔH‖₁ / ‖H_{k+1}‖₁` (entrywise; 0 when `ΔH = 0`).
-fn relative_step<const N: usize>(delta: &SMatrix<f64, N, N>, next: &SMatrix<f64, N, N>) -> f64 {
+pub(crate) fn relative_step<const N: usize>(
+    delta: &SMatrix<f64, N, N>,
+    next: &SMatrix<f64, N, N>,
+) -> f64 {
     let diff = abs_sum(delta.as_slice());
     if diff == 0.0 { 0.0 } else { diff / abs_sum(next.as_slice()) }
 }
 
 /// The structure-preserving doubling iteration on stack matrices (Chu, Fan & Lin 2005):
 /// `E ← E W⁻¹ E`, `G ← G + E W⁻¹ G Eᵀ`, `H ← H + Eᵀ H W⁻¹ E`, `W = I + GH`; `H_k → S`.
-struct Doubling<const N: usize> {
+pub(crate) struct Doubling<const N: usize> {
     e: SMatrix<f64, N, N>,
     g: SMatrix<f64, N, N>,
     h: SMatrix<f64, N, N>,
@@ -801,7 +285,7 @@ impl<const N: usize> Doubling<N> {
 /// problems start with rank one, which doubles per step. Returns `(E, H, Y, change)`;
 /// `None` if `K` is not positive definite or the step is not finite.
 #[allow(clippy::type_complexity)]
-fn low_rank_doubling<const N: usize, const P: usize>(
+pub(crate) fn low_rank_doubling<const N: usize, const P: usize>(
     e: &SMatrix<f64, N, N>,
     h: &SMatrix<f64, N, N>,
     u: &SMatrix<f64, N, P>,
@@ -833,7 +317,7 @@ fn low_rank_doubling<const N: usize, const P: usize>(
 /// would only confirm it; should the check fail, the iteration simply goes on to the
 /// usual stopping rule (change below the tolerance, or small and no longer decreasing)
 /// and the final iterate is checked.
-struct Progress<'a, const N: usize> {
+pub(crate) struct Progress<'a, const N: usize> {
     equation: Equation,
     a: &'a SMatrix<f64, N, N>,
     b: &'a SVector<f64, N>,
@@ -934,7 +418,7 @@ impl<const N: usize> Progress<'_, N> {
 /// after all. `None` when the iteration breaks down, does not converge within
 /// `options.max_iterations` or the final check fails.
 #[allow(clippy::too_many_arguments)]
-fn doubled_design<const N: usize>(
+pub(crate) fn doubled_design<const N: usize>(
     equation: Equation,
     a: &SMatrix<f64, N, N>,
     b: &SVector<f64, N>,
@@ -1000,7 +484,9 @@ fn doubled_design<const N: usize>(
 /// Inverse by Gauss–Jordan elimination with partial pivoting, in place on the
 /// column-major storage (every inner loop an axpy on a whole column); `None` when a pivot
 /// is zero or not finite.
-fn static_inverse<const N: usize>(mut m: SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+pub(crate) fn static_inverse<const N: usize>(
+    mut m: SMatrix<f64, N, N>,
+) -> Option<SMatrix<f64, N, N>> {
     let mut swaps = [0_usize; N];
     let mut multipliers = [0.0_f64; N];
     let data = m.as_mut_slice();
@@ -1050,7 +536,7 @@ fn static_inverse<const N: usize>(mut m: SMatrix<f64, N, N>) -> Option<SMatrix<f
 
 /// Residual, gain and closed-loop check of a static candidate; `None` if any check fails.
 #[allow(clippy::too_many_arguments)]
-fn finish_static<const N: usize>(
+pub(crate) fn finish_static<const N: usize>(
     equation: Equation,
     a: &SMatrix<f64, N, N>,
     b: &SVector<f64, N>,
@@ -1110,48 +596,16 @@ fn finish_static<const N: usize>(
     })
 }
 
-fn reference_design<const N: usize>(
-    equation: Equation,
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-    q: &SMatrix<f64, N, N>,
-    r: f64,
-    options: &RiccatiOptions,
-) -> Result<LqDesignN<N>, ControlError> {
-    let af = Mat::from_fn(N, N, |i, j| a[(i, j)]);
-    let bf = Mat::from_fn(N, 1, |i, _| b[i]);
-    let qf = Mat::from_fn(N, N, |i, j| q[(i, j)]);
-    let rf = Mat::from_fn(1, 1, |_, _| r);
-    // Not `riccati::care` / `dare`: their dispatch of small problems would only repeat the
-    // fast path that just failed.
-    let sol = riccati::standard_reference(
-        equation,
-        af.as_ref(),
-        bf.as_ref(),
-        qf.as_ref(),
-        rf.as_ref(),
-        options,
-    )?;
-    Ok(LqDesignN {
-        s: SMatrix::from_fn(|i, j| sol.s[(i, j)]),
-        gain: RowSVector::from_fn(|_, j| sol.gain[(0, j)]),
-        closed_loop: SMatrix::from_fn(|i, j| a[(i, j)] - b[i] * sol.gain[(0, j)]),
-        iterations: sol.iterations,
-        residual: sol.residual,
-        solver: Solver::Reference,
-    })
-}
-
 /// LU factorisation with partial pivoting on a stack matrix (nalgebra's own `LU` needs
 /// type-level dimension bounds that a `const N` cannot satisfy).
-struct StaticLu<const N: usize> {
+pub(crate) struct StaticLu<const N: usize> {
     lu: SMatrix<f64, N, N>,
     permutation: [usize; N],
 }
 
 impl<const N: usize> StaticLu<N> {
     /// `None` when a pivot is zero or not finite.
-    fn new(mut lu: SMatrix<f64, N, N>) -> Option<Self> {
+    pub(crate) fn new(mut lu: SMatrix<f64, N, N>) -> Option<Self> {
         let mut permutation = [0; N];
         for (i, p) in permutation.iter_mut().enumerate() {
             *p = i;
@@ -1184,7 +638,7 @@ impl<const N: usize> StaticLu<N> {
         Some(Self { lu, permutation })
     }
 
-    fn solve<const M: usize>(&self, rhs: &SMatrix<f64, N, M>) -> SMatrix<f64, N, M> {
+    pub(crate) fn solve<const M: usize>(&self, rhs: &SMatrix<f64, N, M>) -> SMatrix<f64, N, M> {
         let mut x = SMatrix::<f64, N, M>::from_fn(|i, j| rhs[(self.permutation[i], j)]);
         for c in 0..M {
             for i in 0..N {

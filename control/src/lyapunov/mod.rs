@@ -64,12 +64,17 @@
 //! # Ok::<(), control::ControlError>(())
 //! ```
 
-use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef, c64};
 use nalgebra::DMatrix;
 
 use crate::error::{ControlError, MatrixEquation};
-use crate::riccati::{expect_finite, expect_shape};
+mod schur;
+mod stable;
+
+use crate::check::{expect_finite, expect_shape};
+use crate::lyapunov::schur::{real_schur, triangular_continuous, triangular_discrete};
+pub(crate) use crate::lyapunov::stable::{lyapunov_stable, stein_stable};
+use crate::matrix::AsMatRef;
 
 /// Tuning of the Lyapunov / Stein / Sylvester solvers. [`Default`] gives the values used
 /// throughout the toolkit; [`LyapunovOptions::validate`] (called by every solver) rejects
@@ -169,20 +174,30 @@ pub fn workspace_bytes(n: usize, m: usize) -> usize {
 /// # Example
 /// ```
 /// use control::faer::mat;
-/// use control::lyapunov::{LyapunovOptions, lyap};
-/// // A = diag(−1, −2), Q = I: x_ij = q_ij / (−λᵢ − λⱼ), X = diag(1/2, 1/4).
+/// use control::lyap;
+/// // A = diag(−1, −2), Q = I: x_ij = q_ij / (−λᵢ − λⱼ), X = diag(1/2, 1/4)
+/// // (python-control: `X = lyap(A, Q)`).
 /// let a = mat![[-1.0, 0.0], [0.0, -2.0]];
 /// let q = mat![[1.0, 0.0], [0.0, 1.0]];
-/// let sol = lyap(a.as_ref(), q.as_ref(), &LyapunovOptions::default())?;
+/// let sol = lyap(&a, &q)?;
 /// assert!((sol.x[(0, 0)] - 0.5).abs() < 1e-15 && (sol.x[(1, 1)] - 0.25).abs() < 1e-15);
 /// # Ok::<(), control::ControlError>(())
 /// ```
-pub fn lyap(
-    a: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
+pub fn lyap(a: impl AsMatRef, q: impl AsMatRef) -> Result<LyapunovSolution, ControlError> {
+    lyap_with(a, q, &LyapunovOptions::default())
+}
+
+/// [`lyap`] with explicit options.
+///
+/// # Errors
+/// As [`lyap`].
+pub fn lyap_with(
+    a: impl AsMatRef,
+    q: impl AsMatRef,
     options: &LyapunovOptions,
 ) -> Result<LyapunovSolution, ControlError> {
-    solve(MatrixEquation::ContinuousLyapunov, a, None, q, true, options).map(|s| s.0)
+    solve(MatrixEquation::ContinuousLyapunov, a.as_mat_ref(), None, q.as_mat_ref(), true, options)
+        .map(|s| s.0)
 }
 
 /// Solves `AX + XAᵀ = Q` (SciPy's `solve_continuous_lyapunov(a, q)` for real data; note
@@ -210,18 +225,27 @@ pub fn solve_continuous_lyapunov(
 /// # Example
 /// ```
 /// use control::faer::mat;
-/// use control::lyapunov::{LyapunovOptions, dlyap};
+/// use control::dlyap;
 /// // Scalar: a²x − x + q = 0 with a = 2 (unstable), q = 3 gives x = q/(1 − a²) = −1.
-/// let sol = dlyap(mat![[2.0]].as_ref(), mat![[3.0]].as_ref(), &LyapunovOptions::default())?;
+/// let sol = dlyap(2.0, 3.0)?;
 /// assert!((sol.x[(0, 0)] + 1.0).abs() < 1e-15);
 /// # Ok::<(), control::ControlError>(())
 /// ```
-pub fn dlyap(
-    a: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
+pub fn dlyap(a: impl AsMatRef, q: impl AsMatRef) -> Result<LyapunovSolution, ControlError> {
+    dlyap_with(a, q, &LyapunovOptions::default())
+}
+
+/// [`dlyap`] with explicit options.
+///
+/// # Errors
+/// As [`dlyap`].
+pub fn dlyap_with(
+    a: impl AsMatRef,
+    q: impl AsMatRef,
     options: &LyapunovOptions,
 ) -> Result<LyapunovSolution, ControlError> {
-    solve(MatrixEquation::DiscreteLyapunov, a, None, q, true, options).map(|s| s.0)
+    solve(MatrixEquation::DiscreteLyapunov, a.as_mat_ref(), None, q.as_mat_ref(), true, options)
+        .map(|s| s.0)
 }
 
 /// Solves `AXAᵀ − X + Q = 0`, SciPy's `solve_discrete_lyapunov(a, q)` convention, which is
@@ -234,7 +258,7 @@ pub fn solve_discrete_lyapunov(
     q: MatRef<'_, f64>,
     options: &LyapunovOptions,
 ) -> Result<LyapunovSolution, ControlError> {
-    dlyap(a, q, options)
+    dlyap_with(a, q, options)
 }
 
 /// Solves the Sylvester equation `AX + XB = C` (SciPy's `solve_sylvester(a, b, c)`,
@@ -441,86 +465,6 @@ fn check_size(
     Ok(())
 }
 
-/// A real Schur form `M = U T Uᵀ` with its diagonal blocks `(start, size)` (sizes 1 or 2,
-/// ascending) and eigenvalues.
-struct RealSchur {
-    u: DMatrix<f64>,
-    t: DMatrix<f64>,
-    blocks: Vec<(usize, usize)>,
-    eigenvalues: Vec<c64>,
-}
-
-impl RealSchur {
-    /// The Schur form of `Mᵀ` from that of `M`: `Mᵀ = (UJ)(JTᵀJ)(UJ)ᵀ`, `J` the reversal
-    /// permutation, `JTᵀJ` upper quasi-triangular.
-    fn transposed(&self) -> Self {
-        let n = self.t.nrows();
-        let t = DMatrix::from_fn(n, n, |i, j| self.t[(n - 1 - j, n - 1 - i)]);
-        let u = DMatrix::from_fn(n, n, |i, j| self.u[(i, n - 1 - j)]);
-        let blocks = self.blocks.iter().rev().map(|&(s, p)| (n - s - p, p)).collect();
-        Self { u, t, blocks, eigenvalues: self.eigenvalues.clone() }
-    }
-}
-
-/// nalgebra's real Schur form with an iteration cap; should the Francis iteration
-/// stagnate (it has no exceptional shifts, e.g. on cyclic permutations), it is retried on
-/// `PMP` for a fixed Householder reflection `P`, which changes the Hessenberg form but not
-/// the eigenvalues (`M = (PQ) T (PQ)ᵀ`).
-fn real_schur(m: &DMatrix<f64>, name: &'static str) -> Result<RealSchur, ControlError> {
-    let n = m.nrows();
-    let cap = 30 * n.max(10);
-    let (u, t) = match nalgebra::Schur::try_new(m.clone(), f64::EPSILON, cap) {
-        Some(s) => s.unpack(),
-        None => reflected_schur(m, cap).ok_or(ControlError::EigenvalueFailure { name })?,
-    };
-    if !t.iter().all(|x| x.is_finite()) || !u.iter().all(|x| x.is_finite()) {
-        return Err(ControlError::EigenvalueFailure { name });
-    }
-    let mut blocks = Vec::with_capacity(n);
-    let mut eigenvalues = Vec::with_capacity(n);
-    let mut i = 0;
-    while i < n {
-        if i + 1 < n && t[(i + 1, i)] != 0.0 {
-            if i + 2 < n && t[(i + 2, i + 1)] != 0.0 {
-                // Not quasi-triangular: two consecutive non-zero subdiagonal entries.
-                return Err(ControlError::EigenvalueFailure { name });
-            }
-            // Eigenvalues of the block, scaled by its largest entry against overflow.
-            let block = [t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]];
-            let scale = block.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
-            let [p, q, r, s] = block.map(|v| v / scale);
-            let half_trace = 0.5 * (p + s);
-            let half_diff = 0.5 * (p - s);
-            let disc = half_diff * half_diff + q * r;
-            let root = disc.abs().sqrt();
-            if disc >= 0.0 {
-                eigenvalues.push(c64::new(scale * (half_trace + root), 0.0));
-                eigenvalues.push(c64::new(scale * (half_trace - root), 0.0));
-            } else {
-                eigenvalues.push(c64::new(scale * half_trace, scale * root));
-                eigenvalues.push(c64::new(scale * half_trace, -scale * root));
-            }
-            blocks.push((i, 2));
-            i += 2;
-        } else {
-            eigenvalues.push(c64::new(t[(i, i)], 0.0));
-            blocks.push((i, 1));
-            i += 1;
-        }
-    }
-    Ok(RealSchur { u, t, blocks, eigenvalues })
-}
-
-/// The Schur form of `M` through that of `PMP`, `P = I − 2vvᵀ` for a fixed pseudo-random
-/// unit vector `v`: `M = (PQ) T (PQ)ᵀ`.
-fn reflected_schur(m: &DMatrix<f64>, cap: usize) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
-    let n = m.nrows();
-    let v = nalgebra::DVector::from_fn(n, |i, _| 1.0 + ((i * 7 + 3) % 11) as f64 / 7.0).normalize();
-    let p = DMatrix::identity(n, n) - (&v * v.transpose()) * 2.0;
-    let (q, t) = nalgebra::Schur::try_new(&p * m * &p, f64::EPSILON, cap)?.unpack();
-    Some((&p * q, t))
-}
-
 fn to_nalgebra(m: MatRef<'_, f64>) -> DMatrix<f64> {
     DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
 }
@@ -677,318 +621,11 @@ fn frobenius(m: &DMatrix<f64>) -> f64 {
     scale * m.iter().map(|v| (v / scale) * (v / scale)).sum::<f64>().sqrt()
 }
 
-/// `y ← y + alpha·x` on slices of equal length.
-fn axpy(y: &mut [f64], alpha: f64, x: &[f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += alpha * xi;
-    }
-}
-
-/// Solves the `k × k` (`k ≤ 4`) system `M z = r` by Gaussian elimination with complete
-/// pivoting; `None` if a pivot vanishes or the result is not finite.
-#[allow(clippy::needless_range_loop)]
-fn small_solve(mut mat: [[f64; 4]; 4], mut r: [f64; 4], k: usize) -> Option<[f64; 4]> {
-    let mut cols = [0, 1, 2, 3];
-    for s in 0..k {
-        let (mut pi, mut pj, mut best) = (s, s, 0.0_f64);
-        for i in s..k {
-            for j in s..k {
-                if mat[i][j].abs() > best {
-                    (pi, pj, best) = (i, j, mat[i][j].abs());
-                }
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
-            return None;
-        }
-        mat.swap(s, pi);
-        r.swap(s, pi);
-        for row in &mut mat {
-            row.swap(s, pj);
-        }
-        cols.swap(s, pj);
-        for i in s + 1..k {
-            let factor = mat[i][s] / mat[s][s];
-            for j in s..k {
-                mat[i][j] -= factor * mat[s][j];
-            }
-            r[i] -= factor * r[s];
-        }
-    }
-    let mut z = [0.0; 4];
-    for s in (0..k).rev() {
-        let mut v = r[s];
-        for j in s + 1..k {
-            v -= mat[s][j] * z[j];
-        }
-        z[s] = v / mat[s][s];
-    }
-    let mut out = [0.0; 4];
-    for s in 0..k {
-        out[cols[s]] = z[s];
-    }
-    out.iter().all(|v| v.is_finite()).then_some(out)
-}
-
-/// Solves `TY + YS = F` for upper quasi-triangular `T` (n × n) and `S` (m × m): column
-/// blocks of `S` left to right, row blocks of `T` bottom up, each a `pq × pq` Kronecker
-/// system `(I ⊗ Tᵢᵢ + Sₖₖᵀ ⊗ I) vec Yᵢₖ = vec Rᵢₖ`. O(n²m + nm²).
-fn triangular_continuous(a: &RealSchur, b: &RealSchur, f: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let (t, s) = (&a.t, &b.t);
-    let n = t.nrows();
-    let mut y = DMatrix::<f64>::zeros(n, s.nrows());
-    let mut rhs = vec![0.0; 2 * n];
-    for &(c0, q) in &b.blocks {
-        // R = F[:, k] − Y[:, :c0] S[:c0, k].
-        for c in 0..q {
-            let col = &mut rhs[c * n..(c + 1) * n];
-            col.copy_from_slice(&f.as_slice()[(c0 + c) * n..(c0 + c + 1) * n]);
-            for l in 0..c0 {
-                let coeff = s[(l, c0 + c)];
-                if coeff != 0.0 {
-                    axpy(col, -coeff, &y.as_slice()[l * n..(l + 1) * n]);
-                }
-            }
-        }
-        for &(r0, p) in a.blocks.iter().rev() {
-            let k = p * q;
-            let mut mat = [[0.0; 4]; 4];
-            let mut r = [0.0; 4];
-            for c in 0..q {
-                for i in 0..p {
-                    let row = i + c * p;
-                    r[row] = rhs[c * n + r0 + i];
-                    for cc in 0..q {
-                        for ii in 0..p {
-                            let col = ii + cc * p;
-                            let mut v = 0.0;
-                            if c == cc {
-                                v += t[(r0 + i, r0 + ii)];
-                            }
-                            if i == ii {
-                                v += s[(c0 + cc, c0 + c)];
-                            }
-                            mat[row][col] = v;
-                        }
-                    }
-                }
-            }
-            let z = small_solve(mat, r, k)?;
-            for c in 0..q {
-                for i in 0..p {
-                    let v = z[i + c * p];
-                    y[(r0 + i, c0 + c)] = v;
-                    // Rows above this block: R[:r0, c] −= T[:r0, r0 + i]·v.
-                    let t_col = &t.as_slice()[(r0 + i) * n..(r0 + i) * n + r0];
-                    axpy(&mut rhs[c * n..c * n + r0], -v, t_col);
-                }
-            }
-        }
-    }
-    Some(y)
-}
-
-/// Solves `TYS − Y = F` for upper quasi-triangular `T` and `S`: for column block `k`,
-/// `TYₖSₖₖ − Yₖ = Fₖ − T(Σ_{l<k} Y_l S_{lk})`, then row blocks bottom up, each the Kronecker
-/// system `(Sₖₖᵀ ⊗ Tᵢᵢ − I) vec Yᵢₖ = vec(Gᵢₖ − (Σ_{j>i} TᵢⱼYⱼₖ)Sₖₖ)`. O(n²m + nm²).
-fn triangular_discrete(a: &RealSchur, b: &RealSchur, f: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let (t, s) = (&a.t, &b.t);
-    let n = t.nrows();
-    let mut y = DMatrix::<f64>::zeros(n, s.nrows());
-    let mut w = vec![0.0; 2 * n];
-    let mut g = vec![0.0; 2 * n];
-    let mut z_acc = vec![0.0; 2 * n];
-    for &(c0, q) in &b.blocks {
-        for c in 0..q {
-            // W = Y[:, :c0] S[:c0, k].
-            let wc = &mut w[c * n..(c + 1) * n];
-            wc.fill(0.0);
-            for l in 0..c0 {
-                let coeff = s[(l, c0 + c)];
-                if coeff != 0.0 {
-                    axpy(wc, coeff, &y.as_slice()[l * n..(l + 1) * n]);
-                }
-            }
-            // G = F[:, k] − T W (T has one subdiagonal).
-            let gc = &mut g[c * n..(c + 1) * n];
-            gc.copy_from_slice(&f.as_slice()[(c0 + c) * n..(c0 + c + 1) * n]);
-            for j in 0..n {
-                let wj = w[c * n + j];
-                if wj != 0.0 {
-                    let end = (j + 2).min(n);
-                    axpy(&mut gc[..end], -wj, &t.as_slice()[j * n..j * n + end]);
-                }
-            }
-            z_acc[c * n..(c + 1) * n].fill(0.0);
-        }
-        for &(r0, p) in a.blocks.iter().rev() {
-            let k = p * q;
-            let mut mat = [[0.0; 4]; 4];
-            let mut r = [0.0; 4];
-            for c in 0..q {
-                for i in 0..p {
-                    let row = i + c * p;
-                    let mut v = g[c * n + r0 + i];
-                    for cc in 0..q {
-                        v -= z_acc[cc * n + r0 + i] * s[(c0 + cc, c0 + c)];
-                    }
-                    r[row] = v;
-                    for cc in 0..q {
-                        for ii in 0..p {
-                            let col = ii + cc * p;
-                            let mut e = s[(c0 + cc, c0 + c)] * t[(r0 + i, r0 + ii)];
-                            if row == col {
-                                e -= 1.0;
-                            }
-                            mat[row][col] = e;
-                        }
-                    }
-                }
-            }
-            let z = small_solve(mat, r, k)?;
-            for c in 0..q {
-                for i in 0..p {
-                    let v = z[i + c * p];
-                    y[(r0 + i, c0 + c)] = v;
-                    // Z[:r0, c] += T[:r0, r0 + i]·v.
-                    let t_col = &t.as_slice()[(r0 + i) * n..(r0 + i) * n + r0];
-                    axpy(&mut z_acc[c * n..c * n + r0], v, t_col);
-                }
-            }
-        }
-    }
-    Some(y)
-}
-
-// ---------------------------------------------------------------------------------------
-// Crate-private solvers for stable coefficient matrices (the Riccati refinement): O(n³),
-// no Schur form, several right-hand sides per factorisation.
-// ---------------------------------------------------------------------------------------
-
-/// Symmetric part `(M + Mᵀ)/2`.
-pub(crate) fn symmetrize(mat: &Mat<f64>) -> Mat<f64> {
-    Mat::from_fn(mat.nrows(), mat.ncols(), |i, j| f64::midpoint(mat[(i, j)], mat[(j, i)]))
-}
-
-pub(crate) fn is_finite(mat: MatRef<'_, f64>) -> bool {
-    (0..mat.ncols()).all(|j| (0..mat.nrows()).all(|i| mat[(i, j)].is_finite()))
-}
-
-/// Relative change `‖new − old‖₁ / ‖new‖₁` (entrywise 1-norm; 0 when both are zero).
-pub(crate) fn relative_change(new: MatRef<'_, f64>, old: MatRef<'_, f64>) -> f64 {
-    let diff = (new - old).norm_l1();
-    if diff == 0.0 { 0.0 } else { diff / new.norm_l1() }
-}
-
-/// Whether a quadratically convergent iteration has finished: the change is below the
-/// tolerance, or it is small and has stopped decreasing (the rounding floor is reached).
-pub(crate) fn converged(change: f64, previous: f64, tolerance: f64) -> bool {
-    change <= tolerance || (change < 1e-8 && change >= previous)
-}
-
-/// Solves `AᵀXᵢ + XᵢA + Wᵢ = 0` for every symmetric `Wᵢ` in `rhs`, `A` Hurwitz, by the
-/// scaled sign-function iteration `A ← (cA + (cA)⁻¹)/2`, `W ← (cW + (cA)⁻ᵀW(cA)⁻¹)/2`,
-/// `X = W_∞/2` (Roberts 1971, Byers 1987). `None` if `A` is not (numerically) Hurwitz.
-pub(crate) fn lyapunov_stable(
-    a: MatRef<'_, f64>,
-    rhs: &[MatRef<'_, f64>],
-    max_iterations: usize,
-) -> Option<Vec<Mat<f64>>> {
-    let n = a.nrows();
-    if n == 0 {
-        return Some(rhs.iter().map(MatRef::to_owned).collect());
-    }
-    let mut ak = a.to_owned();
-    let mut ws: Vec<Mat<f64>> = rhs.iter().map(MatRef::to_owned).collect();
-    let mut previous = f64::INFINITY;
-    let mut scaling = true;
-    let mut done = false;
-    for _ in 0..max_iterations {
-        let lu = ak.partial_piv_lu();
-        let u = lu.U();
-        let mut log_det = 0.0;
-        for i in 0..n {
-            let pivot = u[(i, i)].abs();
-            if !pivot.is_finite() || pivot <= 0.0 {
-                return None;
-            }
-            log_det += pivot.ln();
-        }
-        let inv = lu.inverse();
-        if !is_finite(inv.as_ref()) {
-            return None;
-        }
-        let c = if scaling { (-log_det / n as f64).exp() } else { 1.0 };
-        for w in &mut ws {
-            let t = inv.transpose() * &*w * &inv;
-            *w = Mat::from_fn(n, n, |i, j| {
-                0.25 * (c * (w[(i, j)] + w[(j, i)]) + (t[(i, j)] + t[(j, i)]) / c)
-            });
-        }
-        let next = Mat::from_fn(n, n, |i, j| f64::midpoint(c * ak[(i, j)], inv[(i, j)] / c));
-        let change = relative_change(next.as_ref(), ak.as_ref());
-        ak = next;
-        if !change.is_finite() {
-            return None;
-        }
-        if change < 1e-2 {
-            scaling = false;
-        }
-        if converged(change, previous, 1e-14) {
-            done = true;
-            break;
-        }
-        previous = change;
-    }
-    // A Hurwitz ⇔ sign(A) = −I.
-    let off = Mat::from_fn(n, n, |i, j| ak[(i, j)] + if i == j { 1.0 } else { 0.0 }).norm_max();
-    if !done || off > 1e-6 {
-        return None;
-    }
-    let out: Vec<Mat<f64>> = ws.iter().map(|w| w * faer::Scale(0.5)).collect();
-    out.iter().all(|x| is_finite(x.as_ref())).then_some(out)
-}
-
-/// Solves `AᵀXᵢA − Xᵢ + Wᵢ = 0` for every symmetric `Wᵢ` in `rhs`, `A` Schur-stable, by the
-/// squared Smith iteration `X ← X + AₖᵀXAₖ`, `Aₖ₊₁ = Aₖ²` (Smith 1968). `None` if `A` is not
-/// (numerically) Schur-stable.
-pub(crate) fn stein_stable(
-    a: MatRef<'_, f64>,
-    rhs: &[MatRef<'_, f64>],
-    max_iterations: usize,
-) -> Option<Vec<Mat<f64>>> {
-    let n = a.nrows();
-    let mut ak = a.to_owned();
-    let mut xs: Vec<Mat<f64>> = rhs.iter().map(|w| symmetrize(&w.to_owned())).collect();
-    for _ in 0..max_iterations {
-        let mut largest = 0.0_f64;
-        for x in &mut xs {
-            let t = ak.transpose() * &*x * &ak;
-            let scale = x.norm_l2();
-            let norm = t.norm_l2();
-            largest = largest.max(if norm == 0.0 { 0.0 } else { norm / scale });
-            *x = Mat::from_fn(n, n, |i, j| x[(i, j)] + 0.5 * (t[(i, j)] + t[(j, i)]));
-        }
-        if !largest.is_finite() {
-            return None;
-        }
-        ak = &ak * &ak;
-        let a_norm = ak.norm_l2();
-        if !a_norm.is_finite() || a_norm > 1e150 {
-            return None;
-        }
-        // The next term is at most ‖Aₖ‖²‖X‖: stop once it is below rounding.
-        if a_norm * a_norm <= f64::EPSILON {
-            return xs.iter().all(|x| is_finite(x.as_ref())).then_some(xs);
-        }
-    }
-    None
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use crate::lyapunov::schur::reflected_schur;
     use faer::mat;
 
     #[test]
@@ -1037,12 +674,12 @@ mod tests {
             let bound =
                 (0..n).map(|i| (0..n).map(|j| m[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
             let a = &m - Mat::<f64>::identity(n, n) * faer::Scale(bound + 0.1);
-            let x = lyap(a.transpose(), w.as_ref(), &opts).unwrap();
+            let x = lyap_with(a.transpose(), w.as_ref(), &opts).unwrap();
             let y = lyapunov_stable(a.as_ref(), &[w.as_ref()], 100).unwrap();
             let scale = y[0].norm_max();
             assert!((&x.x - &y[0]).norm_max() <= 1e-12 * scale, "continuous n = {n}");
             let ad = &m * faer::Scale(0.9 / bound);
-            let x = dlyap(ad.transpose(), w.as_ref(), &opts).unwrap();
+            let x = dlyap_with(ad.transpose(), w.as_ref(), &opts).unwrap();
             let y = stein_stable(ad.as_ref(), &[w.as_ref()], 100).unwrap();
             let scale = y[0].norm_max();
             assert!((&x.x - &y[0]).norm_max() <= 1e-11 * scale, "discrete n = {n}");
