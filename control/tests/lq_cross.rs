@@ -17,15 +17,13 @@ fn scalar(v: f64) -> DMatrix<f64> {
 fn scalar_closed_forms() {
     // Continuous, a = 0, b = q = r = 1, n = 1/2: −(s + n)² + 1 = 0, s = 1/2, L = 1,
     // closed loop −1.
-    let d =
-        lqr_cross(&scalar(0.0), &scalar(1.0), &scalar(1.0), &scalar(1.0), &scalar(0.5)).unwrap();
+    let d = lqr_cross(0.0, 1.0, 1.0, 1.0, 0.5).unwrap();
     assert!((d.s[(0, 0)] - 0.5).abs() < 1e-12);
     assert!((d.k[(0, 0)] - 1.0).abs() < 1e-12);
     assert!((d.e[0].re + 1.0).abs() < 1e-12);
     // Discrete, a = b = q = r = 1, n = 1/2: s = s − (s + n)²/(1 + s) + 1, i.e.
     // (s + 1/2)² = 1 + s, s = √3/2; L = (s + n)/(1 + s).
-    let d =
-        dlqr_cross(&scalar(1.0), &scalar(1.0), &scalar(1.0), &scalar(1.0), &scalar(0.5)).unwrap();
+    let d = dlqr_cross(scalar(1.0), scalar(1.0), scalar(1.0), scalar(1.0), scalar(0.5)).unwrap();
     let s = 3f64.sqrt() / 2.0;
     assert!((d.s[(0, 0)] - s).abs() < 1e-12);
     assert!((d.k[(0, 0)] - (s + 0.5) / (1.0 + s)).abs() < 1e-12);
@@ -89,7 +87,7 @@ fn zero_cross_term_is_lqr() {
 #[test]
 fn bad_cross_terms_are_errors() {
     let (a, b, q, r, n) = example();
-    let err = lqr_cross(&a, &b, &q, &r, &n.transpose()).unwrap_err();
+    let err = lqr_cross(&a, &b, &q, &r, n.transpose()).unwrap_err();
     assert!(matches!(err, ControlError::DimensionMismatch { name: "S", .. }), "{err}");
     let mut bad = n.clone();
     bad[(1, 1)] = f64::NAN;

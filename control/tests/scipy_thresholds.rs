@@ -64,7 +64,7 @@ fn check(cases: &[(Benchmark, f64)], opts: &RiccatiOptions) {
             "{:<12} residual {res:.2e} (SciPy's threshold {tol:.1e}); relative {:.1e}, {:?}, {} + {} steps",
             bm.name, sol.residual, sol.method, sol.iterations, sol.refinement_steps
         );
-        if !(res < *tol) {
+        if res >= *tol || res.is_nan() {
             failures.push(format!("{}: {res:e} ≥ {tol:e}", bm.name));
         }
     }

@@ -48,13 +48,13 @@
 //!
 //! ```
 //! use control::faer::mat;
-//! use control::lyapunov::{LyapunovOptions, lyap, solve_continuous_lyapunov};
+//! use control::lyapunov::{LyapunovOptions, lyap_with, solve_continuous_lyapunov};
 //! // An unstable A (eigenvalues 4.5 ± √22.25): AX + XAᵀ + Q = 0 has
 //! // X = [[0.5, −0.5], [−0.5, 0.25]].
 //! let a = mat![[3.0, 4.0], [5.0, 6.0]];
 //! let q = mat![[1.0, 1.0], [1.0, 2.0]];
 //! let opts = LyapunovOptions::default();
-//! let sol = lyap(a.as_ref(), q.as_ref(), &opts)?;
+//! let sol = lyap_with(&a, &q, &opts)?;
 //! assert!((sol.x[(0, 0)] - 0.5).abs() < 1e-12 && (sol.x[(1, 1)] - 0.25).abs() < 1e-12);
 //! assert_eq!(sol.x[(0, 1)], sol.x[(1, 0)]); // exactly symmetric
 //! assert!(sol.residual < 1e-14);

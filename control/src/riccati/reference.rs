@@ -585,7 +585,7 @@ pub(crate) fn maximal_solution(
         let t = exact_line_search(res.as_ref(), delta.x.as_ref(), g);
         let candidate = symmetrize(&(&y + faer::Scale(t) * &delta.x));
         let (cand_res, cand_rel) = care_residual_with_g(a, g, q, candidate.as_ref());
-        if !(cand_rel < rel) {
+        if cand_rel >= rel || cand_rel.is_nan() {
             break;
         }
         y = candidate;
