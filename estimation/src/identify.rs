@@ -735,7 +735,11 @@ fn coulomb_viscous(
     let all: Vec<&Block> = blocks.iter().collect();
     let (a, y) = design(&all, &|b| vec![sgn(b.v), b.v]);
     let fit = linear_ls(WHAT, &a, &y)?;
-    let j = if with_j { identified_inertia(ctx, fit.x[2], fit.std[2])? } else { known_inertia(j_known) };
+    let j = if with_j {
+        identified_inertia(ctx, fit.x[2], fit.std[2])?
+    } else {
+        known_inertia(j_known)
+    };
     let mut parameters = Vec::new();
     for (k, name) in ["coulomb", "viscous"].into_iter().enumerate() {
         if fit.x[k] < 0.0 {
@@ -759,7 +763,8 @@ fn coulomb_viscous(
         let dir_levels = levels(rows.iter().map(|b| b.v), resolution);
         let fitted = (dir_levels >= 2)
             .then(|| {
-                let a = DMatrix::from_row_iterator(rows.len(), 2, rows.iter().flat_map(|b| [s, b.v]));
+                let a =
+                    DMatrix::from_row_iterator(rows.len(), 2, rows.iter().flat_map(|b| [s, b.v]));
                 let y = DVector::from_iterator(rows.len(), rows.iter().map(|b| b.u - jv * b.a));
                 linear_ls(WHAT, &a, &y).ok()
             })

@@ -92,15 +92,6 @@ pub fn read_capped(path: &Path) -> Result<String> {
     })
 }
 
-/// `file:line:column: reason`, or `file: reason` where the position is unknown (0).
-pub(crate) fn located(file: &Path, line: usize, column: usize, reason: &str) -> String {
-    if line == 0 {
-        format!("{}: {reason}", file.display())
-    } else {
-        format!("{}:{line}:{column}: {reason}", file.display())
-    }
-}
-
 /// Every key path of a TOML document (`friction.sigma0`, `a[0].b`) with the byte offset of
 /// its key, in document order.
 fn key_paths(table: &toml::de::DeTable<'_>, prefix: &str, out: &mut Vec<(String, usize)>) {
@@ -259,6 +250,7 @@ pub fn to_toml(spec: &ScenarioSpec) -> Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::located;
 
     #[test]
     fn line_and_column() {

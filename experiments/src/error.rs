@@ -2,7 +2,7 @@
 
 pub mod sweep;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Errors of the experiments crate.
 ///
@@ -83,7 +83,7 @@ pub enum ExperimentError {
         id: String,
     },
     /// A scenario configuration file could not be read or parsed.
-    #[error("{}", crate::config::located(file, *line, *column, reason))]
+    #[error("{}", located(file, *line, *column, reason))]
     Config {
         /// The file.
         file: PathBuf,
@@ -134,3 +134,12 @@ pub enum ExperimentError {
 
 /// Result alias of the crate.
 pub type Result<T> = core::result::Result<T, ExperimentError>;
+
+/// `file:line:column: reason`, or `file: reason` where the position is unknown (0).
+pub(crate) fn located(file: &Path, line: usize, column: usize, reason: &str) -> String {
+    if line == 0 {
+        format!("{}: {reason}", file.display())
+    } else {
+        format!("{}:{line}:{column}: {reason}", file.display())
+    }
+}

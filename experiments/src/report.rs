@@ -609,8 +609,8 @@ pub fn lab_seeds_markdown(
 /// was in the calibration's cost, so its agreement with the thesis is a fit; the held-out
 /// column is the `J` of a member calibrated without that one number, a prediction.
 pub fn held_out_markdown(
-    rep: &crate::lab::calibrate::Report,
-    held: &[crate::lab::calibrate::HeldOut],
+    rep: &crate::calibration::Report,
+    held: &[crate::calibration::HeldOut],
 ) -> String {
     let mut md = String::from(
         "**Fitted and held-out** (the table above and the deviations below it are fit residuals: each J was in the calibration's cost; a held-out prediction is the J of the member calibrated without that number, on the report seeds):\n\n| method | thesis J | fitted J ± s.e. | deviation | held-out prediction ± s.e. | deviation |\n| --- | --- | --- | --- | --- | --- |\n",

@@ -14,9 +14,9 @@ use furuta_dynamics::LumpedParams;
 use observers::Gain;
 use serde::{Deserialize, Serialize};
 
-pub use rig::RigSpec;
 use crate::axis_spec::AxisSpec;
 use crate::lq_weights::WeightMatrix;
+pub use rig::RigSpec;
 
 fn default_horizon() -> f64 {
     20.0

@@ -6,9 +6,9 @@ use std::time::Duration;
 
 use clap::Subcommand;
 
-use crate::sweep::run::MAX_THREADS;
 use crate::cli::Outcome;
 use crate::error::{ExperimentError, Result};
+use crate::sweep::run::MAX_THREADS;
 use crate::sweep::{RunOptions, Shard, Sweep};
 
 /// `furuta sweep …`.
