@@ -227,6 +227,10 @@ impl<F> Leveled<F> {
     pub fn new(inner: F, level: f64) -> Self {
         Self { inner, level: Cell::new(level) }
     }
+    /// The unscaled model.
+    pub fn inner(&self) -> &F {
+        &self.inner
+    }
     /// The current level.
     pub fn level(&self) -> f64 {
         self.level.get()
@@ -249,6 +253,13 @@ impl<F: FrictionModel> FrictionModel for Leveled<F> {
     #[inline]
     fn state_derivative(&self, velocity: f64, state: f64) -> f64 {
         self.inner.state_derivative(velocity, state)
+    }
+    /// The inner model's pair (one Stribeck curve for LuGre, where the provided method's
+    /// separate `force` and `state_derivative` evaluated it twice), the same values.
+    #[inline]
+    fn force_and_rate(&self, velocity: f64, state: f64) -> (f64, f64) {
+        let (f, rate) = self.inner.force_and_rate(velocity, state);
+        (self.level.get() * f, rate)
     }
     #[inline]
     fn advance(&self, velocity: f64, state: f64, dt: f64) -> f64 {
@@ -349,6 +360,10 @@ impl<F: FrictionModel> LabRig<F> {
     /// The friction level at arm angle `phi` and rig time `t`.
     pub fn level(&self, phi: f64, t: f64) -> f64 {
         let s = &self.spec;
+        if s.ripple_amplitude == 0.0 && s.warmup_drift == 0.0 {
+            // Exactly what the product below gives, without its `sin` and `exp`.
+            return 1.0;
+        }
         let ripple =
             1.0 + s.ripple_amplitude * (f64::from(s.ripple_periods) * phi + s.ripple_phase).sin();
         let warm = 1.0 + s.warmup_drift * (1.0 - (-t / s.warmup_time_constant).exp());
@@ -411,6 +426,9 @@ impl<F: FrictionModel> SampledPlant for LabRig<F> {
         let dt = h / chunks as f64;
         let switch = s.delay_fraction * h;
         let t0 = self.start_time + rs.samples as f64 * h;
+        // The lag's decay over a chunk is the same for every chunk: one `exp` per sample.
+        let tau = s.motor_time_constant;
+        let decay = if tau > 0.0 { (-dt / tau).exp() } else { 0.0 };
         let mut x = *state;
         for j in 0..chunks {
             let (a, b) = (j as f64 * dt, (j + 1) as f64 * dt);
@@ -423,9 +441,8 @@ impl<F: FrictionModel> SampledPlant for LabRig<F> {
                 (old * (switch - a) + new * (b - switch)) / dt
             };
             // 3. Lag: exact end value and mean over the chunk for a held `c`.
-            let tau = s.motor_time_constant;
             let mean = if tau > 0.0 {
-                let e = (-dt / tau).exp();
+                let e = decay;
                 let m = c + (rs.torque - c) * tau / dt * (1.0 - e);
                 rs.torque = c + (rs.torque - c) * e;
                 m
