@@ -6,9 +6,19 @@
 //! of its identification, which is a deterministic function of [`identify::key`]; sharing
 //! an identification between the specs with the same key therefore changes no result, and the
 //! outputs have the same bytes serially, in parallel and on any thread count.
+//!
+//! The same argument lets a run set compute each distinct scenario once: [`RunCache`] keys
+//! what a set of sections reads from a run by [`spec_hash`] (the spec without its id and
+//! description), so that sections which run the same scenario under different ids share it.
+//! It lives as long as the run set that creates it (no global cache).
+
+use std::collections::HashMap;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
+use sha2::{Digest, Sha256};
 
 use crate::error::Result;
 use crate::identify::{self, Identification, TraceSink};
@@ -161,4 +171,119 @@ fn run_set(
         tick();
         Ok(r.unwrap_or_else(|e| ScenarioResult::failed(s, &e)))
     })
+}
+
+/// The SHA-256 of `spec`'s JSON with its id and description cleared: everything a run's
+/// numbers depend on (the sensor seed included), and nothing they do not.
+///
+/// # Errors
+/// [`crate::ExperimentError::Serialise`] if the spec cannot be written as JSON.
+pub fn spec_hash(spec: &ScenarioSpec) -> Result<[u8; 32]> {
+    let mut s = spec.clone();
+    s.id.clear();
+    s.description.clear();
+    let text = serde_json::to_string(&s).map_err(|e| crate::ExperimentError::Serialise {
+        what: "scenario spec hash",
+        reason: e.to_string(),
+    })?;
+    Ok(Sha256::digest(text.as_bytes()).into())
+}
+
+/// What a run set has computed, by [`spec_hash`]: `T` is what its readers keep of a run (a
+/// `J`, a summary, trace statistics), computed once per distinct spec however many sections
+/// ask for it. Errors are not kept (a later reader computes the same error again); two
+/// threads asking for a new spec at the same time may both compute it, and both get the same
+/// value (runs are deterministic functions of the spec's hash).
+///
+/// ```
+/// use experiments::registry;
+/// use experiments::runs::RunCache;
+///
+/// let cache = RunCache::new();
+/// let mut a = registry::find("sim-nofric-pos")?;
+/// a.horizon = 1.0;
+/// let mut b = a.clone();
+/// b.id = "the-same-run".into();
+/// let j_a = cache.get_or_run(&a, |r| r.summary.j)?;
+/// let j_b = cache.get_or_run(&b, |r| r.summary.j)?;
+/// assert_eq!(j_a, j_b);
+/// assert_eq!((cache.len(), cache.hits()), (1, 1));
+/// // Another seed is another run (here with the same J: this plant has no noise).
+/// let mut c = a.clone();
+/// c.seed = 7;
+/// assert_eq!(cache.get_or_run(&c, |r| r.summary.j)?, j_a);
+/// assert_eq!((cache.len(), cache.hits()), (2, 1));
+/// # Ok::<(), experiments::ExperimentError>(())
+/// ```
+#[derive(Debug)]
+pub struct RunCache<T> {
+    entries: Mutex<HashMap<[u8; 32], T>>,
+    hits: AtomicU64,
+}
+
+impl<T> Default for RunCache<T> {
+    fn default() -> Self {
+        Self { entries: Mutex::new(HashMap::new()), hits: AtomicU64::new(0) }
+    }
+}
+
+impl<T: Clone> RunCache<T> {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// `keep` of the run of `spec` ([`crate::scenario::run`]), computed only if no spec with
+    /// the same [`spec_hash`] was run through this cache before.
+    ///
+    /// # Errors
+    /// The run's error, or a spec that cannot be hashed.
+    pub fn get_or_run(
+        &self,
+        spec: &ScenarioSpec,
+        keep: impl FnOnce(&ScenarioResult) -> T,
+    ) -> Result<T> {
+        self.get_or_compute(spec, || crate::scenario::run(spec).map(|r| keep(&r)))
+    }
+
+    /// As [`RunCache::get_or_run`] with the value computed by `compute`, which must be a
+    /// deterministic function of the spec without its id and description (a run with an
+    /// observer alongside, a passive run, …).
+    ///
+    /// # Errors
+    /// As [`RunCache::get_or_run`].
+    pub fn get_or_compute(
+        &self,
+        spec: &ScenarioSpec,
+        compute: impl FnOnce() -> Result<T>,
+    ) -> Result<T> {
+        let key = spec_hash(spec)?;
+        if let Some(v) = self.lock().get(&key) {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+            return Ok(v.clone());
+        }
+        // Computed outside the lock: other specs run meanwhile.
+        let v = compute()?;
+        Ok(self.lock().entry(key).or_insert(v).clone())
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<[u8; 32], T>> {
+        // A panic while holding the lock leaves the map consistent (insertions are whole).
+        self.entries.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Distinct specs computed.
+    pub fn len(&self) -> usize {
+        self.lock().len()
+    }
+
+    /// Whether nothing was computed yet.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Requests answered from the cache.
+    pub fn hits(&self) -> u64 {
+        self.hits.load(Ordering::Relaxed)
+    }
 }
