@@ -167,6 +167,8 @@ fn the_lab_sub_step_evaluates_its_friction_as_counted() {
     assert!(per[1] <= 1.0 && per[0] >= 2.0 * per[1], "{per:?}");
     // Every probe and stage gets force and rate from one Stribeck curve: the rig's level
     // wrapper passes `force_and_rate` on instead of calling `force` and `state_derivative`.
-    assert_eq!(&per[4..], &[0.0; 4], "{per:?}");
+    // (`force_with_applied` is the held-force solve's jump test near v = 0: rare.)
+    assert_eq!([per[4], per[6], per[7]], [0.0; 3], "{per:?}");
+    assert!(per[5] < 1e-3, "{per:?}");
     assert!(per.iter().all(|p| p.is_finite()));
 }
