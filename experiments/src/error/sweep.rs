@@ -34,7 +34,7 @@ pub enum SweepError {
         /// Why the scenario was rejected.
         reason: String,
     },
-    /// The sweep has more cells than [`super::MAX_CELLS`].
+    /// The sweep has more cells than [`crate::sweep::MAX_CELLS`].
     #[error("{file}: the sweep has {cells} cells, more than the limit of {limit}")]
     TooLarge {
         /// The sweep file.
