@@ -3,7 +3,21 @@
 //! virtual lab), the penalty `J` of SPEC §6, the outputs of SPEC §7, the `furuta` CLI and the
 //! library behind `cargo xtask run-all`.
 //!
-//! The crate is a pipeline whose data flows one way; each stage only uses those before it:
+//! # Module map
+//!
+//! The crate is built in layers; a module uses only modules of its own layer listed before it
+//! and modules of the layers below (`python3 /work/shared/tools/module-cycles.py experiments`
+//! finds no cycle). A change belongs to the lowest layer that can hold it.
+//!
+//! | layer | modules | may use |
+//! | --- | --- | --- |
+//! | 0 errors and plain output | [`error`] (with [`error::sweep`]), [`output`], [`outdir`], [`progress`] | nothing of the crate (the others: `error`) |
+//! | 1 components | [`spec`] (with the rig's plain data [`spec::RigSpec`]), [`result`], [`metric`], [`sim`] (the loop), [`compensation`], [`observer`], [`modes`], [`trace`], [`lab`] (rig, sensors, the family's member → parts, the calibrated member) | layer 0 |
+//! | 2 the pipeline | [`build`] → [`identify`] → [`design`] → [`scenario`] (run, evaluate) | layers 0–1, earlier stages |
+//! | 3 applications | [`runs`] (run sets), [`lugre_track`], [`registry`] (the scenario tables), [`config`], [`calibration`] (the lab's calibration, evidence, margins), [`sweep`], [`study`] (with the ensemble and factor-2 studies), `plot`, `report` | layers 0–2 and the applications before them |
+//! | 4 the CLI | `cli` (with `cli::sweep`) | everything |
+//!
+//! The data flows one way through the pipeline:
 //!
 //! | stage | module | in → out |
 //! | --- | --- | --- |
@@ -14,6 +28,12 @@
 //! | run, evaluate | [`scenario`], [`sim`], [`metric`] | → [`sim::RunOutcome`] → [`result::ScenarioSummary`] (`J`, `J_state`, `J_control`) |
 //! | run sets | [`runs`] | specs → results, each identification once, in parallel |
 //! | write | [`output`], `report`, `plot` (feature `plot`) | results → CSV, `summary.json`, figures, `report.md` |
+//!
+//! Paths kept by re-exports after the layering moves: `sweep::SweepError` (defined in
+//! [`error::sweep`]), `lab::RigSpec` and `lab::rig::RigSpec` (defined in [`spec::rig`]),
+//! `calibration::apply` (defined in [`lab`]). The calibration moved from `lab::calibrate`,
+//! `lab::evidence` and `lab::margin` to [`calibration`], [`calibration::evidence`] and
+//! [`calibration::margin`].
 //!
 //! [`sim::ClosedLoop`] is the generic sampled-data loop (timing in its docs), built with
 //! defaults (no compensation, no observer, ideal sensors) and generic over the plant
