@@ -92,15 +92,6 @@ pub fn read_capped(path: &Path) -> Result<String> {
     })
 }
 
-/// `file:line:column: reason`, or `file: reason` where the position is unknown (0).
-pub(crate) fn located(file: &Path, line: usize, column: usize, reason: &str) -> String {
-    if line == 0 {
-        format!("{}: {reason}", file.display())
-    } else {
-        format!("{}:{line}:{column}: {reason}", file.display())
-    }
-}
-
 /// Every key path of a TOML document (`friction.sigma0`, `a[0].b`) with the byte offset of
 /// its key, in document order.
 fn key_paths(table: &toml::de::DeTable<'_>, prefix: &str, out: &mut Vec<(String, usize)>) {
@@ -277,6 +268,7 @@ mod tests {
             }
         }
         assert_eq!(key_at(t, 4, 1).as_deref(), Some("ccc"));
+        let located = crate::error::located;
         assert_eq!(located(Path::new("big50.toml"), 0, 0, "too big"), "big50.toml: too big");
         assert_eq!(located(Path::new("f.toml"), 2, 3, "bad"), "f.toml:2:3: bad");
     }

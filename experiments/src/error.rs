@@ -71,7 +71,7 @@ pub enum ExperimentError {
         id: String,
     },
     /// A scenario configuration file could not be read or parsed.
-    #[error("{}", crate::config::located(file, *line, *column, reason))]
+    #[error("{}", located(file, *line, *column, reason))]
     Config {
         /// The file.
         file: PathBuf,
@@ -118,6 +118,16 @@ pub enum ExperimentError {
     /// A sweep file, shard, sweep output folder or merge is invalid ([`crate::sweep`]).
     #[error(transparent)]
     Sweep(#[from] crate::sweep::SweepError),
+}
+
+/// `file:line:column: reason`, or `file: reason` where the position is unknown (0): no
+/// `big50.toml:0:0:`.
+pub(crate) fn located(file: &std::path::Path, line: usize, column: usize, reason: &str) -> String {
+    if line == 0 {
+        format!("{}: {reason}", file.display())
+    } else {
+        format!("{}:{line}:{column}: {reason}", file.display())
+    }
 }
 
 /// Result alias of the crate.

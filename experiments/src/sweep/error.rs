@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum SweepError {
     /// The sweep file is malformed (syntax, unknown key, wrong type, bad value).
-    #[error("{}", crate::config::located(file, *line, *column, reason))]
+    #[error("{}", crate::error::located(file, *line, *column, reason))]
     File {
         /// The sweep file.
         file: PathBuf,
@@ -21,7 +21,7 @@ pub enum SweepError {
     /// One cell's scenario is invalid (found when every cell is checked before running).
     #[error(
         "{}",
-        crate::config::located(file, *line, *column, &format!("cell {index} ({levels}): {reason}"))
+        crate::error::located(file, *line, *column, &format!("cell {index} ({levels}): {reason}"))
     )]
     Cell {
         /// The sweep file.
