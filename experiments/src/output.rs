@@ -49,7 +49,7 @@ pub(crate) fn temp_in(dir: &Path, name: &str) -> Result<tempfile::NamedTempFile>
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file created exclusively in the same
-/// folder ([`temp_in`]), flushed and synced, then renamed over `path` (a link at `path` is
+/// folder (`.NAME.RANDOM.furuta-tmp`, `O_CREAT | O_EXCL`), flushed and synced, then renamed over `path` (a link at `path` is
 /// replaced, not written through).
 ///
 /// # Errors
