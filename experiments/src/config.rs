@@ -250,7 +250,6 @@ pub fn to_toml(spec: &ScenarioSpec) -> Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::error::located;
 
     #[test]
     fn line_and_column() {
@@ -270,6 +269,7 @@ mod tests {
             }
         }
         assert_eq!(key_at(t, 4, 1).as_deref(), Some("ccc"));
+        let located = crate::error::located;
         assert_eq!(located(Path::new("big50.toml"), 0, 0, "too big"), "big50.toml: too big");
         assert_eq!(located(Path::new("f.toml"), 2, 3, "bad"), "f.toml:2:3: bad");
     }

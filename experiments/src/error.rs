@@ -2,7 +2,7 @@
 
 pub mod sweep;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Errors of the experiments crate.
 ///
@@ -132,14 +132,15 @@ pub enum ExperimentError {
     Sweep(#[from] sweep::SweepError),
 }
 
-/// Result alias of the crate.
-pub type Result<T> = core::result::Result<T, ExperimentError>;
-
-/// `file:line:column: reason`, or `file: reason` where the position is unknown (0).
-pub(crate) fn located(file: &Path, line: usize, column: usize, reason: &str) -> String {
+/// `file:line:column: reason`, or `file: reason` where the position is unknown (0): no
+/// `big50.toml:0:0:`.
+pub(crate) fn located(file: &std::path::Path, line: usize, column: usize, reason: &str) -> String {
     if line == 0 {
         format!("{}: {reason}", file.display())
     } else {
         format!("{}:{line}:{column}: {reason}", file.display())
     }
 }
+
+/// Result alias of the crate.
+pub type Result<T> = core::result::Result<T, ExperimentError>;
