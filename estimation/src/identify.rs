@@ -129,8 +129,8 @@ pub struct IdentifyOptions {
     pub dead_band: Option<f64>,
     /// A parameter whose standard error exceeds this fraction of its value is not identified.
     pub max_relative_std_error: f64,
-    /// Fewest distinct velocity levels (block means 1 % of the largest speed apart) a static
-    /// curve needs per parameter-carrying direction.
+    /// The Stribeck curve (four parameters) needs `2 × min_levels` distinct speed levels the
+    /// log dwells at (5 % apart, see `levels`); the Coulomb–viscous line needs 2.
     pub min_levels: usize,
 }
 
@@ -581,17 +581,20 @@ fn blocks(gaps: &[Gap], size: usize, dead_band: f64) -> Vec<Block> {
 /// Blocks a velocity level must hold to count as one the axis dwelt at.
 const DWELL_BLOCKS: usize = 3;
 
-/// Distinct velocity levels the log dwells at: the steady block means `v` binned by
-/// `resolution`, counting the bins that hold at least [`DWELL_BLOCKS`] blocks and a fifth of
-/// the fullest bin's (a fast sweep through a speed is not a level; a slow sweep is many).
-fn levels(v: impl Iterator<Item = f64>, resolution: f64) -> usize {
-    let mut bins: Vec<i64> = v.map(|v| (v / resolution).floor() as i64).collect();
+/// Relative width of a velocity level: speeds closer than 5 % are one level.
+const LEVEL_WIDTH: f64 = 0.05;
+
+/// Distinct velocity levels the log dwells at: the steady block means `v` binned
+/// logarithmically (bins [`LEVEL_WIDTH`] wide, per sign), counting the bins that hold at
+/// least [`DWELL_BLOCKS`] blocks. A step's settling tail falls into its level's bin and a
+/// fast sweep through a speed leaves fewer blocks in each bin, so neither makes levels of its
+/// own; a slow sweep is many levels.
+fn levels(v: impl Iterator<Item = f64>) -> usize {
+    let width = LEVEL_WIDTH.ln_1p();
+    let mut bins: Vec<(bool, i64)> =
+        v.filter(|v| *v != 0.0).map(|v| (v < 0.0, (v.abs().ln() / width).floor() as i64)).collect();
     bins.sort_unstable();
-    let counts: Vec<usize> = bins.chunk_by(|a, b| a == b).map(<[i64]>::len).collect();
-    // The settling tail next to a level is not a level of its own: a level holds at least a
-    // fifth of the blocks of the fullest one.
-    let fullest = counts.iter().copied().max().unwrap_or(0);
-    counts.iter().filter(|&&c| c >= DWELL_BLOCKS && 5 * c >= fullest).count()
+    bins.chunk_by(|a, b| a == b).filter(|c| c.len() >= DWELL_BLOCKS).count()
 }
 
 /// Least squares `A x ≈ b` with columns scaled to unit norm: solution, standard errors
@@ -703,8 +706,7 @@ fn coulomb_viscous(
     inertia: Inertia,
 ) -> Result<FrictionIdentification> {
     const WHAT: &str = "Coulomb–viscous fit";
-    let resolution = 0.01 * ctx.vmax;
-    let got = levels(blocks.iter().map(|b| b.v.abs()), resolution);
+    let got = levels(blocks.iter().map(|b| b.v.abs()));
     if got < 2 {
         return Err(EstimationError::NotIdentifiable {
             what: WHAT,
@@ -735,7 +737,11 @@ fn coulomb_viscous(
     let all: Vec<&Block> = blocks.iter().collect();
     let (a, y) = design(&all, &|b| vec![sgn(b.v), b.v]);
     let fit = linear_ls(WHAT, &a, &y)?;
-    let j = if with_j { identified_inertia(ctx, fit.x[2], fit.std[2])? } else { known_inertia(j_known) };
+    let j = if with_j {
+        identified_inertia(ctx, fit.x[2], fit.std[2])?
+    } else {
+        known_inertia(j_known)
+    };
     let mut parameters = Vec::new();
     for (k, name) in ["coulomb", "viscous"].into_iter().enumerate() {
         if fit.x[k] < 0.0 {
@@ -756,10 +762,11 @@ fn coulomb_viscous(
         } else {
             ["negative.coulomb", "negative.viscous"]
         };
-        let dir_levels = levels(rows.iter().map(|b| b.v), resolution);
+        let dir_levels = levels(rows.iter().map(|b| b.v));
         let fitted = (dir_levels >= 2)
             .then(|| {
-                let a = DMatrix::from_row_iterator(rows.len(), 2, rows.iter().flat_map(|b| [s, b.v]));
+                let a =
+                    DMatrix::from_row_iterator(rows.len(), 2, rows.iter().flat_map(|b| [s, b.v]));
                 let y = DVector::from_iterator(rows.len(), rows.iter().map(|b| b.u - jv * b.a));
                 linear_ls(WHAT, &a, &y).ok()
             })
@@ -886,8 +893,7 @@ fn stribeck_stage(
     inertia: Inertia,
 ) -> Result<(Stage, IdentifiedParameter)> {
     const WHAT: &str = "Stribeck fit";
-    let resolution = 0.01 * ctx.vmax;
-    let got = levels(blocks.iter().map(|b| b.v.abs()), resolution);
+    let got = levels(blocks.iter().map(|b| b.v.abs()));
     let needed = 2 * ctx.options.min_levels;
     if got < needed {
         return Err(EstimationError::NotIdentifiable {

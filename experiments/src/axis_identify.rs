@@ -260,14 +260,15 @@ pub fn identify_command(
     };
     let log = data.as_axis_log();
     log.validate().map_err(|e| locate(path, &data, e))?;
-    let id = estimation::identify_friction(&log, inertia, model)
-        .map_err(|e| locate(path, &data, e))?;
+    let id =
+        estimation::identify_friction(&log, inertia, model).map_err(|e| locate(path, &data, e))?;
     let text = id.to_toml();
     if let Some(out) = out {
         use std::io::Write as _;
         let io = |source| ExperimentError::Io { path: out.to_path_buf(), source };
         // create_new: O_CREAT | O_EXCL, which also refuses a symlink planted at `out`.
-        let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(out).map_err(io)?;
+        let mut file =
+            std::fs::OpenOptions::new().write(true).create_new(true).open(out).map_err(io)?;
         if let Err(e) = file.write_all(text.as_bytes()).and_then(|()| file.sync_all()) {
             // The file is ours (created exclusively above): do not leave half of it behind.
             drop(file);
@@ -305,7 +306,8 @@ pub struct IdentifyArgs {
 /// As [`identify_command`], and a bad `--columns` or `--model`.
 #[cfg(feature = "cli")]
 pub fn run_identify(args: &IdentifyArgs) -> Result<String> {
-    let columns = args.columns.as_deref().map_or_else(|| Ok(ColumnMap::default()), ColumnMap::parse)?;
+    let columns =
+        args.columns.as_deref().map_or_else(|| Ok(ColumnMap::default()), ColumnMap::parse)?;
     let model: FrictionModelKind = args.model.parse()?;
     let text = identify_command(&args.log, &columns, args.inertia, model, args.out.as_deref())?;
     Ok(match &args.out {

@@ -45,7 +45,9 @@ fn rows() -> Vec<[f64; 4]> {
     let f = truth().check().unwrap();
     let speeds = [0.02, 0.035, 0.05, 0.075, 0.1, 0.15, 0.25, 0.4, 0.7, 1.0, 1.5, 2.0];
     let mut reference: Vec<Option<f64>> = Vec::new();
-    for s in speeds.iter().chain(speeds.iter()).enumerate().map(|(i, s)| if i < 12 { *s } else { -s }) {
+    for s in
+        speeds.iter().chain(speeds.iter()).enumerate().map(|(i, s)| if i < 12 { *s } else { -s })
+    {
         reference.extend(std::iter::repeat_n(Some(s), 800));
     }
     reference.extend(std::iter::repeat_n(Some(0.0), 500));
@@ -96,8 +98,16 @@ fn identified_table_is_a_config_table() {
     let out = dir.join("friction.toml");
     let j = J.to_string();
     let (code, stdout, stderr) = furuta(&[
-        "identify", log.to_str().unwrap(), "--model", "lugre", "--inertia", &j,
-        "--columns", "t=time,u=torque,x=angle,v=speed", "--out", out.to_str().unwrap(),
+        "identify",
+        log.to_str().unwrap(),
+        "--model",
+        "lugre",
+        "--inertia",
+        &j,
+        "--columns",
+        "t=time,u=torque,x=angle,v=speed",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
     let table = std::fs::read_to_string(&out).unwrap();
@@ -123,8 +133,16 @@ fn identified_table_is_a_config_table() {
     assert!((viscous - t.sigma2).abs() < 3e-3, "{table}");
     // --out never overwrites.
     let (code, _, stderr) = furuta(&[
-        "identify", log.to_str().unwrap(), "--model", "stribeck", "--inertia", &j,
-        "--columns", "t=time,u=torque,x=angle,v=speed", "--out", out.to_str().unwrap(),
+        "identify",
+        log.to_str().unwrap(),
+        "--model",
+        "stribeck",
+        "--inertia",
+        &j,
+        "--columns",
+        "t=time,u=torque,x=angle,v=speed",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "{stderr}");
     assert_eq!(std::fs::read_to_string(&out).unwrap(), table);
@@ -138,7 +156,14 @@ fn bad_logs_name_their_line() {
     let run = |name: &str, header: &str, edit: &dyn Fn(usize, &mut [String; 4]), extra: &[&str]| {
         let log = dir.join(name);
         write_csv(&log, header, &rows, edit);
-        let mut args = vec!["identify", log.to_str().unwrap(), "--model", "coulomb-viscous", "--inertia", "0.01"];
+        let mut args = vec![
+            "identify",
+            log.to_str().unwrap(),
+            "--model",
+            "coulomb-viscous",
+            "--inertia",
+            "0.01",
+        ];
         args.extend_from_slice(extra);
         let (code, _, err) = furuta(&args);
         assert_eq!(code, 1, "{name}: {err}");
@@ -153,14 +178,46 @@ fn bad_logs_name_their_line() {
     let err = run("unknown.csv", "t,u,x,v", &|_, _| {}, &["--columns", "w=speed"]);
     assert!(err.contains("unknown signal `w`"), "{err}");
     // Row 100 (file line 102): not a number, NaN, repeated time.
-    let err = run("text.csv", "t,u,x,v", &|i, c| if i == 100 { c[1] = "0.1.2".into() }, &[]);
+    let err = run(
+        "text.csv",
+        "t,u,x,v",
+        &|i, c| {
+            if i == 100 {
+                c[1] = "0.1.2".into()
+            }
+        },
+        &[],
+    );
     assert!(err.contains("text.csv:102:2:") && err.contains("not a number"), "{err}");
-    let err = run("nan.csv", "t,u,x,v", &|i, c| if i == 100 { c[3] = "NaN".into() }, &[]);
+    let err = run(
+        "nan.csv",
+        "t,u,x,v",
+        &|i, c| {
+            if i == 100 {
+                c[3] = "NaN".into()
+            }
+        },
+        &[],
+    );
     assert!(err.contains("nan.csv:102:4:") && err.contains("not a finite"), "{err}");
-    let err = run("repeat.csv", "t,u,x,v", &|i, c| if i == 100 { c[0] = format!("{:e}", 99.0 * H) }, &[]);
+    let err = run(
+        "repeat.csv",
+        "t,u,x,v",
+        &|i, c| {
+            if i == 100 {
+                c[0] = format!("{:e}", 99.0 * H)
+            }
+        },
+        &[],
+    );
     assert!(err.contains("repeat.csv:102:1:") && err.contains("repeats"), "{err}");
     // A velocity in degrees per second: not the derivative of the angle.
-    let err = run("deg.csv", "t,u,x,v", &|_, c| c[3] = format!("{:e}", c[3].parse::<f64>().unwrap().to_degrees()), &[]);
+    let err = run(
+        "deg.csv",
+        "t,u,x,v",
+        &|_, c| c[3] = format!("{:e}", c[3].parse::<f64>().unwrap().to_degrees()),
+        &[],
+    );
     assert!(err.contains("deg.csv:") && err.contains("not the derivative"), "{err}");
     // Too short.
     let short = dir.join("short.csv");
