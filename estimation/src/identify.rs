@@ -388,7 +388,7 @@ pub fn identify_friction_with(
         None => 0.01 * vmax,
     };
     let all = blocks(&gaps, options.block, dead_band);
-    let ctx = Context { options, vmax, samples: log.len() };
+    let ctx = Context { options, samples: log.len() };
     // The inertia from every block that keeps its sign (the accelerations carry it), with the
     // model's static curve as the friction; then the curve from the steady blocks alone (off
     // the steady state, during accelerations, a dynamic model's friction is not on it).
@@ -424,7 +424,6 @@ pub fn identify_friction_with(
 
 struct Context<'a> {
     options: &'a IdentifyOptions,
-    vmax: f64,
     samples: usize,
 }
 
@@ -1047,7 +1046,7 @@ fn dynamic_parameter(
             value: None,
             std_error: value * fitted.std[k],
             not_identified: Some(format!(
-                "an e-fold change moves the predicted friction by only {:.2} % of the Coulomb                  level (needs {:.0} %){PRESLIDING_HINT}",
+                "an e-fold change moves the predicted friction by only {:.2} % of the Coulomb level (needs {:.0} %){PRESLIDING_HINT}",
                 100.0 * moved,
                 100.0 * MIN_SENSITIVITY
             )),
