@@ -10,6 +10,30 @@
 //! compensation the held mass stops short of the target (a stiction dead band), integral
 //! action turns that into hunting (stick-slip about the target), and observer-based
 //! compensation with the LuGre model removes both.
+//!
+//! # Results
+//!
+//! 10 s runs (`tests/axis.rs`; each takes 20–40 ms in the test profile on the loaded 2-core
+//! machine). Hold: the mean `|x|` and the slips (entries into motion, `|v| > 1 mm/s`) over
+//! the last 5 s; tracking: the RMS of `x − x_ref`. `J = J_state + J_control` with
+//! `R = 1/m²`: a compensator that holds a force against the bristles at rest pays for it in
+//! `J_control` (`lugre`, `ffb`), so `J_state` and the trace say more than `J` here.
+//!
+//! | method | hold `J` / `J_state` | hold `|x|` | slips | tracking `J` | tracking RMS |
+//! | --- | --- | --- | --- | --- | --- |
+//! | `none` | 1.920 / 0.978 | 9.7 mm (stuck) | 0 | 1.857 | 9.6 mm |
+//! | `pi` | 0.685 / 0.047 | 0.83 mm | 3 (hunting) | 1.148 | 4.1 mm |
+//! | `static` | 0.953 / 0.043 | 0.03 mm | 28 (limit cycle) | 1.067 | 1.2 mm |
+//! | `ffb` | 2.053 / 0.045 | < 1e-9 m | 0 | 1.043 | 0.22 mm |
+//! | `dahl` | 0.124 / 0.050 | 0.83 mm (stuck) | 0 | 1.078 | 0.40 mm |
+//! | `lugre` | 1.641 / 0.043 | 0.02 mm | 0 | 1.059 | 0.02 mm |
+//!
+//! As in the paper: the uncompensated mass sticks inside the stiction band `Fs/kp ≈ 15 mm`,
+//! integral action hunts (3 stick-slip cycles in 5 s at `Ki = 20`; at `Ki = 2` the integral
+//! was too slow to break away within 10 s), and the LuGre observer-based compensation holds
+//! the target without hunting and tracks 450 times more closely than no compensation. The
+//! static map also reaches the target but chatters about it (overcompensation below the
+//! Stribeck velocity), which the paper's dynamic model avoids.
 
 use friction_models::LuGreParams;
 

@@ -7,18 +7,20 @@
 //!
 //! | stage | module | in → out |
 //! | --- | --- | --- |
-//! | describe | [`spec`], [`registry`], [`lab`], [`lugre_track`], [`config`] | → [`spec::ScenarioSpec`] (plain, serde-able data) |
-//! | build | [`build`] | spec → plant, friction, sensors, actuator, controller and metric ([`modes`]) |
+//! | describe | [`spec`] (with [`axis_spec`], [`lq_weights`]), [`registry`], [`lab`], [`lugre_track`], [`axis_registry`], [`config`] | → [`spec::ScenarioSpec`] (plain, serde-able data) |
+//! | build | [`build`], [`axis_loop`] (a single axis) | spec → plant, friction, sensors, actuator, controller and metric ([`modes`]), the §4.1 estimate ([`estimate`]) |
 //! | identify | [`identify`] | spec → [`identify::Identification`] (RLS runs of SPEC §4.2–4.3, staged LuGre of §4.4) |
 //! | design | [`design`] | spec + identification → compensator ([`compensation`]) and observer ([`observer`]) |
 //! | run, evaluate | [`scenario`], [`sim`], [`metric`] | → [`sim::RunOutcome`] → [`result::ScenarioSummary`] (`J`, `J_state`, `J_control`) |
 //! | run sets | [`runs`] | specs → results, each identification once, in parallel |
-//! | write | [`output`], `report`, `plot` (feature `plot`) | results → CSV, `summary.json`, figures, `report.md` |
+//! | write | [`output`], [`axis_log`], `report`, `plot` (feature `plot`) | results → CSV (an axis run's `ID-log.csv` too), `summary.json`, figures, `report.md` |
 //!
 //! [`sim::ClosedLoop`] is the generic sampled-data loop (timing in its docs), built with
 //! defaults (no compensation, no observer, ideal sensors) and generic over the plant
 //! ([`sim::ArmPlant`], a `SampledPlant`), control's `Controller`, the compensator, the
-//! observer, the sensors, the cost metric and a [`sim::Recorder`] hook. [`study`] is the
+//! observer, the sensors, the cost metric and a [`sim::Recorder`] hook. A single rotary or
+//! linear axis (`[plant] kind = "axis"`, issue 27) runs in the same loop
+//! ([`axis_loop`]), with every compensator and observer. [`study`] is the
 //! `study-observer` designed experiment on the virtual lab.
 //!
 //! # Features
