@@ -249,7 +249,10 @@ mod tests {
     fn every_spec_id_is_registered_once() {
         assert_eq!(thesis().len(), 28);
         let ids = ids();
-        assert_eq!(ids.len(), 28 + crate::lugre_track::specs().len());
+        assert_eq!(
+            ids.len(),
+            28 + crate::lugre_track::specs().len() + crate::axis_registry::specs().len()
+        );
         let mut sorted = ids.clone();
         sorted.sort();
         sorted.dedup();
