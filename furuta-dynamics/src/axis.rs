@@ -43,11 +43,14 @@
 //! let lugre = LuGreParams::canudas_1995().check()?;
 //! let axis = Axis::new(AxisParams { inertia: 1.0 }.check()?, lugre);
 //! let mut x = AxisState::at_rest(0.0);
-//! // 1.2 N is below the stiction level fs = 1.5 N: presliding only (micrometres).
+//! // 0.8 N is below the Coulomb level fc = 1 N: presliding only (the bristles settle at
+//! // 0.8/σ0 = 8 µm, the mass at 21 µm after the step's transient) and the mass is at rest.
+//! // (A step above fc breaks away although fs = 1.5 N: LuGre's break-away force falls with
+//! // the rate of the force's rise, as the 1995 paper reports.)
 //! for _ in 0..1000 {
-//!     axis.step_sample(&mut x, 1.2, 1e-3)?;
+//!     axis.step_sample(&mut x, 0.8, 1e-3)?;
 //! }
-//! assert!(x.position > 0.0 && x.position < 1e-4);
+//! assert!(x.position > 0.0 && x.position < 3e-5 && x.velocity.abs() < 1e-12);
 //! // 2 N breaks it away: the mass slides.
 //! for _ in 0..1000 {
 //!     axis.step_sample(&mut x, 2.0, 1e-3)?;
