@@ -671,7 +671,7 @@ pub fn raw_ffb_sentence(raw: Option<f64>, with: Option<f64>) -> String {
 /// An unregistered scenario or a scenario error.
 pub fn raw_ffb_run() -> Result<Option<f64>> {
     let mut spec = crate::registry::find("sim-dahl-ffb-pos")?;
-    spec.id = "sim-dahl-ffb-raw-pos".to_owned();
+    "sim-dahl-ffb-raw-pos".clone_into(&mut spec.id);
     spec.compensator =
         // The compensator needs a positive time constant and a finite limit: 1 ns and 10⁹ N·m
         // act on nothing (the filter passes every sample through, the limit is never met).

@@ -779,7 +779,7 @@ pub fn all_ideal_sentence(a: &Analysis) -> String {
     format!("With every factor at its ideal level the gap is {}: {words}.", g.text(3, true))
 }
 
-fn level_gap<'a>(a: &'a Analysis, factor: Factor) -> Vec<&'a LevelGap> {
+fn level_gap(a: &Analysis, factor: Factor) -> Vec<&LevelGap> {
     a.one_factor_gaps.iter().filter(|l| l.factor == factor).collect()
 }
 

@@ -408,6 +408,7 @@ impl StudyDesign {
     /// of two tables, whose products would far exceed a sweep's size limit. The sweepable
     /// design keeps the lab's `h`, resolution and torques (their factorial factors then have
     /// one level) and every other level.
+    #[must_use]
     pub fn sweepable(&self) -> Self {
         let b = self.baseline;
         Self {
