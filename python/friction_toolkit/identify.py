@@ -10,11 +10,14 @@ Bad or too few data raise :class:`friction_toolkit.errors.EstimationInputError` 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 from ._native import identify as _i
 
 __all__ = [
+    "IdentifiedParameter",
+    "FrictionIdentification",
+    "identify_friction",
     "Parameter",
     "FitReport",
     "StribeckFit",
@@ -23,6 +26,80 @@ __all__ = [
     "fit_lugre_dynamics",
     "fit_coulomb_viscous",
 ]
+
+
+@dataclass(frozen=True)
+class IdentifiedParameter:
+    """A parameter identified from a log: ``value`` is None, with the reason in
+    ``not_identified``, where the log does not pin it down (never a number then)."""
+
+    name: str
+    value: Optional[float]
+    std_error: float
+    not_identified: Optional[str]
+
+
+@dataclass(frozen=True)
+class FrictionIdentification:
+    """The result of :func:`identify_friction`: the same fits and report as
+    ``furuta identify``. ``toml`` is the ``[friction]`` table of a scenario config."""
+
+    model: str
+    inertia: IdentifiedParameter
+    inertia_identified: bool
+    parameters: List[IdentifiedParameter]
+    fit: Dict[str, Any]
+    samples: int
+    toml: str
+
+    def __getitem__(self, name: str) -> IdentifiedParameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    @property
+    def values(self) -> Dict[str, Optional[float]]:
+        """``{name: value}`` (None where not identified)."""
+        return {p.name: p.value for p in self.parameters}
+
+    @property
+    def not_identified(self) -> List[IdentifiedParameter]:
+        """The parameters the log does not pin down."""
+        return [p for p in self.parameters if p.value is None]
+
+
+def identify_friction(
+    t: Any,
+    u: Any,
+    *,
+    x: Any = None,
+    v: Any = None,
+    model: str = "coulomb-viscous",
+    inertia: Optional[float] = None,
+    block: int = 10,
+    dead_band: Optional[float] = None,
+    max_relative_std_error: float = 0.25,
+    min_levels: int = 3,
+) -> FrictionIdentification:
+    """Identifies an axis's friction from its log (``J a = u - F``): time ``t``, applied
+    force/torque ``u`` and the position ``x`` and/or velocity ``v``. ``model`` is
+    ``"coulomb-viscous"`` (per direction), ``"stribeck"``, ``"dahl"`` or ``"lugre"``;
+    ``inertia`` the known inertia, or None to identify it (the log then needs acceleration
+    content). A parameter whose relative standard error exceeds ``max_relative_std_error``
+    is reported as not identified."""
+    d = _i.identify_friction(
+        t, u, x, v, model, inertia, block, dead_band, max_relative_std_error, min_levels
+    )
+    return FrictionIdentification(
+        model=d["model"],
+        inertia=IdentifiedParameter(**d["inertia"]),
+        inertia_identified=d["inertia_identified"],
+        parameters=[IdentifiedParameter(**p) for p in d["parameters"]],
+        fit=d["fit"],
+        samples=d["samples"],
+        toml=d["toml"],
+    )
 
 
 @dataclass(frozen=True)

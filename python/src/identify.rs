@@ -4,8 +4,9 @@
 
 use estimation::nls::SteadyStateParams;
 use estimation::{
-    FitReport, RecursiveEstimator, StaticIdentifier, fit_lugre_dynamics, fit_presliding_stiffness,
-    fit_stribeck,
+    AxisLog, FitReport, FrictionModelKind, IdentifiedParameter, IdentifyOptions, Inertia,
+    RecursiveEstimator, StaticIdentifier, fit_lugre_dynamics, fit_presliding_stiffness,
+    fit_stribeck, identify_friction_with,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -143,6 +144,70 @@ fn fit_coulomb_viscous<'py>(
     Ok(d)
 }
 
+fn identified<'py>(py: Python<'py>, p: &IdentifiedParameter) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("name", p.name)?;
+    d.set_item("value", p.value)?;
+    d.set_item("std_error", p.std_error)?;
+    d.set_item("not_identified", p.not_identified.as_deref())?;
+    Ok(d)
+}
+
+/// The friction of an axis identified from its log, as `furuta identify` does
+/// (`estimation::identify_friction_with`): time `t`, applied force/torque `u`, and the
+/// position `x` or the velocity `v` (or both), all sampled alike; `model` one of
+/// `coulomb-viscous`, `stribeck`, `dahl`, `lugre`; `inertia` the known inertia, or None to
+/// identify it. Returns a dict `model`, `inertia` and `parameters` (each `{name, value,
+/// std_error, not_identified}`; `value` None with the reason where the log does not pin the
+/// parameter down), `inertia_identified`, `fit` (`rms_residual`, `r_squared`, `points`,
+/// `points_are`), `samples`, and `toml`, the `[friction]` table of a scenario config.
+#[pyfunction]
+#[pyo3(signature = (t, u, x=None, v=None, model="coulomb-viscous", inertia=None, block=10, dead_band=None, max_relative_std_error=0.25, min_levels=3))]
+#[allow(clippy::too_many_arguments)]
+fn identify_friction<'py>(
+    py: Python<'py>,
+    t: Vector<'py>,
+    u: Vector<'py>,
+    x: Option<Vector<'py>>,
+    v: Option<Vector<'py>>,
+    model: &str,
+    inertia: Option<f64>,
+    block: usize,
+    dead_band: Option<f64>,
+    max_relative_std_error: f64,
+    min_levels: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let kind: FrictionModelKind = model.parse().map_err(|e| errors::estimation(&e))?;
+    let (t, u) = (to_vec(&t), to_vec(&u));
+    let (x, v) = (x.as_ref().map(to_vec), v.as_ref().map(to_vec));
+    let inertia = inertia.map_or(Inertia::Identify, Inertia::Known);
+    let options = IdentifyOptions { block, dead_band, max_relative_std_error, min_levels };
+    let id = py
+        .detach(|| {
+            let log = AxisLog { t: &t, u: &u, x: x.as_deref(), v: v.as_deref() };
+            identify_friction_with(&log, inertia, kind, &options)
+        })
+        .map_err(|e| errors::estimation(&e))?;
+    let d = PyDict::new(py);
+    d.set_item("model", id.model.name())?;
+    d.set_item("inertia", identified(py, &id.inertia)?)?;
+    d.set_item("inertia_identified", id.inertia_identified)?;
+    let params = PyList::empty(py);
+    for p in &id.parameters {
+        params.append(identified(py, p)?)?;
+    }
+    d.set_item("parameters", params)?;
+    let fit = PyDict::new(py);
+    fit.set_item("rms_residual", id.fit.rms_residual)?;
+    fit.set_item("r_squared", id.fit.r_squared)?;
+    fit.set_item("points", id.fit.points)?;
+    fit.set_item("points_are", id.fit.points_are)?;
+    d.set_item("fit", fit)?;
+    d.set_item("samples", id.samples)?;
+    d.set_item("toml", id.to_toml())?;
+    Ok(d)
+}
+
 /// Registers the functions on the `identify` submodule.
 ///
 /// # Errors
@@ -152,5 +217,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_presliding_stiffness_py, m)?)?;
     m.add_function(wrap_pyfunction!(fit_lugre_dynamics_py, m)?)?;
     m.add_function(wrap_pyfunction!(fit_coulomb_viscous, m)?)?;
+    m.add_function(wrap_pyfunction!(identify_friction, m)?)?;
     Ok(())
 }

@@ -68,3 +68,51 @@ def test_bad_data():
         identify.fit_presliding_stiffness([1e-6, 2e-6], [0.1, 0.2], stiction=-1.0)
     with pytest.raises((EstimationInputError, IdentificationError)):
         identify.fit_presliding_stiffness([1e-6, 2e-6, 3e-6], [-0.1, -0.2, -0.3], stiction=1.5)
+
+
+def axis_log(j=0.01, h=1e-3, n=20_000, sub=20):
+    """An axis J = 0.01 with Coulomb 0.12 / 0.08 and viscous 0.05 / 0.03 per direction,
+    driven by a slow sinusoid, simulated finely (sticking while |u| <= fc) and logged every
+    h (estimation's identify_friction example, with directional friction)."""
+    t = np.arange(n) * h
+    u = 0.4 * np.sin(2.0 * t)
+    v = np.empty(n)
+    w = 0.0
+    for k in range(n):
+        v[k] = w
+        for _ in range(sub):
+            fc, fv = (0.12, 0.05) if (w > 0 or (w == 0 and u[k] > 0)) else (0.08, 0.03)
+            if abs(w) < 1e-9 and abs(u[k]) <= fc:
+                f = u[k]
+            else:
+                f = fc * np.sign(w) + fv * w
+            nxt = w + h / sub * (u[k] - f) / j
+            w = 0.0 if nxt * w < 0 else nxt
+    return t, u, v
+
+
+@pytest.fixture(scope="module")
+def log():
+    return axis_log()
+
+
+def test_identify_friction_round_trip(log):
+    t, u, v = log
+    id_ = identify.identify_friction(t, u, v=v, inertia=0.01)
+    vals = id_.values
+    for name, want in [("positive.coulomb", 0.12), ("negative.coulomb", 0.08), ("positive.viscous", 0.05), ("negative.viscous", 0.03)]:
+        p = id_[name]
+        assert p.value is not None and abs(p.value - want) < 0.03 * want + 4 * p.std_error, (name, vals)
+    assert id_.model == "coulomb-viscous" and not id_.inertia_identified
+    assert "[friction]" in id_.toml and id_.samples == len(t)
+    assert not id_.not_identified
+
+
+def test_identify_friction_refuses(log):
+    t, u, v = log
+    with pytest.raises(EstimationInputError, match="unknown model"):
+        identify.identify_friction(t, u, v=v, inertia=0.01, model="coulomb")
+    with pytest.raises(EstimationInputError):
+        identify.identify_friction(t, u, v=v, inertia=-1.0)
+    with pytest.raises(EstimationInputError):
+        identify.identify_friction(t, u)  # neither x nor v
