@@ -121,11 +121,15 @@ def main():
         t_ct = per_call(lambda: ct.dare(ad, b, q, r))
         rows.append((f"DARE n = {label}", t_ft, t_sp, t_ct, dev))
 
+    # The script's horizon (s): 20 by default; a shorter one (argument 1) is timed and scaled
+    # to 20 s, and J is then compared over that horizon.
+    script_horizon = float(sys.argv[1]) if len(sys.argv) > 1 else 20.0
     rust = ft.experiments.run("sim-dahl-oracle-pos")
     t_rust = per_call(lambda: ft.experiments.run("sim-dahl-oracle-pos"))
     t0 = timeit.default_timer()
-    j_script = script_loop()
-    t_script = timeit.default_timer() - t0
+    j_script = script_loop(script_horizon)
+    t_script = (timeit.default_timer() - t0) * 20.0 / script_horizon
+    j_rust = rust.J if script_horizon == 20.0 else ft.experiments.run("sim-dahl-oracle-pos", horizon=script_horizon).J
 
     print(f"friction_toolkit {ft.__version__}, SciPy {scipy.__version__}, python-control "
           f"{ct.__version__}, NumPy {np.__version__}, Python {sys.version.split()[0]}; one thread")
@@ -137,9 +141,12 @@ def main():
         su = f"{t_sp / t_ft:.0f}×" if t_sp else "–"
         print(f"| {name} | {fmt(t_ft)} | {sp} | {fmt(t_ct)} | {su} | {t_ct / t_ft:.0f}× | "
               f"{'–' if dev is None else f'{dev:.1e}'} |")
-    print(f"| 20 s loop, h = 1 ms | {fmt(t_rust)} (J = {rust.J:.6f}) | {fmt(t_script)} "
-          f"(solve_ivp script, J = {j_script:.6f}) | – | {t_script / t_rust:.0f}× | – | "
-          f"ΔJ/J = {abs(j_script - rust.J) / rust.J:.1e} |")
+    scaled = "" if script_horizon == 20.0 else f", timed over {script_horizon:g} s and scaled"
+    print(f"| 20 s loop, h = 1 ms | {fmt(t_rust)} | {fmt(t_script)} (solve_ivp script{scaled}) "
+          f"| – | {t_script / t_rust:.0f}× | – | J over {script_horizon:g} s: {j_rust:.6f} (ours) vs "
+          f"{j_script:.6f} (script), ΔJ/J = {abs(j_script - j_rust) / j_rust:.1e} |")
+    print()
+    print(f"load average during the run: {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -2,9 +2,8 @@
 //! zero-order-hold routines on NumPy arrays. The Python module `friction_toolkit.control`
 //! gives them python-control's signatures and return order.
 
-use control::discretize::zoh;
-use control::lyapunov::{LyapunovOptions, dlyap, lyap};
-use control::riccati::{RiccatiOptions, RiccatiProblem, RiccatiSolution, solve_care, solve_dare};
+use control::riccati::{RiccatiOptions, RiccatiProblem, solve_care, solve_dare};
+use control::{RiccatiSolution, c2d, dlyap, lyap};
 use faer::Mat;
 use numpy::{Complex64, PyArray1};
 use pyo3::prelude::*;
@@ -61,9 +60,9 @@ fn riccati<'py>(
     };
     let sol = py.detach(|| owned.solve(discrete)).map_err(|e| errors::control(&e))?;
     Ok((
-        from_mat(py, &sol.s),
-        from_complex(py, sol.closed_loop_poles.iter().map(|p| (p.re, p.im))),
-        from_mat(py, &sol.gain),
+        from_mat(py, &sol.x),
+        from_complex(py, sol.l.iter().map(|p| (p.re, p.im))),
+        from_mat(py, &sol.g),
         sol.residual,
     ))
 }
@@ -111,9 +110,7 @@ fn dare<'py>(
 #[pyo3(name = "lyap")]
 fn lyap_py<'py>(py: Python<'py>, a: Matrix<'py>, q: Matrix<'py>) -> PyResult<(Out2<'py>, f64)> {
     let (a, q) = (to_mat(&a), to_mat(&q));
-    let sol = py
-        .detach(|| lyap(a.as_ref(), q.as_ref(), &LyapunovOptions::default()))
-        .map_err(|e| errors::control(&e))?;
+    let sol = py.detach(|| lyap(&a, &q)).map_err(|e| errors::control(&e))?;
     Ok((from_mat(py, &sol.x), sol.residual))
 }
 
@@ -123,9 +120,7 @@ fn lyap_py<'py>(py: Python<'py>, a: Matrix<'py>, q: Matrix<'py>) -> PyResult<(Ou
 #[pyo3(name = "dlyap")]
 fn dlyap_py<'py>(py: Python<'py>, a: Matrix<'py>, q: Matrix<'py>) -> PyResult<(Out2<'py>, f64)> {
     let (a, q) = (to_mat(&a), to_mat(&q));
-    let sol = py
-        .detach(|| dlyap(a.as_ref(), q.as_ref(), &LyapunovOptions::default()))
-        .map_err(|e| errors::control(&e))?;
+    let sol = py.detach(|| dlyap(&a, &q)).map_err(|e| errors::control(&e))?;
     Ok((from_mat(py, &sol.x), sol.residual))
 }
 
@@ -140,8 +135,7 @@ fn zoh_py<'py>(
     dt: f64,
 ) -> PyResult<(Out2<'py>, Out2<'py>)> {
     let (a, b) = (to_mat(&a), to_mat(&b));
-    let (ad, bd) =
-        py.detach(|| zoh(a.as_ref(), b.as_ref(), dt)).map_err(|e| errors::control(&e))?;
+    let (ad, bd) = py.detach(|| c2d(&a, &b, dt)).map_err(|e| errors::control(&e))?;
     Ok((from_mat(py, &ad), from_mat(py, &bd)))
 }
 
