@@ -27,7 +27,14 @@
 //!    transform `(M + L)⁻¹(M − L)` of the symplectic pencil `M − λL`.
 //! 3. Newton–Kleinman (Kleinman 1968) / Hewer (1971) refinement in correction form, each
 //!    step a Lyapunov / Stein equation solved in O(n³) (sign function / squared Smith,
-//!    module `lyapunov`), accepted only while the residual decreases.
+//!    Bartels–Stewart where the sign function does not settle; module `lyapunov`),
+//!    accepted only while the residual decreases; continuous steps take the exact line
+//!    search of Benner & Byers 1998 (the step length `t ∈ (0, 2]` that minimises the
+//!    residual along the Newton direction).
+//! 4. Only with [`RiccatiOptions::require_stabilising`] `= false`: a CARE without a
+//!    stabilising solution (Hamiltonian eigenvalues on the imaginary axis) gets its maximal
+//!    solution by Newton steps with line search from a stabilising start
+//!    ([`Method::NewtonMaximal`]).
 //!
 //! Every solution is checked before it is returned: its relative residual on the original
 //! (generalised) equation must not exceed [`RiccatiOptions::residual_tolerance`] and its
