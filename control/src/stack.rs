@@ -18,7 +18,7 @@ pub enum Solver {
     /// The faer reference solver (after the fast path's check failed).
     Reference,
     /// Newton–Kleinman (continuous) / Hewer (discrete) steps from a previous solution
-    /// ([`lqr_warm_static`], [`dlqr_warm_static`]); `iterations` counts the steps.
+    /// ([`lqr_warm_static`](crate::lq::lqr_warm_static), [`dlqr_warm_static`](crate::lq::dlqr_warm_static)); `iterations` counts the steps.
     WarmStart,
 }
 

@@ -1,5 +1,5 @@
 //! The fixed-size path of small standard single-input problems: the stack-matrix doubling
-//! of [`crate::stack`] with the reference path's checks and diagnostics.
+//! of the crate-private module `stack` with the reference path's checks and diagnostics.
 
 use faer::Mat;
 use nalgebra::{SMatrix, SVector};
@@ -10,10 +10,10 @@ use crate::riccati::problem::{
     RiccatiProblem, check_poles, condition_from_norms, general_residual,
 };
 
-/// Largest number of states for which [`care`], [`dare`], [`solve_care`] and
-/// [`solve_dare`] first try the fixed-size path: standard single-input problems (no `E`,
+/// Largest number of states for which [`care`](crate::riccati::care), [`dare`](crate::riccati::dare), [`solve_care`](crate::riccati::solve_care) and
+/// [`solve_dare`](crate::riccati::solve_dare) first try the fixed-size path: standard single-input problems (no `E`,
 /// no `S`, `m = 1`, `r > 0`, `Q` exactly symmetric and positive definite) are solved by
-/// the structure-preserving doubling on stack matrices of [`crate::stack`]
+/// the structure-preserving doubling on stack matrices of the crate-private module `stack`
 /// ([`Method::CayleyDoubling`] / [`Method::Doubling`], no refinement steps). Its
 /// answer passes the same checks as the reference path's: the relative residual of the
 /// same definition, the closed-loop eigenvalues with the same margin, and the condition

@@ -111,7 +111,7 @@ pub fn solve_care(
 ///
 /// # Errors
 /// As [`solve_care`], with the unit circle in place of the imaginary axis; `R` need not
-/// be positive definite, but [`NoSolutionReason::IndefiniteGainMatrix`] when
+/// be positive definite, but [`NoSolutionReason::IndefiniteGainMatrix`](crate::NoSolutionReason::IndefiniteGainMatrix) when
 /// `R + BᵀXB` is not positive definite at the candidate.
 pub fn solve_dare(
     problem: &RiccatiProblem<'_>,

@@ -15,7 +15,7 @@ pub struct RiccatiOptions {
     pub convergence_tolerance: f64,
     /// Cap on the Newton–Kleinman / Hewer refinement steps (0 switches refinement off).
     pub max_refinement_steps: usize,
-    /// Largest accepted relative residual (see [`care_residual`], [`dare_residual`];
+    /// Largest accepted relative residual (see [`care_residual`](crate::riccati::care_residual), [`dare_residual`](crate::riccati::dare_residual);
     /// finite, ≥ 0).
     pub residual_tolerance: f64,
     /// Required stability margin (finite, in `[0, 1)`): continuous closed-loop eigenvalues
@@ -23,7 +23,7 @@ pub struct RiccatiOptions {
     /// `A_cl = E⁻¹(A − BL)`. Relative to the closed loop's scale, so that scaling the data
     /// does not change the verdict.
     pub stability_margin: f64,
-    /// Refuse problems whose estimated workspace ([`workspace_bytes`]) exceeds this many
+    /// Refuse problems whose estimated workspace ([`workspace_bytes`](crate::riccati::workspace_bytes)) exceeds this many
     /// bytes, before allocating anything (≥ 1).
     pub max_workspace_bytes: usize,
     /// Whether to estimate the solution's condition number
@@ -107,7 +107,7 @@ pub enum Method {
     CayleySignFunction,
     /// Structure-preserving doubling of the Cayley-transformed Hamiltonian on stack
     /// matrices (continuous; the fixed-size path of standard single-input problems with
-    /// at most [`FIXED_SIZE_MAX_STATES`] states). Such discrete problems report
+    /// at most [`FIXED_SIZE_MAX_STATES`](crate::riccati::FIXED_SIZE_MAX_STATES) states). Such discrete problems report
     /// [`Method::Doubling`].
     CayleyDoubling,
     /// Newton–Kleinman steps with exact line search (Benner & Byers 1998) from the
@@ -135,8 +135,8 @@ pub struct RiccatiSolution {
     pub iterations: usize,
     /// Newton–Kleinman / Hewer refinement steps that were accepted.
     pub refinement_steps: usize,
-    /// Relative residual of `X` in the original equation (see [`care_residual`],
-    /// [`dare_residual`], [`RiccatiProblem::care_residual`]).
+    /// Relative residual of `X` in the original equation (see [`care_residual`](crate::riccati::care_residual),
+    /// [`dare_residual`](crate::riccati::dare_residual), [`RiccatiProblem::care_residual`](crate::riccati::RiccatiProblem::care_residual)).
     pub residual: f64,
     /// Estimate of the relative condition number of `X` (first order, Byers 1985 /
     /// Gahinet, Laub, Kenney & Hewer 1990): `‖Ω⁻¹‖·(‖Q̄‖ + 2‖Ā‖‖X̃‖ + ‖G‖‖X̃‖²)/‖X̃‖`

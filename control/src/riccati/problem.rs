@@ -9,7 +9,7 @@ use crate::error::{ControlError, Equation, NoSolutionReason};
 use crate::riccati::options::RiccatiOptions;
 
 /// A generalised Riccati problem `(A, B, Q, R)` with optional cross term `S` (n × m) and
-/// descriptor `E` (n × n); see the [module documentation](self) for the equations.
+/// descriptor `E` (n × n); see the [module documentation](crate::riccati) for the equations.
 ///
 /// # Example
 /// ```
@@ -70,7 +70,7 @@ impl<'a> RiccatiProblem<'a> {
     /// `‖Res‖_F / (‖Q‖_F + 2‖AᵀXE‖_F + ‖(EᵀXB + S)R⁻¹(BᵀXE + Sᵀ)‖_F)`.
     ///
     /// # Errors
-    /// The validation errors of [`solve_care`]; [`ControlError::DimensionMismatch`] for `X`.
+    /// The validation errors of [`solve_care`](crate::riccati::solve_care); [`ControlError::DimensionMismatch`] for `X`.
     pub fn care_residual(&self, x: MatRef<'_, f64>) -> Result<f64, ControlError> {
         let (n, _) = check_problem(Equation::Continuous, self, &RiccatiOptions::default())?;
         expect_shape("X", x, n, n)?;
@@ -83,7 +83,7 @@ impl<'a> RiccatiProblem<'a> {
     /// infinite when `R + BᵀXB` is not positive definite.
     ///
     /// # Errors
-    /// The validation errors of [`solve_dare`]; [`ControlError::DimensionMismatch`] for `X`.
+    /// The validation errors of [`solve_dare`](crate::riccati::solve_dare); [`ControlError::DimensionMismatch`] for `X`.
     pub fn dare_residual(&self, x: MatRef<'_, f64>) -> Result<f64, ControlError> {
         let (n, _) = check_problem(Equation::Discrete, self, &RiccatiOptions::default())?;
         expect_shape("X", x, n, n)?;
@@ -256,7 +256,7 @@ pub fn care_residual_with_g(
 /// `‖AᵀS + SA − SGS + Q‖_F / (‖Q‖_F + 2‖AᵀS‖_F + ‖SGS‖_F)`.
 ///
 /// # Errors
-/// The validation errors of [`care`].
+/// The validation errors of [`care`](crate::riccati::care).
 pub fn care_residual(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -300,7 +300,7 @@ pub(crate) fn dare_residual_parts(
 /// Infinite when `R + BᵀSB` is not positive definite.
 ///
 /// # Errors
-/// The validation errors of [`dare`].
+/// The validation errors of [`dare`](crate::riccati::dare).
 pub fn dare_residual(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
