@@ -11,7 +11,7 @@
 //!
 //! | model | stage | parameters |
 //! | --- | --- | --- |
-//! | coulomb-viscous | linear least squares on block means, per direction | `positive.coulomb`, `positive.viscous`, `negative.coulomb`, `negative.viscous` |
+//! | coulomb-viscous | linear least squares on block means, symmetric and per direction | `coulomb`, `viscous` (and, as comments, `positive.coulomb`, `positive.viscous`, `negative.coulomb`, `negative.viscous`) |
 //! | stribeck | variable-projection start, Levenberg–Marquardt on block means | `coulomb`, `stiction`, `stribeck_velocity`, `viscous` |
 //! | dahl | Coulomb–viscous start on block means, then output error on every interval (model driven by the measured velocity) | `sigma0`, `coulomb`, `viscous` |
 //! | lugre | Stribeck stage, then output error on every interval for the dynamics | `sigma0`, `sigma1`, `coulomb`, `stiction`, `stribeck_velocity`, `viscous` |
@@ -75,7 +75,7 @@ pub enum Inertia {
 /// The friction model to fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FrictionModelKind {
-    /// `fc sgn(v) + fv v` with its own `fc`, `fv` per direction of motion.
+    /// `fc sgn(v) + fv v`, symmetric, with the levels per direction of motion in the report.
     CoulombViscous,
     /// `sgn(v) (fc + (fs − fc) e^{−(v/vs)²}) + fv v`.
     Stribeck,
@@ -129,8 +129,8 @@ pub struct IdentifyOptions {
     pub dead_band: Option<f64>,
     /// A parameter whose standard error exceeds this fraction of its value is not identified.
     pub max_relative_std_error: f64,
-    /// Fewest distinct velocity levels (block means 1 % of the largest speed apart) a static
-    /// curve needs per parameter-carrying direction.
+    /// The Stribeck curve (four parameters) needs `2 × min_levels` distinct speed levels the
+    /// log dwells at (5 % apart, see `levels`); the Coulomb–viscous line needs 2.
     pub min_levels: usize,
 }
 
@@ -182,6 +182,10 @@ pub struct FrictionIdentification {
     pub parameters: Vec<IdentifiedParameter>,
     /// Fit quality of the final stage.
     pub fit: FitQuality,
+    /// Coulomb–viscous only: the levels per direction of motion (`positive.coulomb`,
+    /// `positive.viscous`, `negative.coulomb`, `negative.viscous`, magnitudes), rendered as
+    /// comments (a scenario's `coulomb-viscous` friction is symmetric).
+    pub per_direction: Vec<IdentifiedParameter>,
     /// Samples of the log.
     pub samples: usize,
 }
@@ -189,7 +193,7 @@ pub struct FrictionIdentification {
 impl FrictionIdentification {
     /// The parameter named `name`.
     pub fn parameter(&self, name: &str) -> Option<&IdentifiedParameter> {
-        self.parameters.iter().find(|p| p.name == name)
+        self.parameters.iter().chain(&self.per_direction).find(|p| p.name == name)
     }
 
     /// The identified value of `name` (`None` if unknown or not identified).
@@ -295,6 +299,21 @@ impl FrictionIdentification {
                 }
             }
         }
+        for p in &self.per_direction {
+            match (p.value, &p.not_identified) {
+                (Some(v), _) => {
+                    let _ = writeln!(s, "# {} = {}  # ± {:.2e}", p.name, num(v), p.std_error);
+                }
+                (None, reason) => {
+                    let _ = writeln!(
+                        s,
+                        "# {} = ?  # not identified: {}",
+                        p.name,
+                        reason.as_deref().unwrap_or("undetermined")
+                    );
+                }
+            }
+        }
         s
     }
 }
@@ -369,7 +388,7 @@ pub fn identify_friction_with(
         None => 0.01 * vmax,
     };
     let all = blocks(&gaps, options.block, dead_band);
-    let ctx = Context { options, vmax, samples: log.len() };
+    let ctx = Context { options, samples: log.len() };
     // The inertia from every block that keeps its sign (the accelerations carry it), with the
     // model's static curve as the friction; then the curve from the steady blocks alone (off
     // the steady state, during accelerations, a dynamic model's friction is not on it).
@@ -405,7 +424,6 @@ pub fn identify_friction_with(
 
 struct Context<'a> {
     options: &'a IdentifyOptions,
-    vmax: f64,
     samples: usize,
 }
 
@@ -452,6 +470,7 @@ impl Context<'_> {
             inertia,
             parameters,
             fit,
+            per_direction: Vec::new(),
             samples: self.samples,
         }
     }
@@ -561,17 +580,20 @@ fn blocks(gaps: &[Gap], size: usize, dead_band: f64) -> Vec<Block> {
 /// Blocks a velocity level must hold to count as one the axis dwelt at.
 const DWELL_BLOCKS: usize = 3;
 
-/// Distinct velocity levels the log dwells at: the steady block means `v` binned by
-/// `resolution`, counting the bins that hold at least [`DWELL_BLOCKS`] blocks and a fifth of
-/// the fullest bin's (a fast sweep through a speed is not a level; a slow sweep is many).
-fn levels(v: impl Iterator<Item = f64>, resolution: f64) -> usize {
-    let mut bins: Vec<i64> = v.map(|v| (v / resolution).floor() as i64).collect();
+/// Relative width of a velocity level: speeds closer than 5 % are one level.
+const LEVEL_WIDTH: f64 = 0.05;
+
+/// Distinct velocity levels the log dwells at: the steady block means `v` binned
+/// logarithmically (bins [`LEVEL_WIDTH`] wide, per sign), counting the bins that hold at
+/// least [`DWELL_BLOCKS`] blocks. A step's settling tail falls into its level's bin and a
+/// fast sweep through a speed leaves fewer blocks in each bin, so neither makes levels of its
+/// own; a slow sweep is many levels.
+fn levels(v: impl Iterator<Item = f64>) -> usize {
+    let width = LEVEL_WIDTH.ln_1p();
+    let mut bins: Vec<(bool, i64)> =
+        v.filter(|v| *v != 0.0).map(|v| (v < 0.0, (v.abs().ln() / width).floor() as i64)).collect();
     bins.sort_unstable();
-    let counts: Vec<usize> = bins.chunk_by(|a, b| a == b).map(<[i64]>::len).collect();
-    // The settling tail next to a level is not a level of its own: a level holds at least a
-    // fifth of the blocks of the fullest one.
-    let fullest = counts.iter().copied().max().unwrap_or(0);
-    counts.iter().filter(|&&c| c >= DWELL_BLOCKS && 5 * c >= fullest).count()
+    bins.chunk_by(|a, b| a == b).filter(|c| c.len() >= DWELL_BLOCKS).count()
 }
 
 /// Least squares `A x ≈ b` with columns scaled to unit norm: solution, standard errors
@@ -683,55 +705,95 @@ fn coulomb_viscous(
     inertia: Inertia,
 ) -> Result<FrictionIdentification> {
     const WHAT: &str = "Coulomb–viscous fit";
-    let resolution = 0.01 * ctx.vmax;
+    let got = levels(blocks.iter().map(|b| b.v.abs()));
+    if got < 2 {
+        return Err(EstimationError::NotIdentifiable {
+            what: WHAT,
+            reason: format!(
+                "{got} distinct steady speed level(s) in the log; fc and fv need at least 2"
+            ),
+        });
+    }
+    // Symmetric: columns (sgn v, v [, ā]).
+    let with_j = inertia == Inertia::Identify;
+    let j_known = if let Inertia::Known(j) = inertia { j } else { 0.0 };
+    let design = |rows: &[&Block], columns: &dyn Fn(&Block) -> Vec<f64>| {
+        let n = columns(rows[0]).len() + usize::from(with_j);
+        let a = DMatrix::from_row_iterator(
+            rows.len(),
+            n,
+            rows.iter().flat_map(|b| {
+                let mut r = columns(b);
+                if with_j {
+                    r.push(b.a);
+                }
+                r
+            }),
+        );
+        let y = DVector::from_iterator(rows.len(), rows.iter().map(|b| b.u - j_known * b.a));
+        (a, y)
+    };
+    let all: Vec<&Block> = blocks.iter().collect();
+    let (a, y) = design(&all, &|b| vec![sgn(b.v), b.v]);
+    let fit = linear_ls(WHAT, &a, &y)?;
+    let j = if with_j {
+        identified_inertia(ctx, fit.x[2], fit.std[2])?
+    } else {
+        known_inertia(j_known)
+    };
+    let mut parameters = Vec::new();
+    for (k, name) in ["coulomb", "viscous"].into_iter().enumerate() {
+        if fit.x[k] < 0.0 {
+            return Err(unphysical(name, fit.x[k], "friction levels and coefficients must be ≥ 0"));
+        }
+        parameters.push(ctx.parameter(name, fit.x[k], fit.std[k]));
+    }
+    let jv = j.value.unwrap_or(j_known);
+    let targets: Vec<f64> = all.iter().map(|b| b.u - jv * b.a).collect();
+    let residuals: Vec<f64> = (0..all.len()).map(|i| (a.row(i) * &fit.x)[0] - y[i]).collect();
+    let quality = quality(&residuals, &targets, "block means");
+    // Per direction, with the inertia held: `F = ±fc± + fv± v`.
+    let mut per_direction = Vec::new();
     for (s, dir) in [(1.0, "positive"), (-1.0, "negative")] {
-        let got = levels(blocks.iter().filter(|b| sgn(b.v) == s).map(|b| b.v), resolution);
-        if got < 2 {
-            return Err(EstimationError::NotIdentifiable {
-                what: WHAT,
-                reason: format!(
-                    "{got} distinct steady velocity level(s) in the {dir} direction; fc and fv \
-                     per direction need at least 2"
-                ),
+        let rows: Vec<&Block> = blocks.iter().filter(|b| sgn(b.v) == s).collect();
+        let names: [&'static str; 2] = if s > 0.0 {
+            ["positive.coulomb", "positive.viscous"]
+        } else {
+            ["negative.coulomb", "negative.viscous"]
+        };
+        let dir_levels = levels(rows.iter().map(|b| b.v));
+        let fitted = (dir_levels >= 2)
+            .then(|| {
+                let a =
+                    DMatrix::from_row_iterator(rows.len(), 2, rows.iter().flat_map(|b| [s, b.v]));
+                let y = DVector::from_iterator(rows.len(), rows.iter().map(|b| b.u - jv * b.a));
+                linear_ls(WHAT, &a, &y).ok()
+            })
+            .flatten();
+        for (k, name) in names.into_iter().enumerate() {
+            per_direction.push(match &fitted {
+                Some(f) if f.x[k] >= 0.0 => ctx.parameter(name, f.x[k], f.std[k]),
+                Some(f) => IdentifiedParameter {
+                    name,
+                    value: None,
+                    std_error: f.std[k],
+                    not_identified: Some(format!("fitted {:.3e} < 0: not physical", f.x[k])),
+                },
+                None => IdentifiedParameter {
+                    name,
+                    value: None,
+                    std_error: f64::INFINITY,
+                    not_identified: Some(format!(
+                        "{dir_levels} distinct steady velocity level(s) in the {dir} direction; \
+                         needs at least 2"
+                    )),
+                },
             });
         }
     }
-    let extra = usize::from(inertia == Inertia::Identify);
-    let mut a = DMatrix::zeros(blocks.len(), 4 + extra);
-    let mut y = DVector::zeros(blocks.len());
-    for (i, b) in blocks.iter().enumerate() {
-        let col = if b.v > 0.0 { 0 } else { 2 };
-        a[(i, col)] = sgn(b.v);
-        a[(i, col + 1)] = b.v;
-        match inertia {
-            Inertia::Known(j) => y[i] = b.u - j * b.a,
-            Inertia::Identify => {
-                a[(i, 4)] = b.a;
-                y[i] = b.u;
-            }
-        }
-    }
-    let fit = linear_ls(WHAT, &a, &y)?;
-    let j = match inertia {
-        Inertia::Known(j) => known_inertia(j),
-        Inertia::Identify => identified_inertia(ctx, fit.x[4], fit.std[4])?,
-    };
-    let names = ["positive.coulomb", "positive.viscous", "negative.coulomb", "negative.viscous"];
-    let mut parameters = Vec::new();
-    for (k, name) in names.into_iter().enumerate() {
-        let value = fit.x[k];
-        if value < 0.0 {
-            return Err(unphysical(name, value, "friction levels and coefficients must be ≥ 0"));
-        }
-        parameters.push(ctx.parameter(name, value, fit.std[k]));
-    }
-    let targets: Vec<f64> = (0..blocks.len())
-        .map(|i| y[i] - if extra == 1 { fit.x[4] * a[(i, 4)] } else { 0.0 })
-        .collect();
-    let residuals: Vec<f64> = (0..blocks.len()).map(|i| (a.row(i) * &fit.x)[0] - y[i]).collect();
-    let _ = fit.rss;
-    let fit = quality(&residuals, &targets, "block means");
-    Ok(ctx.finish(FrictionModelKind::CoulombViscous, j, parameters, fit))
+    let mut id = ctx.finish(FrictionModelKind::CoulombViscous, j, parameters, quality);
+    id.per_direction = per_direction;
+    Ok(id)
 }
 
 /// A Levenberg–Marquardt problem over a dynamic parameter vector with a residual closure and
@@ -830,8 +892,7 @@ fn stribeck_stage(
     inertia: Inertia,
 ) -> Result<(Stage, IdentifiedParameter)> {
     const WHAT: &str = "Stribeck fit";
-    let resolution = 0.01 * ctx.vmax;
-    let got = levels(blocks.iter().map(|b| b.v.abs()), resolution);
+    let got = levels(blocks.iter().map(|b| b.v.abs()));
     let needed = 2 * ctx.options.min_levels;
     if got < needed {
         return Err(EstimationError::NotIdentifiable {
@@ -985,7 +1046,7 @@ fn dynamic_parameter(
             value: None,
             std_error: value * fitted.std[k],
             not_identified: Some(format!(
-                "an e-fold change moves the predicted friction by only {:.2} % of the Coulomb                  level (needs {:.0} %){PRESLIDING_HINT}",
+                "an e-fold change moves the predicted friction by only {:.2} % of the Coulomb level (needs {:.0} %){PRESLIDING_HINT}",
                 100.0 * moved,
                 100.0 * MIN_SENSITIVITY
             )),
