@@ -5,6 +5,7 @@
 //! and the compensated J is close to the one with the true parameters.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests may unwrap.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -55,12 +56,11 @@ fn paste(config: &str, values: &[(String, f64)]) -> String {
     let mut out = config[..start].to_owned();
     for line in config[start..].lines() {
         let key = line.split('=').next().unwrap().trim();
-        match values.iter().find(|(k, _)| k == key) {
-            Some((k, v)) => out.push_str(&format!("{k} = {v:e}\n")),
-            None => {
-                out.push_str(line);
-                out.push('\n');
-            }
+        if let Some((k, v)) = values.iter().find(|(k, _)| k == key) {
+            writeln!(out, "{k} = {v:e}").unwrap();
+        } else {
+            out.push_str(line);
+            out.push('\n');
         }
     }
     out

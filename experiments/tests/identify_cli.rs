@@ -188,7 +188,7 @@ fn bad_logs_name_their_line() {
         "t,u,x,v",
         &|i, c| {
             if i == 100 {
-                c[1] = "0.1.2".into()
+                c[1] = "0.1.2".into();
             }
         },
         &[],
@@ -199,7 +199,7 @@ fn bad_logs_name_their_line() {
         "t,u,x,v",
         &|i, c| {
             if i == 100 {
-                c[3] = "NaN".into()
+                c[3] = "NaN".into();
             }
         },
         &[],
@@ -210,7 +210,7 @@ fn bad_logs_name_their_line() {
         "t,u,x,v",
         &|i, c| {
             if i == 100 {
-                c[0] = format!("{:e}", 99.0 * H)
+                c[0] = format!("{:e}", 99.0 * H);
             }
         },
         &[],
