@@ -193,4 +193,3 @@ fn a_velocity_in_degrees_is_named_as_a_unit_mistake() {
     let e = identify_friction(&log.axis(), Inertia::Known(J), FrictionModelKind::Dahl).unwrap_err();
     assert!(matches!(e, EstimationError::VelocityNotDerivative { .. }), "{e}");
 }
-

@@ -138,8 +138,8 @@ def main():
     print("| --- | --- | --- | --- | --- | --- | --- |")
     for name, t_ft, t_sp, t_ct, dev in rows:
         sp = fmt(t_sp) if t_sp else "–"
-        su = f"{t_sp / t_ft:.0f}×" if t_sp else "–"
-        print(f"| {name} | {fmt(t_ft)} | {sp} | {fmt(t_ct)} | {su} | {t_ct / t_ft:.0f}× | "
+        su = f"{t_sp / t_ft:.2g}×" if t_sp else "–"
+        print(f"| {name} | {fmt(t_ft)} | {sp} | {fmt(t_ct)} | {su} | {t_ct / t_ft:.2g}× | "
               f"{'–' if dev is None else f'{dev:.1e}'} |")
     scaled = "" if script_horizon == 20.0 else f", timed over {script_horizon:g} s and scaled"
     print(f"| 20 s loop, h = 1 ms | {fmt(t_rust)} | {fmt(t_script)} (solve_ivp script{scaled}) "
