@@ -254,7 +254,7 @@ pub const TODAY: [f64; DIM] = {
 /// Fixed start points of the calibration's search besides [`TODAY`] (SPEC §5.2), in
 /// [`PARAMETERS`] order: the best member of family version 1 (which had neither bristle
 /// stiffness nor disturbance torque: today's values), and the point of a manual
-/// one-effect-at-a-time exploration around it with the `lab_sensitivity` example (stiff
+/// one-effect-at-a-time exploration around it with the `lab_sensitivity` example (at b372d16) (stiff
 /// bristles, a constant torque, fine cogging, a larger pendulum offset, a lower level).
 /// The third is the best member of family version 2 calibrated at the plant's default 40
 /// sub-steps per sample, before the lab moved to [`crate::lab::SUBSTEPS`] (4 significant

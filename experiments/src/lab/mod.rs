@@ -73,7 +73,7 @@ pub const PENDULUM_OFFSET: f64 = 0.004;
 /// Seed of the sensor noise.
 pub const SEED: u64 = 2004;
 /// The one calibrated number (see the module docs): the bisection of
-/// `examples/calibrate_lab.rs` found J(lab-none-pos) = 1.2586 at 0.5375 (J = 1.131 at 0.5,
+/// `examples/calibrate_lab.rs` (at commit b372d16) found J(lab-none-pos) = 1.2586 at 0.5375 (J = 1.131 at 0.5,
 /// 1.339 at 0.55, 5.51 at 1) with the plant of that time. With the current plant step (the
 /// mean friction force held over each sub-step) `lab-none-pos` gives 1.267 at 0.5375
 /// (1.254 ± 0.011 over `study-observer`'s 4 noise seeds): within 1 % of the thesis's 1.255
@@ -86,7 +86,7 @@ pub const FRICTION_SCALE: f64 = 0.5375;
 /// method's mean `J` at 10, 20, 40, 80 and 160 sub-steps agrees with the 320-sub-step mean
 /// within 2.5 combined standard errors on family version 2's member and within 1.6 on
 /// version 3's (within 1.7 % except the static map's, whose heavy-tailed seed distribution
-/// scatters its means by up to 4 %; `examples/lab_substeps.rs`, table in the experiments
+/// scatters its means by up to 4 %; `examples/lab_substeps.rs` at b372d16, table in the experiments
 /// README). 10 is a quarter of the plant's default of 40 (its
 /// 0.25 ms rule for stiff friction) at that accuracy.
 pub const SUBSTEPS: usize = 10;
