@@ -183,7 +183,7 @@ fn gains_whose_update_overflows_are_refused() {
     ] {
         let r = DahlObserverParams { friction, gain }.check();
         match gain {
-            Gain::Control { k } if k == 1e99 => assert!(r.is_ok(), "{r:?}"),
+            Gain::Control { k: 1e99 } => assert!(r.is_ok(), "{r:?}"),
             _ => assert!(
                 matches!(r, Err(ObserverError::InvalidParameter { observer: "DahlObserver", .. })),
                 "{gain:?}: {r:?}"
