@@ -42,18 +42,21 @@ class IdentifiedParameter:
 @dataclass(frozen=True)
 class FrictionIdentification:
     """The result of :func:`identify_friction`: the same fits and report as
-    ``furuta identify``. ``toml`` is the ``[friction]`` table of a scenario config."""
+    ``furuta identify``. ``toml`` is the ``[friction]`` table of a scenario config;
+    ``per_direction`` holds coulomb-viscous's levels per direction of motion (``obj[name]``
+    finds a name in either list)."""
 
     model: str
     inertia: IdentifiedParameter
     inertia_identified: bool
     parameters: List[IdentifiedParameter]
+    per_direction: List[IdentifiedParameter]
     fit: Dict[str, Any]
     samples: int
     toml: str
 
     def __getitem__(self, name: str) -> IdentifiedParameter:
-        for p in self.parameters:
+        for p in self.parameters + self.per_direction:
             if p.name == name:
                 return p
         raise KeyError(name)
@@ -96,6 +99,7 @@ def identify_friction(
         inertia=IdentifiedParameter(**d["inertia"]),
         inertia_identified=d["inertia_identified"],
         parameters=[IdentifiedParameter(**p) for p in d["parameters"]],
+        per_direction=[IdentifiedParameter(**p) for p in d["per_direction"]],
         fit=d["fit"],
         samples=d["samples"],
         toml=d["toml"],

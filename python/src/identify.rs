@@ -159,7 +159,8 @@ fn identified<'py>(py: Python<'py>, p: &IdentifiedParameter) -> PyResult<Bound<'
 /// `coulomb-viscous`, `stribeck`, `dahl`, `lugre`; `inertia` the known inertia, or None to
 /// identify it. Returns a dict `model`, `inertia` and `parameters` (each `{name, value,
 /// std_error, not_identified}`; `value` None with the reason where the log does not pin the
-/// parameter down), `inertia_identified`, `fit` (`rms_residual`, `r_squared`, `points`,
+/// parameter down), `per_direction` (coulomb-viscous: the levels per direction of motion),
+/// `inertia_identified`, `fit` (`rms_residual`, `r_squared`, `points`,
 /// `points_are`), `samples`, and `toml`, the `[friction]` table of a scenario config.
 #[pyfunction]
 #[pyo3(signature = (t, u, x=None, v=None, model="coulomb-viscous", inertia=None, block=10, dead_band=None, max_relative_std_error=0.25, min_levels=3))]
@@ -197,6 +198,11 @@ fn identify_friction<'py>(
         params.append(identified(py, p)?)?;
     }
     d.set_item("parameters", params)?;
+    let per_direction = PyList::empty(py);
+    for p in &id.per_direction {
+        per_direction.append(identified(py, p)?)?;
+    }
+    d.set_item("per_direction", per_direction)?;
     let fit = PyDict::new(py);
     fit.set_item("rms_residual", id.fit.rms_residual)?;
     fit.set_item("r_squared", id.fit.r_squared)?;

@@ -99,13 +99,13 @@ def log():
 def test_identify_friction_round_trip(log):
     t, u, v = log
     id_ = identify.identify_friction(t, u, v=v, inertia=0.01)
-    vals = id_.values
+    vals = {p.name: p.value for p in id_.per_direction}
     for name, want in [("positive.coulomb", 0.12), ("negative.coulomb", 0.08), ("positive.viscous", 0.05), ("negative.viscous", 0.03)]:
         p = id_[name]
         assert p.value is not None and abs(p.value - want) < 0.03 * want + 4 * p.std_error, (name, vals)
     assert id_.model == "coulomb-viscous" and not id_.inertia_identified
     assert "[friction]" in id_.toml and id_.samples == len(t)
-    assert not id_.not_identified
+    assert not id_.not_identified and {"coulomb", "viscous"} <= set(id_.values)
 
 
 def test_identify_friction_refuses(log):
