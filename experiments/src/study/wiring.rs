@@ -1,5 +1,5 @@
 //! What a study cell is on the lab: the registered `lab-*` scenario of the calibrated family
-//! member ([`crate::lab::calibrated`]) with only the cell's factors changed. Nothing here reads
+//! member ([`crate::lab::calibrated()`]) with only the cell's factors changed. Nothing here reads
 //! a constant of the pre-family lab: the Dahl plant, the observer's true parameters, the noise
 //! levels, the encoder resolution and the non-friction torques all come from the registered
 //! scenario, i.e. from the member.
