@@ -69,6 +69,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// Writes `bytes` to a new file `path`, whole: like [`write_atomic`], but the temporary is
+/// linked in without replacing anything, so an existing file or link at `path` (a user's, or
+/// one planted between a check and the write) is refused, never replaced or written through.
+///
+/// # Errors
+/// [`ExperimentError::Io`] naming the file, also when `path` already exists.
+pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    ensure_dir(&dir)?;
+    let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let mut tmp = temp_in(&dir, &name)?;
+    tmp.write_all(bytes).map_err(io_error(tmp.path()))?;
+    tmp.as_file().sync_all().map_err(io_error(tmp.path()))?;
+    tmp.persist_noclobber(path).map_err(|e| io_error(path)(e.error))?;
+    Ok(())
+}
+
 /// A sampled time series with named columns of equal length, written as CSV.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TimeSeries {
@@ -211,5 +231,23 @@ mod tests {
             assert!(!fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
         }
         fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn write_new_refuses_an_existing_file_or_link() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("cal.json");
+        write_new(&p, b"one").unwrap();
+        assert!(write_new(&p, b"two").is_err());
+        assert_eq!(fs::read(&p).unwrap(), b"one");
+        #[cfg(unix)]
+        {
+            let target = dir.path().join("victim");
+            fs::write(&target, b"theirs").unwrap();
+            let link = dir.path().join("link.json");
+            std::os::unix::fs::symlink(&target, &link).unwrap();
+            assert!(write_new(&link, b"ours").is_err());
+            assert_eq!(fs::read(&target).unwrap(), b"theirs");
+        }
     }
 }

@@ -209,16 +209,29 @@ fn calibrate_lab(
                     with --out, the stored calibration keeps SPEC's reading"
             .to_owned());
     }
+    // `--out` writes two new files and replaces nothing: refused before hours of computing if
+    // either is there already (a user's file, or a link), and written without clobbering.
+    if let Some(p) = &out {
+        for f in [p.clone(), p.with_extension("md")] {
+            if f.symlink_metadata().is_ok() {
+                return Err(format!(
+                    "{} exists: --out writes new files only (remove it or name another)",
+                    f.display()
+                ));
+            }
+        }
+    }
     let progress = |line: &str| eprintln!("[{:7.1} s] {line}", start.elapsed().as_secs_f64());
     let mut cal = calibration::calibrate(&settings, true, &progress).map_err(|e| e.to_string())?;
     progress("reduced-budget fingerprint");
     cal.fingerprint_reduced = calibration::reduced_fingerprint(true).map_err(|e| e.to_string())?;
     check_calibration(&cal)?;
     let json = if let Some(p) = out {
-        calibration::write(&cal, &p, None).map_err(|e| e.to_string())?;
+        let text = calibration::to_json(&cal).map_err(|e| e.to_string())?;
+        experiments::output::write_new(&p, text.as_bytes()).map_err(|e| e.to_string())?;
         // Its tables beside it, as the README's generated section shows the stored one's.
         let md = p.with_extension("md");
-        experiments::output::write_atomic(&md, calibration::markdown(&cal).as_bytes())
+        experiments::output::write_new(&md, calibration::markdown(&cal).as_bytes())
             .map_err(|e| e.to_string())?;
         p
     } else {

@@ -71,7 +71,7 @@ pub use report::{
     BranchBest, Calibration, HeldOut, MethodJ, Report, Spread, fingerprint, observer_drift, report,
 };
 pub use settings::{Evaluated, FORMAT_VERSION, MAX_BUDGET, NEAR_BEST, Settings};
-pub use stored::{STORED, calibrated_source, parse, stored, write};
+pub use stored::{STORED, calibrated_source, parse, stored, to_json, write};
 
 use member::settings_runs;
 use numerics::{near, numerics_pick};

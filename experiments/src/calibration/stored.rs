@@ -80,6 +80,19 @@ pub fn calibrated_source(best: &Member, observer_gain: f64) -> String {
     s
 }
 
+/// `cal` as the stored calibration's JSON text (pretty, with a final newline).
+///
+/// # Errors
+/// [`ExperimentError::Serialise`].
+pub fn to_json(cal: &Calibration) -> Result<String> {
+    let mut text = serde_json::to_string_pretty(cal).map_err(|e| ExperimentError::Serialise {
+        what: "lab calibration",
+        reason: e.to_string(),
+    })?;
+    text.push('\n');
+    Ok(text)
+}
+
 /// Writes `cal` as JSON to `json` and its best vector as Rust to `rust`, atomically.
 ///
 /// # Errors
@@ -89,12 +102,7 @@ pub fn write(
     json: &std::path::Path,
     rust: Option<&std::path::Path>,
 ) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(cal).map_err(|e| ExperimentError::Serialise {
-        what: "lab calibration",
-        reason: e.to_string(),
-    })?;
-    text.push('\n');
-    crate::output::write_atomic(json, text.as_bytes())?;
+    crate::output::write_atomic(json, to_json(cal)?.as_bytes())?;
     if let Some(r) = rust {
         crate::output::write_atomic(r, calibrated_source(&cal.best, cal.observer_gain).as_bytes())?;
     }
