@@ -63,7 +63,7 @@ use friction_models::FrictionModel;
 
 use crate::error::{DynamicsError, Result, positive};
 use crate::model::DEFAULT_MAX_SUBSTEP;
-use crate::sim::{SampledPlant, held_friction, probe};
+use crate::sim::{SampledPlant, held_friction_settled};
 
 /// Unchecked axis parameters; [`AxisParams::check`] validates them.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -211,22 +211,8 @@ impl<F: FrictionModel> Axis<F> {
         let alpha = u * b;
         // Karnopp: the friction force that brings the axis to rest at the sub-step's end.
         let applied = u + self.params.inertia * v0 / dt;
-        let (mut blend, slope, f_start) = probe(fr, v0, z0, dt, b, applied);
-        let mut solved = held_friction(fr, v0, z0, dt, alpha, b, applied, blend, slope, f_start);
-        // As for the pendulum: a sub-step that reaches or crosses v = 0 may end sticking;
-        // re-solve it with the stiffness met there, so that sticking is damped.
-        let (met, met_slope) = if solved.jump {
-            (1.0, f64::INFINITY)
-        } else if solved.velocity * v0 <= 0.0 {
-            let (w, s, _) = probe(fr, solved.velocity, z0, dt, b, applied);
-            (w, s)
-        } else {
-            (blend, slope)
-        };
-        if met > blend + 0.05 {
-            blend = met;
-            solved = held_friction(fr, v0, z0, dt, alpha, b, applied, blend, met_slope, f_start);
-        }
+        // The pendulum's held-force step with its re-solve at a sign change.
+        let (solved, blend) = held_friction_settled(fr, v0, z0, dt, alpha, b, applied);
         let a = (u - solved.force) * b;
         let v1 = v0 + dt * a;
         x.position += dt * v0 + 0.5 * dt * dt * a;

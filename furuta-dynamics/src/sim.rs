@@ -341,24 +341,7 @@ impl<F: FrictionModel> Furuta<F> {
         let z0 = x.friction_state;
         let b = start.phi_per_torque;
         let fr = &self.friction;
-        let (mut blend, slope, f_start) = probe(fr, v0, z0, dt, b, applied);
-        let mut solved = held_friction(fr, v0, z0, dt, alpha, b, applied, blend, slope, f_start);
-        // The probe sees the stiffness at the start velocity only. A sub-step whose arm
-        // velocity reaches or crosses zero may end in sticking (a jump of a static map, or the
-        // stiff bristle spring): re-solve it with the weight of the stiffness met there, so
-        // that sticking is damped instead of ringing. Such sub-steps are rare events.
-        let (met, met_slope) = if solved.jump {
-            (1.0, f64::INFINITY)
-        } else if solved.velocity * v0 <= 0.0 {
-            let (w, s, _) = probe(fr, solved.velocity, z0, dt, b, applied);
-            (w, s)
-        } else {
-            (blend, slope)
-        };
-        if met > blend + 0.05 {
-            blend = met;
-            solved = held_friction(fr, v0, z0, dt, alpha, b, applied, blend, met_slope, f_start);
-        }
+        let (solved, blend) = held_friction_settled(fr, v0, z0, dt, alpha, b, applied);
         let held = solved.force;
 
         // RK4 on the mechanical state with τ = u − F̄ held; the first stage reuses `start`.
@@ -411,6 +394,39 @@ pub(crate) fn held_force<F: FrictionModel>(fr: &F, v: f64, z0: f64, dt: f64, app
     } else {
         fr.force_with_applied(v, z0, applied)
     }
+}
+
+/// The held friction force of one sub-step, the pendulum's arm and the single axis alike:
+/// [`probe`] the stiffness at the start velocity and solve ([`held_friction`]). The probe sees
+/// the stiffness at the start velocity only; a sub-step whose velocity reaches or crosses zero
+/// may end in sticking (a jump of a static map, or the stiff bristle spring), so it is re-solved
+/// with the weight of the stiffness met there, and sticking is damped instead of ringing (such
+/// sub-steps are rare events). Returns the solution and the implicit weight it used.
+#[inline]
+pub(crate) fn held_friction_settled<F: FrictionModel>(
+    fr: &F,
+    v0: f64,
+    z0: f64,
+    dt: f64,
+    alpha: f64,
+    b: f64,
+    applied: f64,
+) -> (Held, f64) {
+    let (mut blend, slope, f_start) = probe(fr, v0, z0, dt, b, applied);
+    let mut solved = held_friction(fr, v0, z0, dt, alpha, b, applied, blend, slope, f_start);
+    let (met, met_slope) = if solved.jump {
+        (1.0, f64::INFINITY)
+    } else if solved.velocity * v0 <= 0.0 {
+        let (w, s, _) = probe(fr, solved.velocity, z0, dt, b, applied);
+        (w, s)
+    } else {
+        (blend, slope)
+    };
+    if met > blend + 0.05 {
+        blend = met;
+        solved = held_friction(fr, v0, z0, dt, alpha, b, applied, blend, met_slope, f_start);
+    }
+    (solved, blend)
 }
 
 /// The slope `∂F/∂v` over a sub-step (one-sided difference, which also sees a jump at
