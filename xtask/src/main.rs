@@ -33,6 +33,16 @@ enum Command {
         /// Scratch folder (default: target/downstream-check in the workspace).
         #[arg(long)]
         dir: Option<PathBuf>,
+        /// Type-check the scratch crates (`cargo check`) instead of building and running them.
+        #[arg(long)]
+        check: bool,
+        /// Only these crates, comma-separated (default: every library crate).
+        #[arg(long)]
+        crates: Option<String>,
+        /// Also require that a copy of each example naming the user's nalgebra instead of the
+        /// crate's re-export fails to compile (shows that the check sees a broken re-export).
+        #[arg(long)]
+        negative_control: bool,
     },
     /// Opt-in (needs root, slurm-wlm and munge): start a single-node Slurm on localhost, run
     /// a sweep as a job array plus its merge job, compare with the unsharded run, stop Slurm
@@ -306,11 +316,21 @@ fn main() {
         }
     };
     match cli.command {
-        Command::DownstreamCheck { dir } => {
+        Command::DownstreamCheck { dir, check, crates, negative_control } => {
             let dir = dir.unwrap_or_else(|| {
                 downstream::workspace_root().join("target").join("downstream-check")
             });
-            match downstream::check(&downstream::workspace_root(), &dir) {
+            let options =
+                downstream::Options::select(crates.as_deref()).map(|crates| downstream::Options {
+                    crates,
+                    mode: if check {
+                        downstream::Mode::Check
+                    } else {
+                        downstream::Mode::BuildAndRun
+                    },
+                    negative_control,
+                });
+            match options.and_then(|o| downstream::check(&downstream::workspace_root(), &dir, &o)) {
                 Ok(lines) => {
                     for l in lines {
                         println!("{l}");
