@@ -214,8 +214,26 @@ fn streamed_traces_have_the_in_memory_bytes() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The memory bound is measured in a process of its own: this test binary holds every
+/// integration test of the crate (issue 29), and the process's peak RSS would count what the
+/// tests running beside it allocate.
 #[test]
 fn long_runs_stream_with_bounded_memory() {
+    let name = "config_fuzz::long_run_in_its_own_process";
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([name, "--exact", "--ignored", "--test-threads=1", "--nocapture"])
+        .output()
+        .unwrap();
+    let text =
+        format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{text}");
+    // It ran (a filter matching nothing passes too).
+    assert!(text.contains("test result: ok. 1 passed"), "{text}");
+}
+
+#[test]
+#[ignore = "run alone in a child process by long_runs_stream_with_bounded_memory"]
+fn long_run_in_its_own_process() {
     // A 20 000 s run: 2e6 trace rows streamed to CSV; the thinned copy in memory stays small.
     let mut spec = experiments::registry::find("sim-nofric-pos").unwrap();
     spec.id = "long".into();

@@ -411,6 +411,80 @@ fn main() {
 mod tests {
     use super::*;
 
+    /// The `#[path = "..."]` files an `integration.rs` declares as modules.
+    fn declared_modules(integration: &str) -> Vec<String> {
+        integration
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("#[path = \"")?.strip_suffix("\"]"))
+            .map(String::from)
+            .collect()
+    }
+
+    /// Issue 29: a crate with `autotests = false` runs only the files its
+    /// `tests/integration.rs` declares, so a new file of `tests/` would be silently skipped.
+    #[test]
+    fn every_test_file_is_in_its_crates_integration_binary() {
+        let root = downstream::workspace_root();
+        let mut consolidated = Vec::new();
+        for entry in std::fs::read_dir(&root).unwrap() {
+            let dir = entry.unwrap().path();
+            let Ok(manifest) = std::fs::read_to_string(dir.join("Cargo.toml")) else {
+                continue;
+            };
+            if !manifest.lines().any(|l| l.trim() == "autotests = false") {
+                continue;
+            }
+            let tests = dir.join("tests");
+            let integration = std::fs::read_to_string(tests.join("integration.rs"))
+                .unwrap_or_else(|e| panic!("{}: autotests = false but {e}", dir.display()));
+            assert!(
+                manifest.contains("name = \"integration\"\npath = \"tests/integration.rs\""),
+                "{}: no [[test]] for tests/integration.rs",
+                dir.display()
+            );
+            let declared = declared_modules(&integration);
+            let mut files: Vec<String> = std::fs::read_dir(&tests)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .filter(|f| f.ends_with(".rs") && f != "integration.rs")
+                .collect();
+            files.sort();
+            for f in &files {
+                assert!(
+                    declared.contains(f),
+                    "{}/tests/{f} is not declared in tests/integration.rs (`#[path = \"{f}\"] \
+                     mod ...;`): with autotests = false it would never run",
+                    dir.display()
+                );
+            }
+            for d in &declared {
+                assert!(
+                    files.contains(d),
+                    "{}: integration.rs declares a missing {d}",
+                    dir.display()
+                );
+            }
+            consolidated.push(dir.file_name().unwrap().to_string_lossy().into_owned());
+        }
+        consolidated.sort();
+        assert_eq!(
+            consolidated,
+            [
+                "control",
+                "estimation",
+                "experiments",
+                "friction-models",
+                "furuta-dynamics",
+                "observers"
+            ]
+        );
+        // The parser sees what it must.
+        assert_eq!(
+            declared_modules("#[cfg(feature = \"cli\")]\n#[path = \"cli.rs\"]\nmod cli;\n"),
+            ["cli.rs"]
+        );
+    }
+
     #[test]
     fn the_stored_calibration_passes_and_tampered_ones_are_refused() {
         use experiments::calibration as calibrate;
