@@ -39,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let lugre = LuGreParams {
         sigma0: 30.0,
         sigma1: 0.05,
-        sigma2: 0.04,
+        viscous: 0.04,
         coulomb: 0.1,
         stiction: 0.15,
         stribeck_velocity: 0.1,
@@ -56,7 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("fc", lugre.coulomb, est.params.coulomb, e.coulomb),
         ("fs", lugre.stiction, est.params.stiction, e.stiction),
         ("vs", lugre.stribeck_velocity, est.params.stribeck_velocity, e.stribeck_velocity),
-        ("sigma2", lugre.sigma2, est.params.sigma2, e.sigma2),
+        ("viscous", lugre.viscous, est.params.viscous, e.viscous),
         ("sigma0", lugre.sigma0, est.params.sigma0, e.sigma0),
         ("sigma1", lugre.sigma1, est.params.sigma1, e.sigma1),
     ];
@@ -73,7 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("  sigma0 from the presliding slope: {:.4}", est.presliding_stiffness);
     println!(
-        "  Stribeck fit: singular values {:.3?}, weakest direction (fc, fs, vs, sigma2) {:.3?}",
+        "  Stribeck fit: singular values {:.3?}, weakest direction (fc, fs, vs, viscous) {:.3?}",
         est.stribeck.report.singular_values, est.stribeck.report.weakest_direction
     );
     println!(

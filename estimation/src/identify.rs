@@ -232,7 +232,7 @@ impl FrictionIdentification {
         let p = LuGreParams {
             sigma0: get("sigma0")?,
             sigma1: get("sigma1")?,
-            sigma2: get("viscous")?,
+            viscous: get("viscous")?,
             coulomb: get("coulomb")?,
             stiction: get("stiction")?,
             stribeck_velocity: get("stribeck_velocity")?,
@@ -643,14 +643,14 @@ pub(crate) fn linear_ls(
     })?;
     let r = &scaled * &y - b;
     let rss = r.norm_squared();
-    let sigma2 = rss / (m - n) as f64;
+    let noise_variance = rss / (m - n) as f64;
     let vt = svd.v_t.as_ref().ok_or(EstimationError::NumericalBreakdown { what })?;
     let mut x = DVector::zeros(n);
     let mut std = DVector::zeros(n);
     for j in 0..n {
         x[j] = y[j] / norms[j];
         let var: f64 = (0..n).map(|i| (vt[(i, j)] / svd.singular_values[i]).powi(2)).sum();
-        std[j] = (sigma2 * var).sqrt() / norms[j];
+        std[j] = (noise_variance * var).sqrt() / norms[j];
     }
     if x.iter().any(|v| !v.is_finite()) {
         return Err(EstimationError::NumericalBreakdown { what });
@@ -1137,7 +1137,7 @@ fn lugre(
         LuGreParams {
             sigma0: s0,
             sigma1: s1,
-            sigma2: fv,
+            viscous: fv,
             coulomb: fc,
             stiction: fs,
             stribeck_velocity: vs,

@@ -352,7 +352,7 @@ pub struct LuGreErrors {
     /// Of `σ1`.
     pub sigma1: f64,
     /// Of `σ2`.
-    pub sigma2: f64,
+    pub viscous: f64,
     /// Of `fc`.
     pub coulomb: f64,
     /// Of `fs`.
@@ -389,7 +389,7 @@ impl LuGreEstimate {
         LuGreErrors {
             sigma0: r(p.sigma0, truth.sigma0),
             sigma1: r(p.sigma1, truth.sigma1),
-            sigma2: r(p.sigma2, truth.sigma2),
+            viscous: r(p.viscous, truth.viscous),
             coulomb: r(p.coulomb, truth.coulomb),
             stiction: r(p.stiction, truth.stiction),
             stribeck_velocity: r(p.stribeck_velocity, truth.stribeck_velocity),
@@ -476,7 +476,7 @@ impl LuGreIdentification {
         let params = LuGreParams {
             sigma0,
             sigma1,
-            sigma2: ss.viscous,
+            viscous: ss.viscous,
             coulomb: ss.coulomb,
             stiction: ss.stiction,
             stribeck_velocity: ss.stribeck_velocity,

@@ -67,7 +67,7 @@ impl FitReport {
     ) -> Self {
         let (m, n) = jacobian.shape();
         let rss = residuals.norm_squared();
-        let sigma2 = if m > n { rss / (m - n) as f64 } else { 0.0 };
+        let noise_variance = if m > n { rss / (m - n) as f64 } else { 0.0 };
         let mut scaled = jacobian.clone();
         for (j, mut col) in scaled.column_iter_mut().enumerate() {
             col *= values.get(j).copied().unwrap_or(1.0).abs();
@@ -94,7 +94,7 @@ impl FitReport {
                         var += if s > 0.0 { vji * vji / (s * s) } else { f64::INFINITY };
                     }
                 }
-                let std_error = value.abs() * (sigma2 * var).sqrt();
+                let std_error = value.abs() * (noise_variance * var).sqrt();
                 ParameterConfidence {
                     name,
                     value,

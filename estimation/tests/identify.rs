@@ -15,7 +15,7 @@ fn truth() -> LuGreParams {
     LuGreParams {
         sigma0: 50.0,
         sigma1: 0.3,
-        sigma2: 0.02,
+        viscous: 0.02,
         coulomb: 0.1,
         stiction: 0.15,
         stribeck_velocity: 0.1,
@@ -110,7 +110,7 @@ fn lugre_parameters_come_back_from_a_noisy_log() {
     // falls below the curve: fs comes out about 7 % low at 1e-3 rad/s noise.
     assert!(rel(p.stiction, t.stiction) < 0.1, "{}", id.to_toml());
     assert!(rel(p.stribeck_velocity, t.stribeck_velocity) < 0.25, "{}", id.to_toml());
-    assert!((p.sigma2 - t.sigma2).abs() < 3e-3, "{}", id.to_toml());
+    assert!((p.viscous - t.viscous).abs() < 3e-3, "{}", id.to_toml());
     assert!(rel(p.sigma0, t.sigma0) < 0.15, "{}", id.to_toml());
     assert!(rel(p.sigma1, t.sigma1) < 0.5, "{}", id.to_toml());
     assert!(id.fit.r_squared > 0.5, "{:?}", id.fit);

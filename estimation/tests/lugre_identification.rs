@@ -10,7 +10,7 @@ fn truth() -> LuGreParams {
     LuGreParams {
         sigma0: 30.0,
         sigma1: 0.05,
-        sigma2: 0.04,
+        viscous: 0.04,
         coulomb: 0.1,
         stiction: 0.15,
         stribeck_velocity: 0.1,
@@ -35,7 +35,7 @@ fn staged_identification_recovers_the_plant_friction() {
     eprintln!("stribeck singular values {:?}", est.stribeck.report.singular_values);
     eprintln!("dynamic singular values {:?}", est.dynamic_report.singular_values);
     for (name, err) in
-        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
+        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("viscous", e.viscous)]
     {
         assert!(err.abs() < 0.10, "{name}: {err}");
     }
@@ -43,7 +43,7 @@ fn staged_identification_recovers_the_plant_friction() {
     // ≈ 0.1 % (dynamic fit), σ1 to ≈ 0.2 %, with the torque runs sampled at 0.25 ms (the
     // O((ωh)²) bias of the 130 rad/s presliding oscillation is 1.6 % / 3 % at 1 ms).
     for (name, err) in
-        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
+        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("viscous", e.viscous)]
     {
         assert!(err.abs() < 1e-3, "{name}: {err}");
     }
@@ -67,7 +67,7 @@ fn flat_curve_leaves_the_stribeck_velocity_undetermined() {
         Ok(est) => {
             let e = est.relative_errors(&truth);
             eprintln!("flat: {:?} {e:?} {:?}", est.params, est.stribeck.report);
-            assert!(e.coulomb.abs() < 0.01 && e.sigma2.abs() < 0.01, "{e:?}");
+            assert!(e.coulomb.abs() < 0.01 && e.viscous.abs() < 0.01, "{e:?}");
             let sv = &est.stribeck.report.singular_values;
             assert!(sv[3] < 1e-3 * sv[0], "{sv:?}");
             // The weakest direction is the Stribeck velocity, and its standard error says the
@@ -98,7 +98,7 @@ fn strong_stiction_is_identified() {
     // Measured: fc, fs, vs, σ2 within 0.35 %, σ0 +0.55 %, σ1 −1.1 % (without the retries
     // the 0.01 rad/s run fails: "the speed loop did not hold a steady velocity").
     for (name, err) in
-        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
+        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("viscous", e.viscous)]
     {
         assert!(err.abs() < 1e-2, "{name}: {err}");
     }
@@ -128,7 +128,7 @@ fn staged_identification_with_measurement_noise() {
     eprintln!("noisy: dynamic {:?}", est.dynamic_report.parameters);
     // Averaging over each constant-velocity window keeps stage 1 accurate (measured ≤ 2e-4).
     for (name, err) in
-        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("sigma2", e.sigma2)]
+        [("fc", e.coulomb), ("fs", e.stiction), ("vs", e.stribeck_velocity), ("viscous", e.viscous)]
     {
         assert!(err.abs() < 0.01, "{name}: {err}");
     }

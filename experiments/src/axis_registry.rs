@@ -53,7 +53,7 @@ pub fn canudas_friction() -> FrictionSpec {
         coulomb: p.coulomb,
         stiction: p.stiction,
         stribeck_velocity: p.stribeck_velocity,
-        viscous: p.sigma2,
+        viscous: p.viscous,
     }
 }
 
@@ -74,7 +74,7 @@ fn compensators() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
         coulomb: p.coulomb,
         stiction: p.stiction,
         stribeck_velocity: p.stribeck_velocity,
-        viscous: p.sigma2,
+        viscous: p.viscous,
         constant_micro_damping: true,
     };
     vec![
@@ -90,7 +90,7 @@ fn compensators() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
             CompensatorSpec::StaticMap {
                 parameters: StaticSource::Given(friction_models::CoulombViscousParams {
                     coulomb: p.coulomb,
-                    viscous: p.sigma2,
+                    viscous: p.viscous,
                 }),
                 dead_zone: 1e-3,
             },
@@ -107,7 +107,7 @@ fn compensators() -> Vec<(&'static str, &'static str, CompensatorSpec)> {
                 parameters: DahlSource::Given(friction_models::DahlParams {
                     sigma0: p.sigma0,
                     coulomb: p.coulomb,
-                    viscous: p.sigma2,
+                    viscous: p.viscous,
                 }),
                 k: 0.0,
             },

@@ -189,6 +189,20 @@ fn parameter_name(e: &ExperimentError) -> Option<String> {
 /// Largest accepted configuration file (bytes).
 pub const MAX_CONFIG_BYTES: usize = 1 << 20;
 
+/// Former key names serde still accepts (`#[serde(alias)]`), with the name they are written
+/// under: LuGre's `σ2` is `viscous` in every model since issue 27.
+const KEY_ALIASES: &[(&str, &str)] = &[("sigma2", "viscous")];
+
+/// `path` with its last key written under its current name, if it is a former one.
+fn unaliased(path: &str) -> String {
+    let (parent, last) = path.rsplit_once('.').map_or(("", path), |(p, l)| (p, l));
+    match KEY_ALIASES.iter().find(|(old, _)| *old == last) {
+        Some((_, new)) if parent.is_empty() => (*new).to_owned(),
+        Some((_, new)) => format!("{parent}.{new}"),
+        None => path.to_owned(),
+    }
+}
+
 /// Parses a scenario from TOML text; `file` is used in error messages only.
 ///
 /// # Errors
@@ -213,7 +227,9 @@ pub fn parse(text: &str, file: &Path) -> Result<ScenarioSpec> {
     // with `ki = 40`): every key of the file must survive the round trip.
     let canonical = toml::Value::try_from(&spec)
         .map_err(|e| ExperimentError::Serialise { what: "scenario TOML", reason: e.to_string() })?;
-    if let Some((path, at)) = paths.iter().find(|(p, _)| !has_path(&canonical, p)) {
+    if let Some((path, at)) =
+        paths.iter().find(|(p, _)| !has_path(&canonical, p) && !has_path(&canonical, &unaliased(p)))
+    {
         return Err(err(Some(*at), format!("unknown key `{path}` (not a field of this variant)")));
     }
     let at_key = |key: &str| paths.iter().find(|(p, _)| p == key).map(|(_, at)| *at);

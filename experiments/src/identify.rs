@@ -98,7 +98,7 @@ impl Identified {
             Identified::LuGre(p) => vec![
                 ("sigma0", p.sigma0),
                 ("sigma1", p.sigma1),
-                ("sigma2", p.sigma2),
+                ("viscous", p.viscous),
                 ("coulomb", p.coulomb),
                 ("stiction", p.stiction),
                 ("stribeck_velocity", p.stribeck_velocity),

@@ -315,7 +315,9 @@ pub enum FrictionSpec {
         stiction: f64,
         /// Stribeck velocity `vs`.
         stribeck_velocity: f64,
-        /// Viscous coefficient `σ2`.
+        /// Viscous coefficient `σ2` (the `viscous` of every model; `sigma2` is accepted too,
+        /// friction-models' former name for it).
+        #[serde(alias = "sigma2")]
         viscous: f64,
     },
     /// Coulomb, viscous or both, `fc sgn(v) + fv v` (a plain static map: the body sticks at
@@ -575,7 +577,8 @@ pub struct LugreValues {
     pub stiction: f64,
     /// Stribeck velocity `vs`.
     pub stribeck_velocity: f64,
-    /// Viscous coefficient `σ2`.
+    /// Viscous coefficient `σ2` (`sigma2` is accepted too).
+    #[serde(alias = "sigma2")]
     pub viscous: f64,
     /// Constant micro-damping (the only kind offered here; kept for the file format).
     #[serde(default = "default_micro_damping_constant")]
@@ -588,7 +591,7 @@ impl LugreValues {
         LuGreParams {
             sigma0: self.sigma0,
             sigma1: self.sigma1,
-            sigma2: self.viscous,
+            viscous: self.viscous,
             coulomb: self.coulomb,
             stiction: self.stiction,
             stribeck_velocity: self.stribeck_velocity,

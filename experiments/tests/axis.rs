@@ -80,7 +80,7 @@ fn canudas_values() -> LugreValues {
         coulomb: p.coulomb,
         stiction: p.stiction,
         stribeck_velocity: p.stribeck_velocity,
-        viscous: p.sigma2,
+        viscous: p.viscous,
         constant_micro_damping: true,
     }
 }
@@ -152,6 +152,13 @@ fn axis_configs_parse_and_run() {
     // The TOML round trip keeps the axis.
     let again = config::parse(&config::to_toml(&spec).unwrap(), path).unwrap();
     assert_eq!(again, spec);
+    // σ2 is `viscous` in every model; `sigma2` (friction-models' former name) is accepted in
+    // both LuGre tables, the plant's and the observer's, and gives the same spec.
+    let renamed = text.replace("viscous = 0.4", "sigma2 = 0.4");
+    assert_eq!(renamed.matches("sigma2 = 0.4").count(), 2);
+    let old = config::parse(&renamed, path).unwrap();
+    assert_eq!(old, config::parse(text, path).unwrap());
+    assert!(!config::to_toml(&old).unwrap().contains("sigma2"));
 
     // Plain Stribeck and Karnopp friction, on an axis and on the pendulum, with LQ weights
     // in [design] (full Q for the pendulum).

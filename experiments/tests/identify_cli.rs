@@ -31,7 +31,7 @@ fn truth() -> LuGreParams {
     LuGreParams {
         sigma0: 50.0,
         sigma1: 0.3,
-        sigma2: 0.02,
+        viscous: 0.02,
         coulomb: 0.1,
         stiction: 0.15,
         stribeck_velocity: 0.1,
@@ -135,7 +135,7 @@ fn identified_table_is_a_config_table() {
     // fs comes out about 7 % low: the mean friction over the loop's velocity spread on the
     // steep low-speed part of the curve lies below the curve (measured −6.5 %).
     assert!((stiction / t.stiction - 1.0).abs() < 0.1, "{table}");
-    assert!((viscous - t.sigma2).abs() < 3e-3, "{table}");
+    assert!((viscous - t.viscous).abs() < 3e-3, "{table}");
     // --out never overwrites.
     let (code, _, stderr) = furuta(&[
         "identify",

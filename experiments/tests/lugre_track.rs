@@ -58,7 +58,7 @@ fn staged_identification_recovers_the_track_plant() {
         ("coulomb", p.coulomb, coulomb),
         ("stiction", p.stiction, stiction),
         ("stribeck_velocity", p.stribeck_velocity, stribeck_velocity),
-        ("viscous", p.sigma2, viscous),
+        ("viscous", p.viscous, viscous),
     ] {
         assert!((est / truth - 1.0).abs() < 0.01, "{name}: {est} vs {truth}");
     }
@@ -183,7 +183,7 @@ mod properties {
             friction: LuGreParams {
                 sigma0: 30.0,
                 sigma1: 0.05,
-                sigma2: 0.04,
+                viscous: 0.04,
                 coulomb: 0.1,
                 stiction: 0.15,
                 stribeck_velocity: 0.1,

@@ -106,7 +106,7 @@ impl AsymmetricLuGre {
         crate::lugre::HeldVelocity {
             sigma0: self.p.sigma0,
             sigma1: self.micro_damping(velocity),
-            sigma2: side.params().viscous,
+            viscous: side.params().viscous,
             g: side.curve(velocity),
         }
     }

@@ -68,8 +68,12 @@ pub struct LuGreParams {
     pub sigma0: f64,
     /// Micro-damping `σ1`, ≥ 0.
     pub sigma1: f64,
-    /// Viscous coefficient `σ2`, ≥ 0.
-    pub sigma2: f64,
+    /// Viscous coefficient `σ2` (thesis §2.3.2, the third term of `F = σ0 z + σ1 ż + σ2 v`),
+    /// ≥ 0. The same physical parameter as `fv` of the Coulomb–viscous map (thesis §5.2), the
+    /// Stribeck map and Dahl (thesis eq. 2), so it has the same name, `viscous`, in every
+    /// model, fit and config; the former name `sigma2` is still accepted on input.
+    #[cfg_attr(feature = "serde", serde(alias = "sigma2"))]
+    pub viscous: f64,
     /// Coulomb level `fc`, > 0.
     pub coulomb: f64,
     /// Stiction (break-away) level `fs ≥ fc`.
@@ -87,7 +91,7 @@ impl LuGreParams {
         Self {
             sigma0: 1e5,
             sigma1: 1e5_f64.sqrt(),
-            sigma2: 0.4,
+            viscous: 0.4,
             coulomb: 1.0,
             stiction: 1.5,
             stribeck_velocity: 1e-3,
@@ -104,7 +108,7 @@ impl LuGreParams {
         const M: &str = "LuGre";
         positive(M, "sigma0", self.sigma0)?;
         non_negative(M, "sigma1", self.sigma1)?;
-        non_negative(M, "sigma2", self.sigma2)?;
+        non_negative(M, "viscous", self.viscous)?;
         let stribeck = StribeckParams {
             coulomb: self.coulomb,
             stiction: self.stiction,
@@ -167,7 +171,7 @@ impl LuGre {
         HeldVelocity {
             sigma0: self.p.sigma0,
             sigma1: self.micro_damping(velocity),
-            sigma2: self.p.sigma2,
+            viscous: self.p.viscous,
             g: self.stribeck_curve(velocity),
         }
     }
@@ -205,7 +209,7 @@ impl LuGre {
     /// for every `vd`: with `σ2 = 0` and a large `vd` the model can generate energy (see the
     /// crate's tests). The condition is sufficient, not necessary.
     pub fn is_dissipative(&self) -> bool {
-        self.p.sigma2 >= self.dissipative_viscous_threshold()
+        self.p.viscous >= self.dissipative_viscous_threshold()
     }
 }
 
@@ -295,7 +299,7 @@ impl FrictionModel for LuGre {
 pub(crate) struct HeldVelocity {
     pub sigma0: f64,
     pub sigma1: f64,
-    pub sigma2: f64,
+    pub viscous: f64,
     pub g: f64,
 }
 
@@ -305,7 +309,7 @@ impl HeldVelocity {
     #[inline]
     pub fn force_and_rate(self, velocity: f64, state: f64) -> (f64, f64) {
         let zdot = velocity - self.sigma0 * velocity.abs() * state / self.g;
-        (self.sigma0 * state + self.sigma1 * zdot + self.sigma2 * velocity, zdot)
+        (self.sigma0 * state + self.sigma1 * zdot + self.viscous * velocity, zdot)
     }
 
     /// [`HeldVelocity::force_and_rate`] and its Jacobian in `(v, z)` given `dg/dv` and
@@ -326,7 +330,7 @@ impl HeldVelocity {
         let inv_g = 1.0 / self.g;
         let dzdot_dz = -self.sigma0 * velocity.abs() * inv_g;
         let dzdot_dv = 1.0 - self.sigma0 * state * inv_g * (side - velocity.abs() * dg * inv_g);
-        let dforce_dv = dsigma1 * zdot + self.sigma1 * dzdot_dv + self.sigma2;
+        let dforce_dv = dsigma1 * zdot + self.sigma1 * dzdot_dv + self.viscous;
         let dforce_dz = self.sigma0 + self.sigma1 * dzdot_dz;
         ((force, zdot), Some([[dforce_dv, dforce_dz], [dzdot_dv, dzdot_dz]]))
     }
@@ -339,7 +343,7 @@ impl HeldVelocity {
         let target = self.g * crate::bristle::sgn(velocity) / self.sigma0;
         let next = crate::bristle::relax(state, target, rate * dt);
         let zdot = velocity - rate * next;
-        (next, self.sigma0 * next + self.sigma1 * zdot + self.sigma2 * velocity)
+        (next, self.sigma0 * next + self.sigma1 * zdot + self.viscous * velocity)
     }
 
     /// The exact bristle update and the mean force over the step (see
@@ -350,6 +354,6 @@ impl HeldVelocity {
         let target = self.g * crate::bristle::sgn(velocity) / self.sigma0;
         let (next, mean) = crate::bristle::relax_with_mean(state, target, rate * dt);
         let mean_rate = if dt > 0.0 { (next - state) / dt } else { velocity - rate * state };
-        (next, self.sigma0 * mean + self.sigma1 * mean_rate + self.sigma2 * velocity)
+        (next, self.sigma0 * mean + self.sigma1 * mean_rate + self.viscous * velocity)
     }
 }

@@ -438,7 +438,7 @@ impl BristleModel for crate::LuGre {
     }
     #[inline]
     fn viscous_force(&self, velocity: f64) -> f64 {
-        self.params().sigma2 * velocity
+        self.params().viscous * velocity
     }
 }
 

@@ -63,7 +63,7 @@ proptest! {
         let p = LuGreParams {
             sigma0: 10_f64.powf(l0),
             sigma1: 10_f64.powf(l1),
-            sigma2: 10_f64.powf(l2),
+            viscous: 10_f64.powf(l2),
             coulomb: 10_f64.powf(lfc),
             stiction: 10_f64.powf(lfc) * ratio,
             stribeck_velocity: 10_f64.powf(lvs),
@@ -133,7 +133,7 @@ fn lugre_jacobian_known_values() {
     let p = LuGreParams {
         sigma0: 100.0,
         sigma1: 2.0,
-        sigma2: 0.5,
+        viscous: 0.5,
         coulomb: 1.0,
         stiction: 2.0,
         stribeck_velocity: 0.1,

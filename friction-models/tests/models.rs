@@ -28,11 +28,11 @@ fn coulomb_viscous(fc: f64, fv: f64) -> CoulombViscous {
     CoulombViscousParams { coulomb: fc, viscous: fv }.check().unwrap()
 }
 
-fn lugre(sigma0: f64, sigma1: f64, sigma2: f64, fc: f64, fs: f64, vs: f64) -> LuGre {
+fn lugre(sigma0: f64, sigma1: f64, viscous: f64, fc: f64, fs: f64, vs: f64) -> LuGre {
     LuGreParams {
         sigma0,
         sigma1,
-        sigma2,
+        viscous,
         coulomb: fc,
         stiction: fs,
         stribeck_velocity: vs,
@@ -304,7 +304,7 @@ fn lugre_step_work(m: &LuGre, v: f64, z0: f64, h: f64) -> (f64, f64) {
     let a = p.sigma0 * v.abs() / g;
     let z_ss = g * sgn(v) / p.sigma0;
     let integral_z = z_ss * h + (z0 - z1) / a;
-    let work = v * (p.sigma0 * integral_z + m.micro_damping(v) * (z1 - z0) + p.sigma2 * v * h);
+    let work = v * (p.sigma0 * integral_z + m.micro_damping(v) * (z1 - z0) + p.viscous * v * h);
     (z1, work)
 }
 
@@ -321,7 +321,7 @@ fn lugre_params() -> impl Strategy<Value = LuGreParams> {
         .prop_map(|(l0, l1, l2, lfc, ratio, lvs, lvd)| LuGreParams {
             sigma0: 10_f64.powf(l0),
             sigma1: 10_f64.powf(l1) - 1.0,
-            sigma2: 10_f64.powf(l2) - 1.0,
+            viscous: 10_f64.powf(l2) - 1.0,
             coulomb: 10_f64.powf(lfc),
             stiction: 10_f64.powf(lfc) * ratio,
             stribeck_velocity: 10_f64.powf(lvs),
@@ -351,14 +351,14 @@ proptest! {
         let m = p.check().unwrap();
         let z = m.steady_state(v);
         let g = m.stribeck_curve(v);
-        prop_assert!((m.force(v, z) - (g * sgn(v) + p.sigma2 * v)).abs() <= 1e-12 * (g + (p.sigma2 * v).abs()));
+        prop_assert!((m.force(v, z) - (g * sgn(v) + p.viscous * v)).abs() <= 1e-12 * (g + (p.viscous * v).abs()));
         prop_assert!(m.state_derivative(v, z).abs() <= 1e-12 * v.abs());
         // The exact update settles there from any admissible start.
         let z_far = m.advance(v, -z, 1e3 * g / (p.sigma0 * v.abs()));
         prop_assert!((z_far - z).abs() <= 1e-12 * z.abs());
-        let d = DahlParams { sigma0: p.sigma0, coulomb: p.coulomb, viscous: p.sigma2 }.check().unwrap();
+        let d = DahlParams { sigma0: p.sigma0, coulomb: p.coulomb, viscous: p.viscous }.check().unwrap();
         let zd = d.steady_state(v);
-        prop_assert!((d.force(v, zd) - (p.coulomb * sgn(v) + p.sigma2 * v)).abs() <= 1e-12 * (p.coulomb + (p.sigma2 * v).abs()));
+        prop_assert!((d.force(v, zd) - (p.coulomb * sgn(v) + p.viscous * v)).abs() <= 1e-12 * (p.coulomb + (p.viscous * v).abs()));
     }
 
     #[test]
@@ -372,7 +372,7 @@ proptest! {
             prop_assert!(z.abs() <= bound, "z = {z:e}, bound {bound:e}");
             prop_assert!(m.force(v, z).is_finite());
         }
-        let d = DahlParams { sigma0: p.sigma0, coulomb: p.coulomb, viscous: p.sigma2 }.check().unwrap();
+        let d = DahlParams { sigma0: p.sigma0, coulomb: p.coulomb, viscous: p.viscous }.check().unwrap();
         let bound = p.coulomb / p.sigma0;
         let mut z = start * bound;
         for &(v, h) in &steps {
@@ -424,7 +424,7 @@ proptest! {
         let mut p = p;
         // Make σ2 meet the threshold of the set.
         let threshold = p.check().unwrap().dissipative_viscous_threshold();
-        p.sigma2 = threshold * (1.0 + extra);
+        p.viscous = threshold * (1.0 + extra);
         let m = p.check().unwrap();
         prop_assert!(m.is_dissipative());
         let mut z = start * p.stiction / p.sigma0;
@@ -456,7 +456,7 @@ fn an_uncertified_set_generates_energy() {
     assert!(work < -stored, "work {work:e} ≥ −{stored:e}");
     // Velocity-dependent damping with a large vd and σ2 = 0 does not help.
     let mut p = LuGreParams::canudas_1995();
-    p.sigma2 = 0.0;
+    p.viscous = 0.0;
     p.micro_damping = MicroDamping::VelocityDependent { vd: 10.0 };
     let m = p.check().unwrap();
     assert!(!m.is_dissipative());
@@ -493,7 +493,7 @@ proptest! {
         let (z, f) = m.advance_with_force(v, z0, h);
         prop_assert_eq!(z, m.advance(v, z0, h));
         // ż = v − rate·z cancels at steady state; σ1 amplifies the rounding of that difference.
-        let scale = p.stiction + (p.sigma1 + p.sigma2) * v.abs();
+        let scale = p.stiction + (p.sigma1 + p.viscous) * v.abs();
         prop_assert!((f - m.force(v, z)).abs() <= 1e-13 * scale);
         let a = asym_params().check().unwrap();
         let (z, f) = a.advance_with_force(v, 0.0, h);
@@ -625,7 +625,7 @@ proptest! {
         let z0 = start * p.stiction / p.sigma0;
         // A step of `relaxations` bristle time constants (the quadrature resolves it).
         let dt = relaxations * m.stribeck_curve(v) / (p.sigma0 * v.abs());
-        let scale = p.stiction + (p.sigma1 + p.sigma2) * v.abs();
+        let scale = p.stiction + (p.sigma1 + p.viscous) * v.abs();
         let check = |name: &str, (z, f): (f64, f64), z_adv: f64, reference: f64| {
             prop_assert_eq!(z.to_bits(), z_adv.to_bits(), "{}", name);
             prop_assert!((f - reference).abs() <= 1e-9 * scale, "{}: {} vs {}", name, f, reference);
@@ -641,7 +641,7 @@ proptest! {
             Ok(())
         };
         check_scaled("asymmetric", a.advance_with_mean_force(v, 0.0, da), a.advance(v, 0.0, da), mean_force_by_quadrature(&a, v, 0.0, da), 1.0 + 10.0 * v.abs())?;
-        let d = DahlParams { sigma0: p.sigma0, coulomb: p.coulomb, viscous: p.sigma2 }.check().unwrap();
+        let d = DahlParams { sigma0: p.sigma0, coulomb: p.coulomb, viscous: p.viscous }.check().unwrap();
         let dd = relaxations * p.coulomb / (p.sigma0 * v.abs());
         check("Dahl", d.advance_with_mean_force(v, z0, dd), d.advance(v, z0, dd), mean_force_by_quadrature(&d, v, z0, dd))?;
         let fl = FilteredParams { map: coulomb_viscous(0.1, 0.04), time_constant: 0.01 }.check().unwrap();
@@ -724,7 +724,7 @@ proptest! {
         let p = |l: f64| 10f64.powf(l);
         let dt = p(ldt);
         let lugre = LuGreParams {
-            sigma0: p(ls0), sigma1: p(ls1), sigma2: p(lf2), coulomb: p(lfc),
+            sigma0: p(ls0), sigma1: p(ls1), viscous: p(lf2), coulomb: p(lfc),
             stiction: p(lfc) * ratio, stribeck_velocity: p(lvs), micro_damping: MicroDamping::Constant,
         };
         if let Ok(m) = lugre.check() {

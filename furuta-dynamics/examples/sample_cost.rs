@@ -62,7 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let lugre = LuGreParams {
         sigma0: 1e5,
         sigma1: 0.1 * 1e5_f64.sqrt(),
-        sigma2: 0.04,
+        viscous: 0.04,
         coulomb: 0.05,
         stiction: 0.07,
         stribeck_velocity: 0.05,

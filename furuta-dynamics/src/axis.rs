@@ -378,7 +378,7 @@ mod tests {
                 3 => energy_check(DahlParams { sigma0: 50.0 * scale, coulomb: 0.3 * scale, viscous: 0.1 }.check().unwrap(), 50.0 * scale, v0, j),
                 4 => {
                     // σ2 > σ1 (fs − fc)/fc: dissipative (friction-models' LuGre docs).
-                    let p = LuGreParams { sigma0: 1e4 * scale, sigma1: 10.0, sigma2: 10.0, coulomb: 0.3, stiction: 0.45, stribeck_velocity: 0.01, micro_damping: MicroDamping::Constant };
+                    let p = LuGreParams { sigma0: 1e4 * scale, sigma1: 10.0, viscous: 10.0, coulomb: 0.3, stiction: 0.45, stribeck_velocity: 0.01, micro_damping: MicroDamping::Constant };
                     energy_check(p.check().unwrap(), 1e4 * scale, v0, j)
                 }
                 _ => energy_check(NoFriction, 0.0, v0, j),

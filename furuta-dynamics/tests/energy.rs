@@ -48,8 +48,8 @@ proptest! {
                                 ratio in 1.0f64..2.0, vs in 0.01f64..0.5, margin in 0.0f64..0.05) {
         let sigma1 = s1 * sigma0.sqrt() * 0.01;
         let stiction = ratio * fc;
-        let sigma2 = sigma1 * (stiction - fc) / fc + margin + 1e-6;
-        let lugre = LuGreParams { sigma0, sigma1, sigma2, coulomb: fc, stiction,
+        let viscous = sigma1 * (stiction - fc) / fc + margin + 1e-6;
+        let lugre = LuGreParams { sigma0, sigma1, viscous, coulomb: fc, stiction,
             stribeck_velocity: vs, micro_damping: MicroDamping::Constant }.check().unwrap();
         prop_assert!(lugre.is_dissipative());
         let p = Furuta::new(FurutaParams::lund_2002(), lugre);

@@ -17,7 +17,7 @@ fn stiff_lugre(sigma0: f64) -> Furuta<friction_models::LuGre> {
     let lugre = LuGreParams {
         sigma0,
         sigma1: 0.1 * sigma0.sqrt(),
-        sigma2: 0.04,
+        viscous: 0.04,
         coulomb: 0.05,
         stiction: 0.07,
         stribeck_velocity: 0.05,

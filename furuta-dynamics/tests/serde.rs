@@ -23,8 +23,13 @@ fn parameter_sets_round_trip() {
     assert_eq!(back, actuator);
 
     let lugre = LuGreParams::canudas_1995();
-    let back: LuGreParams = toml::from_str(&toml::to_string(&lugre).unwrap()).unwrap();
+    let text = toml::to_string(&lugre).unwrap();
+    let back: LuGreParams = toml::from_str(&text).unwrap();
     assert_eq!(back, lugre);
+    // σ2 is `viscous` (as in every other model); the former key `sigma2` still parses.
+    assert!(text.contains("viscous = 0.4") && !text.contains("sigma2"), "{text}");
+    let old: LuGreParams = toml::from_str(&text.replace("viscous", "sigma2")).unwrap();
+    assert_eq!(old, lugre);
 }
 
 #[test]

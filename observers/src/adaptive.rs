@@ -141,7 +141,7 @@ impl FrictionObserver for AdaptiveLuGreObserver {
     #[inline]
     fn estimate(&self, input: &ObserverInput) -> f64 {
         let (_, dynamic, _) = self.correction_and_dynamic_part(input);
-        self.level * dynamic + self.model.params().sigma2 * input.velocity
+        self.level * dynamic + self.model.params().viscous * input.velocity
     }
 
     fn update(&mut self, input: &ObserverInput, h: f64) -> Result<()> {

@@ -20,7 +20,7 @@ fn friction(sigma0: f64, sigma1: f64) -> LuGreParams {
     LuGreParams {
         sigma0,
         sigma1,
-        sigma2: 0.5,
+        viscous: 0.5,
         coulomb: 1.0,
         stiction: 1.3,
         stribeck_velocity: 0.05,

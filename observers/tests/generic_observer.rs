@@ -56,7 +56,7 @@ fn lugre_instance_is_bit_identical_to_the_former_observer() {
         LuGreParams {
             sigma0: 30.0,
             sigma1: 0.05,
-            sigma2: 0.04,
+            viscous: 0.04,
             coulomb: 0.1,
             stiction: 0.15,
             stribeck_velocity: 0.1,
@@ -77,7 +77,7 @@ fn lugre_instance_is_bit_identical_to_the_former_observer() {
                 let factor = 1.0 - sigma1 * speed_over_g;
                 let k = gain.correction(&input, friction.sigma0, factor);
                 let zdot = v - rate * z + k;
-                let expected = friction.sigma0 * z + sigma1 * zdot + friction.sigma2 * v;
+                let expected = friction.sigma0 * z + sigma1 * zdot + friction.viscous * v;
                 assert_eq!(obs.estimate(&input).to_bits(), expected.to_bits(), "{input:?}");
                 assert_eq!(obs.correction(&input).to_bits(), k.to_bits());
                 z = advance_exact_with_correction(v, z, 1e-3, friction.sigma0, g, k);

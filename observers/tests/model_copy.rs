@@ -14,7 +14,7 @@ fn lugre_params() -> impl Strategy<Value = LuGreParams> {
         |(ls0, s1, s2, fc, ratio, lvs)| LuGreParams {
             sigma0: 10f64.powf(ls0 + 1.0),
             sigma1: s1,
-            sigma2: s2,
+            viscous: s2,
             coulomb: fc,
             stiction: fc * ratio,
             stribeck_velocity: 10f64.powf(lvs),
@@ -97,7 +97,7 @@ proptest! {
             // F − F̂ = (σ0 − σ1 σ0|v|/g) e for K = 0.
             let f_err = plant.force(v, z) - obs.estimate(&input);
             let expected = (s0 - friction.sigma1 * s0 * v.abs() / g) * e;
-            prop_assert!((f_err - expected).abs() <= 1e-9 * (friction.stiction + v.abs() * (friction.sigma1 + friction.sigma2)));
+            prop_assert!((f_err - expected).abs() <= 1e-9 * (friction.stiction + v.abs() * (friction.sigma1 + friction.viscous)));
             z = plant.advance(v, z, h);
             obs.update(&input, h).unwrap();
             let rate = s0 * v.abs() / g;

@@ -70,7 +70,7 @@ fn friction() -> impl Strategy<Value = LuGreParams> {
         |(ls0, s1, fc, ratio, lvs)| LuGreParams {
             sigma0: 10f64.powf(ls0),
             sigma1: s1,
-            sigma2: s1 * (ratio - 1.0) + 0.1,
+            viscous: s1 * (ratio - 1.0) + 0.1,
             coulomb: fc,
             stiction: fc * ratio,
             stribeck_velocity: 10f64.powf(lvs),
@@ -114,7 +114,7 @@ fn correction_makes_storage_monotone_where_model_copy_is_not() {
     let friction = LuGreParams {
         sigma0: 1e3,
         sigma1: 0.5,
-        sigma2: 0.4,
+        viscous: 0.4,
         coulomb: 1.0,
         stiction: 1.5,
         stribeck_velocity: 0.01,
@@ -155,7 +155,7 @@ fn velocity_only_output_stalls_at_a_rest_point() {
     let friction = LuGreParams {
         sigma0: 1e3,
         sigma1: 0.5,
-        sigma2: 0.4,
+        viscous: 0.4,
         coulomb: 1.0,
         stiction: 1.5,
         stribeck_velocity: 0.01,

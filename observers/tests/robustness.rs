@@ -38,7 +38,7 @@ fn lugre(ls0: f64) -> LuGreParams {
     LuGreParams {
         sigma0: 10f64.powf(ls0),
         sigma1: 10f64.powf(ls0 / 2.0),
-        sigma2: 0.4,
+        viscous: 0.4,
         coulomb: 1.0,
         stiction: 1.5,
         stribeck_velocity: 1e-3,

@@ -42,7 +42,7 @@ def dahl(sigma0: float, coulomb: float, viscous: float = 0.0) -> FrictionModel: 
 def lugre(
     sigma0: float,
     sigma1: float,
-    sigma2: float,
+    viscous: float,
     coulomb: float,
     stiction: float,
     stribeck_velocity: float,

@@ -402,11 +402,11 @@ fn micro_damping(vd: Option<f64>) -> MicroDamping {
 /// The LuGre model (thesis eq. 3–5): `ż = v − σ0|v|z/g(v)`, `F = σ0 z + σ1(v) ż + σ2 v`.
 /// `vd` makes `σ1` velocity dependent, `σ1 e^{−(v/vd)²}`; without it `σ1` is constant.
 #[pyfunction]
-#[pyo3(signature = (sigma0, sigma1, sigma2, coulomb, stiction, stribeck_velocity, vd=None))]
+#[pyo3(signature = (sigma0, sigma1, viscous, coulomb, stiction, stribeck_velocity, vd=None))]
 fn lugre(
     sigma0: f64,
     sigma1: f64,
-    sigma2: f64,
+    viscous: f64,
     coulomb: f64,
     stiction: f64,
     stribeck_velocity: f64,
@@ -415,7 +415,7 @@ fn lugre(
     let p = LuGreParams {
         sigma0,
         sigma1,
-        sigma2,
+        viscous,
         coulomb,
         stiction,
         stribeck_velocity,
@@ -429,7 +429,7 @@ pub(crate) fn lugre_from(p: LuGreParams) -> PyResult<PyFriction> {
     let mut pairs = params(&[
         ("sigma0", p.sigma0),
         ("sigma1", p.sigma1),
-        ("sigma2", p.sigma2),
+        ("viscous", p.viscous),
         ("coulomb", p.coulomb),
         ("stiction", p.stiction),
         ("stribeck_velocity", p.stribeck_velocity),

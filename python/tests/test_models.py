@@ -126,4 +126,8 @@ def test_bad_composition_and_arguments():
         models.dahl(1.0, 0.1).simulate([1.0, 2.0], 0.0)
     m = models.lugre(1e5, 316.0, 0.4, 1.0, 1.5, 1e-3, vd=1e-3)
     assert m.params["vd"] == 1e-3 and m.kind == "lugre"
+    # σ2 is `viscous`, as in coulomb_viscous, stribeck and dahl.
+    assert m.params["viscous"] == 0.4 and "sigma2" not in m.params
+    k = models.lugre(sigma0=1e5, sigma1=316.0, viscous=0.4, coulomb=1.0, stiction=1.5, stribeck_velocity=1e-3, vd=1e-3)
+    assert k.params == m.params
     assert "lugre" in repr(m)

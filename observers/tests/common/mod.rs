@@ -36,7 +36,7 @@ impl MassLuGre {
     pub fn friction(&self, v: f64, z: f64) -> f64 {
         let p = self.model.params();
         let zdot = self.model.state_derivative(v, z);
-        self.level * (p.sigma0 * z + self.model.micro_damping(v) * zdot) + p.sigma2 * v
+        self.level * (p.sigma0 * z + self.model.micro_damping(v) * zdot) + p.viscous * v
     }
 
     pub fn rhs(&self, s: &[f64; 3], u: f64) -> [f64; 3] {
