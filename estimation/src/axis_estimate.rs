@@ -178,6 +178,48 @@ impl AxisFrictionEstimator {
                 reason: "sample times must increase strictly",
             });
         }
+        self.estimate((t0, v0), (t, v), h, u_prev)
+    }
+
+    /// As [`AxisFrictionEstimator::update`] for a sample taken the period `h` after the
+    /// previous one (a control loop's fixed sample period, or the first sample's time `h`):
+    /// the same estimate, with the step given rather than the difference of two sample times
+    /// (which, at `t_k = k h`, differs from `h` by rounding).
+    ///
+    /// ```
+    /// use estimation::AxisFrictionEstimator;
+    ///
+    /// // J = 2, u = 1.5 held, the velocity grew by 0.5e-3 in 1 ms: a = 0.5, F = 1.5 − 1 = 0.5.
+    /// let mut est = AxisFrictionEstimator::new(2.0)?;
+    /// assert_eq!(est.update_after(1e-3, 0.0, 0.0)?, None); // no history yet
+    /// let f = est.update_after(1e-3, 0.5e-3, 1.5)?.unwrap();
+    /// assert!((f - 0.5).abs() < 1e-12 && (est.velocity() - 0.25e-3).abs() < 1e-15);
+    /// # Ok::<(), estimation::EstimationError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`EstimationError::NonFiniteData`] for a non-finite input;
+    /// [`EstimationError::InvalidParameter`] (`name = "h"`) unless `h` is positive and
+    /// finite. The estimator is unchanged by an error.
+    pub fn update_after(&mut self, h: f64, v: f64, u_prev: f64) -> Result<Option<f64>> {
+        positive("h", h)?;
+        finite_data("v", v)?;
+        finite_data("u_prev", u_prev)?;
+        let Some((t0, v0)) = self.previous else {
+            self.previous = Some((h, v));
+            return Ok(None);
+        };
+        self.estimate((t0, v0), (t0 + h, v), h, u_prev)
+    }
+
+    /// The estimate over the step `h` from the sample `(t0, v0)` to `(t, v)` (checked inputs).
+    fn estimate(
+        &mut self,
+        (t0, v0): (f64, f64),
+        (t, v): (f64, f64),
+        h: f64,
+        u_prev: f64,
+    ) -> Result<Option<f64>> {
         let raw = u_prev - self.inertia * (v - v0) / h;
         if !raw.is_finite() {
             return Err(EstimationError::NumericalBreakdown { what: "axis friction estimate" });
@@ -285,5 +327,43 @@ mod tests {
                 | EstimationError::NumericalBreakdown { .. })
         ));
         assert_eq!(est, before);
+        assert!(matches!(
+            est.update_after(0.0, 0.0, 0.0),
+            Err(EstimationError::InvalidParameter { name: "h", .. })
+        ));
+        assert!(matches!(
+            est.update_after(1e-3, 0.0, f64::INFINITY),
+            Err(EstimationError::NonFiniteData { .. })
+        ));
+        assert_eq!(est, before);
+    }
+
+    #[test]
+    fn a_fixed_period_gives_the_estimate_of_the_accumulated_times() {
+        let filter =
+            EstimateFilter::new().with_saturation(0.3).unwrap().with_low_pass(0.01).unwrap();
+        let mut by_step = AxisFrictionEstimator::new(0.02).unwrap().with_filter(filter);
+        let mut by_time = by_step.clone();
+        let h = 1e-3;
+        let (mut t, mut v0) = (h, 0.0);
+        assert_eq!(by_step.update_after(h, v0, 0.0).unwrap(), None);
+        assert_eq!(by_time.update(t, v0, 0.0).unwrap(), None);
+        for k in 1..50 {
+            let v = (0.1 * f64::from(k)).sin();
+            let u = 0.2 * (0.07 * f64::from(k)).cos();
+            t += h;
+            let a = by_step.update_after(h, v, u).unwrap().unwrap();
+            let b = by_time.update(t, v, u).unwrap().unwrap();
+            // `t − t_prev` differs from `h` by rounding only.
+            assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+            assert_eq!(by_step.velocity().to_bits(), f64::midpoint(v0, v).to_bits());
+            assert!((by_step.time() - by_time.time()).abs() < 1e-12);
+            v0 = v;
+        }
+        // Unfiltered, the estimate is the formula itself, bit for bit.
+        let mut raw = AxisFrictionEstimator::new(0.02).unwrap();
+        raw.update_after(h, 0.25, 0.0).unwrap();
+        let f = raw.update_after(h, 0.5, 0.1).unwrap().unwrap();
+        assert_eq!(f.to_bits(), (0.1 - 0.02 * (0.5 - 0.25) / h).to_bits());
     }
 }

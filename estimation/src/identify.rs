@@ -60,6 +60,7 @@ use friction_models::{DahlParams, FrictionModel, LuGreParams, MicroDamping};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, storage::Owned};
 
+use crate::axis_estimate::AxisFrictionEstimator;
 use crate::axis_log::AxisLog;
 use crate::error::{EstimationError, Result};
 
@@ -489,9 +490,6 @@ impl Gap {
     fn velocity(&self) -> f64 {
         f64::midpoint(self.v0, self.v1)
     }
-    fn acceleration(&self) -> f64 {
-        (self.v1 - self.v0) / self.d
-    }
 }
 
 /// The intervals of the log. With a velocity column the nodes are the samples and the
@@ -526,6 +524,22 @@ fn intervals(log: &AxisLog<'_>) -> Vec<Gap> {
             Gap { d, v0: w[k - 1], v1: w[k], u: (u[k - 1] * h0 + u[k] * h1) / (h0 + h1) }
         })
         .collect()
+}
+
+/// `F̂ = u − J â` on every interval: the library's single-axis estimate
+/// ([`AxisFrictionEstimator`], unfiltered) stepped over the intervals' nodes (contiguous: each
+/// interval starts at the previous one's end velocity).
+fn friction_estimates(gaps: &[Gap], j: f64) -> Result<DVector<f64>> {
+    let mut est = AxisFrictionEstimator::new(j)?;
+    let mut out = Vec::with_capacity(gaps.len());
+    for (i, g) in gaps.iter().enumerate() {
+        if i == 0 {
+            est.update_after(g.d, g.v0, 0.0)?;
+        }
+        let f = est.update_after(g.d, g.v1, g.u)?;
+        out.push(f.ok_or(EstimationError::NumericalBreakdown { what: "friction estimate" })?);
+    }
+    Ok(DVector::from_vec(out))
 }
 
 /// Robust standard deviation of a signal's white noise: from the median absolute second
@@ -1090,8 +1104,7 @@ fn dahl(
     if fc0.is_nan() || fc0 <= 0.0 {
         return Err(unphysical("coulomb", fc0, "the Coulomb level must be positive"));
     }
-    let measured =
-        DVector::from_iterator(gaps.len(), gaps.iter().map(|g| g.u - jv * g.acceleration()));
+    let measured = friction_estimates(gaps, jv)?;
     let predict = |s0: f64, fc: f64, fv: f64| {
         DahlParams { sigma0: s0, coulomb: fc, viscous: fv.max(0.0) }
             .check()
@@ -1131,8 +1144,7 @@ fn lugre(
     let (stat, j) = stribeck_stage(ctx, blocks, inertia)?;
     let (fc, fs, vs, fv) = (stat.values[0], stat.values[1], stat.values[2], stat.values[3]);
     let jv = j.value.unwrap_or(0.0);
-    let measured =
-        DVector::from_iterator(gaps.len(), gaps.iter().map(|g| g.u - jv * g.acceleration()));
+    let measured = friction_estimates(gaps, jv)?;
     let predict = |s0: f64, s1: f64| {
         LuGreParams {
             sigma0: s0,

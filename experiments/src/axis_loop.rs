@@ -38,7 +38,7 @@ use observers::FrictionObserver;
 
 use crate::axis_spec::AxisSpec;
 use crate::error::{ExperimentError, Result};
-use crate::estimate::AxisFrictionEstimator;
+use crate::estimate::LoopEstimator;
 use crate::lq_weights;
 use crate::sim::{
     ArmPlant, ClosedLoop, CostMetric, EstimateSource, Identifier, LoopSettings, MeasurementModel,
@@ -430,7 +430,7 @@ where
     // The cost is the plant's (a model error changes the controller, not the criterion).
     let metric =
         AxisMetric { reference: AxisReference::of(&spec.mode)?, r: axis_r(axis_spec.inertia()?) };
-    let estimator = AxisFrictionEstimator::new(model_inertia(spec)?, spec.sample_period)?;
+    let estimator = LoopEstimator::axis(model_inertia(spec)?, spec.sample_period)?;
     let initial = FurutaState {
         theta: 0.0,
         theta_dot: 0.0,

@@ -25,6 +25,7 @@ __all__ = [
     "fit_presliding_stiffness",
     "fit_lugre_dynamics",
     "fit_coulomb_viscous",
+    "friction_estimate",
 ]
 
 
@@ -211,3 +212,21 @@ def fit_coulomb_viscous(velocity: Any, force: Any, dead_band: float) -> Dict[str
     on the samples outside ``|v| <= dead_band``: ``{"positive"|"negative"|"symmetric":
     {"coulomb", "viscous", "samples"}}``."""
     return _i.fit_coulomb_viscous(velocity, force, dead_band)
+
+
+def friction_estimate(
+    t: Any,
+    u: Any,
+    v: Any,
+    inertia: float,
+    saturation: Optional[float] = None,
+    time_constant: Optional[float] = None,
+) -> Tuple[Any, Any, Any]:
+    """The friction force of an axis ``J a = u - F`` from its samples (thesis §5.1):
+    ``F = u[k-1] - J (v[k] - v[k-1]) / (t[k] - t[k-1])`` per interval (the command held
+    over it), clipped to ``±saturation`` and low-passed by ``1/(T s + 1)`` with
+    ``T = time_constant`` when given, as the thesis's estimate ("a saturation followed by a
+    low pass filter"). The same estimator as the closed loops and :func:`identify_friction`
+    (``estimation::AxisFrictionEstimator``). Returns ``(t_mid, v_mid, f)`` arrays, one value
+    per interval, at its midpoint time and velocity."""
+    return _i.friction_estimate(t, u, v, inertia, saturation, time_constant)

@@ -4,14 +4,14 @@
 
 use estimation::nls::SteadyStateParams;
 use estimation::{
-    AxisLog, FitReport, FrictionModelKind, IdentifiedParameter, IdentifyOptions, Inertia,
-    RecursiveEstimator, StaticIdentifier, fit_lugre_dynamics, fit_presliding_stiffness,
-    fit_stribeck, identify_friction_with,
+    AxisFrictionEstimator, AxisLog, EstimateFilter, FitReport, FrictionModelKind,
+    IdentifiedParameter, IdentifyOptions, Inertia, RecursiveEstimator, StaticIdentifier,
+    fit_lugre_dynamics, fit_presliding_stiffness, fit_stribeck, identify_friction_with,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::arrays::{Vector, to_vec};
+use crate::arrays::{Out1, Vector, from_vec, to_vec};
 use crate::errors;
 
 /// A fit report as a dict: `parameters` (a list of `{name, value, std_error}`),
@@ -144,6 +144,59 @@ fn fit_coulomb_viscous<'py>(
     Ok(d)
 }
 
+/// The friction force of an axis `J a = u − F` from its samples (thesis §5.1, SPEC §4.1;
+/// `estimation::AxisFrictionEstimator`, the estimate a closed loop and `identify_friction`
+/// use): `F̂ = u_{k−1} − J (v_k − v_{k−1})/(t_k − t_{k−1})` per interval, clipped to
+/// `±saturation` and low-passed by `1/(T s + 1)` with `T = time_constant` when given.
+/// Returns `(t_mid, v_mid, f_hat)`: one value per interval, at its midpoint time and velocity
+/// (where the estimate belongs).
+#[pyfunction]
+#[pyo3(signature = (t, u, v, inertia, saturation=None, time_constant=None))]
+fn friction_estimate<'py>(
+    py: Python<'py>,
+    t: Vector<'py>,
+    u: Vector<'py>,
+    v: Vector<'py>,
+    inertia: f64,
+    saturation: Option<f64>,
+    time_constant: Option<f64>,
+) -> PyResult<(Out1<'py>, Out1<'py>, Out1<'py>)> {
+    let (t, u, v) = (to_vec(&t), to_vec(&u), to_vec(&v));
+    if t.len() != u.len() || t.len() != v.len() {
+        return Err(errors::argument(format!(
+            "t, u and v have {}, {} and {} samples: they must match",
+            t.len(),
+            u.len(),
+            v.len()
+        )));
+    }
+    let (tm, vm, f) = py
+        .detach(|| {
+            let mut filter = EstimateFilter::new();
+            if let Some(s) = saturation {
+                filter = filter.with_saturation(s)?;
+            }
+            if let Some(tc) = time_constant {
+                filter = filter.with_low_pass(tc)?;
+            }
+            let mut est = AxisFrictionEstimator::new(inertia)?.with_filter(filter);
+            let n = t.len().saturating_sub(1);
+            let (mut tm, mut vm, mut f) =
+                (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+            for k in 0..t.len() {
+                let u_prev = if k == 0 { 0.0 } else { u[k - 1] };
+                if let Some(fk) = est.update(t[k], v[k], u_prev)? {
+                    tm.push(est.time());
+                    vm.push(est.velocity());
+                    f.push(fk);
+                }
+            }
+            Ok::<_, estimation::EstimationError>((tm, vm, f))
+        })
+        .map_err(|e| errors::estimation(&e))?;
+    Ok((from_vec(py, tm), from_vec(py, vm), from_vec(py, f)))
+}
+
 fn identified<'py>(py: Python<'py>, p: &IdentifiedParameter) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("name", p.name)?;
@@ -224,5 +277,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_lugre_dynamics_py, m)?)?;
     m.add_function(wrap_pyfunction!(fit_coulomb_viscous, m)?)?;
     m.add_function(wrap_pyfunction!(identify_friction, m)?)?;
+    m.add_function(wrap_pyfunction!(friction_estimate, m)?)?;
     Ok(())
 }

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from friction_toolkit import identify, models
-from friction_toolkit.errors import EstimationInputError, IdentificationError
+from friction_toolkit.errors import ArgumentError, EstimationInputError, IdentificationError
 
 
 def test_stribeck_round_trip():
@@ -116,3 +116,23 @@ def test_identify_friction_refuses(log):
         identify.identify_friction(t, u, v=v, inertia=-1.0)
     with pytest.raises(EstimationInputError):
         identify.identify_friction(t, u)  # neither x nor v
+
+
+def test_friction_estimate_is_u_minus_j_a():
+    # J = 0.01, u = 0.3 held, against a friction of 0.1: a = 20, sampled unevenly.
+    t = np.cumsum([0.0, 1e-3, 2e-3, 1e-3, 5e-4])
+    v = 20.0 * t
+    u = np.full_like(t, 0.3)
+    tm, vm, f = identify.friction_estimate(t, u, v, 0.01)
+    assert len(f) == len(t) - 1
+    assert np.allclose(f, 0.1, atol=1e-12) and np.allclose(tm, 0.5 * (t[1:] + t[:-1]))
+    assert np.allclose(vm, 0.5 * (v[1:] + v[:-1]))
+    # The thesis's saturation, then the low pass (its first value passes).
+    _, _, f = identify.friction_estimate(t, u, v, 0.01, saturation=0.05, time_constant=0.01)
+    assert np.all(np.abs(f) <= 0.05) and f[0] == 0.05
+    with pytest.raises(ArgumentError):
+        identify.friction_estimate(t, u[:-1], v, 0.01)
+    with pytest.raises(EstimationInputError):
+        identify.friction_estimate(t, u, v, 0.0)
+    with pytest.raises(EstimationInputError):
+        identify.friction_estimate(t[::-1], u, v, 0.01)
