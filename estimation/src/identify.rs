@@ -11,7 +11,7 @@
 //!
 //! | model | stage | parameters |
 //! | --- | --- | --- |
-//! | coulomb-viscous | linear least squares on block means, symmetric and per direction | `coulomb`, `viscous` (and, as comments, `positive.coulomb`, `positive.viscous`, `negative.coulomb`, `negative.viscous`) |
+//! | coulomb-viscous | linear least squares on block means, symmetric and per direction | `coulomb`, `viscous` (with two speed levels in each direction: the means of the two directions' levels), and, as comments, `positive.coulomb`, `positive.viscous`, `negative.coulomb`, `negative.viscous` |
 //! | stribeck | variable-projection start, Levenberg–Marquardt on block means | `coulomb`, `stiction`, `stribeck_velocity`, `viscous` |
 //! | dahl | Coulomb–viscous start on block means, then output error on every interval (model driven by the measured velocity) | `sigma0`, `coulomb`, `viscous` |
 //! | lugre | Stribeck stage, then output error on every interval for the dynamics | `sigma0`, `sigma1`, `coulomb`, `stiction`, `stribeck_velocity`, `viscous` |
@@ -728,7 +728,16 @@ fn coulomb_viscous(
             ),
         });
     }
-    // Symmetric: columns (sgn v, v [, ā]).
+    // Symmetric: columns (sgn v, v [, ā]) when one direction cannot carry a line of its own.
+    // With two levels in each direction, (sgn v, v, 1, |v| [, ā]): the per-direction lines
+    // `±fc± + fv± v` written as a symmetric part `fc sgn v + fv v` (the means of the two
+    // directions' levels) plus an asymmetric part `Δc + Δv |v|`. Without it, directional
+    // friction (fc± = 0.12/0.08, fv± = 0.05/0.03) fitted by the symmetric line alone gave
+    // fc = 0.243: the line's least-squares compromise between two lines of different slopes
+    // over different speed ranges, which depends on where the log dwells, not on the friction.
+    let directional = [1.0, -1.0]
+        .into_iter()
+        .all(|s| levels(blocks.iter().filter(|b| sgn(b.v) == s).map(|b| b.v)) >= 2);
     let with_j = inertia == Inertia::Identify;
     let j_known = if let Inertia::Known(j) = inertia { j } else { 0.0 };
     let design = |rows: &[&Block], columns: &dyn Fn(&Block) -> Vec<f64>| {
@@ -748,10 +757,15 @@ fn coulomb_viscous(
         (a, y)
     };
     let all: Vec<&Block> = blocks.iter().collect();
-    let (a, y) = design(&all, &|b| vec![sgn(b.v), b.v]);
+    let (a, y) = if directional {
+        design(&all, &|b| vec![sgn(b.v), b.v, 1.0, b.v.abs()])
+    } else {
+        design(&all, &|b| vec![sgn(b.v), b.v])
+    };
     let fit = linear_ls(WHAT, &a, &y)?;
+    let jcol = a.ncols() - 1;
     let j = if with_j {
-        identified_inertia(ctx, fit.x[2], fit.std[2])?
+        identified_inertia(ctx, fit.x[jcol], fit.std[jcol])?
     } else {
         known_inertia(j_known)
     };

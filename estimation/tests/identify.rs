@@ -193,3 +193,58 @@ fn a_velocity_in_degrees_is_named_as_a_unit_mistake() {
     let e = identify_friction(&log.axis(), Inertia::Known(J), FrictionModelKind::Dahl).unwrap_err();
     assert!(matches!(e, EstimationError::VelocityNotDerivative { .. }), "{e}");
 }
+
+/// The axis J = 0.01 of `identify_friction`'s example with directional friction
+/// (fc± = 0.12/0.08, fv± = 0.05/0.03), driven by a slow sinusoid 0.4 sin(2t), stuck while
+/// |u| ≤ fc, simulated 20 steps per 1 ms sample; velocity logged exactly.
+fn directional_log() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (mut t, mut u, mut v) = (vec![], vec![], vec![]);
+    let mut w: f64 = 0.0;
+    for k in 0..20_000 {
+        let tk = f64::from(k) * H;
+        let uk = 0.4 * (2.0 * tk).sin();
+        t.push(tk);
+        u.push(uk);
+        v.push(w);
+        for _ in 0..20 {
+            let (fc, fv) =
+                if w > 0.0 || (w == 0.0 && uk > 0.0) { (0.12, 0.05) } else { (0.08, 0.03) };
+            let f = if w.abs() < 1e-9 && uk.abs() <= fc { uk } else { fc * w.signum() + fv * w };
+            let next = w + H / 20.0 * (uk - f) / J;
+            w = if next * w < 0.0 { 0.0 } else { next };
+        }
+    }
+    (t, u, v)
+}
+
+#[test]
+fn the_symmetric_coulomb_viscous_fit_of_directional_friction_is_the_mean_of_the_directions() {
+    let (t, u, v) = directional_log();
+    let log = AxisLog { t: &t, u: &u, x: None, v: Some(&v) };
+    for inertia in [Inertia::Known(J), Inertia::Identify] {
+        let id = identify_friction(&log, inertia, FrictionModelKind::CoulombViscous).unwrap();
+        let table = id.to_toml();
+        // Exact data: each direction's line is recovered, and the symmetric parameters are
+        // their means (a symmetric line alone gave fc = 0.243, fv = 0.011 on this log).
+        for (name, want) in [
+            ("positive.coulomb", 0.12),
+            ("negative.coulomb", 0.08),
+            ("positive.viscous", 0.05),
+            ("negative.viscous", 0.03),
+            ("coulomb", 0.10),
+            ("viscous", 0.04),
+        ] {
+            let got = id.value(name).unwrap();
+            assert!(rel(got, want) < 1e-3, "{name} = {got}, want {want}\n{table}");
+        }
+        assert!(rel(id.inertia.value.unwrap(), J) < 1e-3, "{table}");
+    }
+    // One direction only (the positive half-waves): the symmetric line, fc = fc⁺.
+    let keep: Vec<usize> = (0..t.len()).filter(|&k| v[k] >= 0.0).collect();
+    let pick = |s: &[f64]| keep.iter().map(|&k| s[k]).collect::<Vec<_>>();
+    let (t1, u1, v1) = (pick(&t), pick(&u), pick(&v));
+    let log = AxisLog { t: &t1, u: &u1, x: None, v: Some(&v1) };
+    let id = identify_friction(&log, Inertia::Known(J), FrictionModelKind::CoulombViscous).unwrap();
+    assert!(rel(id.value("coulomb").unwrap(), 0.12) < 1e-3, "{}", id.to_toml());
+    assert!(id.value("negative.coulomb").is_none(), "{}", id.to_toml());
+}

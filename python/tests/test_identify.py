@@ -106,6 +106,9 @@ def test_identify_friction_round_trip(log):
     assert id_.model == "coulomb-viscous" and not id_.inertia_identified
     assert "[friction]" in id_.toml and id_.samples == len(t)
     assert not id_.not_identified and {"coulomb", "viscous"} <= set(id_.values)
+    # The symmetric table values are the means of the two directions (the symmetric line
+    # alone gave coulomb = 0.243 on this log).
+    assert abs(id_["coulomb"].value - 0.10) < 1e-3 and abs(id_["viscous"].value - 0.04) < 1e-3, vals
 
 
 def test_identify_friction_refuses(log):
