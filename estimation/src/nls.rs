@@ -403,8 +403,8 @@ fn distinct_speeds(velocities: &[f64]) -> usize {
 /// # Errors
 /// [`EstimationError::LengthMismatch`], [`EstimationError::InsufficientData`],
 /// [`EstimationError::NonFiniteData`], [`EstimationError::InvalidParameter`] for a bad
-/// `stiction`, [`EstimationError::Unphysical`] for a force at or beyond `fs` or a
-/// non-positive slope.
+/// `stiction`, [`EstimationError::SingularDesign`] when every displacement is zero,
+/// [`EstimationError::Unphysical`] for a force at or beyond `fs` or a non-positive slope.
 pub fn fit_presliding_stiffness(
     displacements: &[f64],
     forces: &[f64],
@@ -429,6 +429,13 @@ pub fn fit_presliding_stiffness(
         sxy += x * y;
         sxx += x * x;
         ys.push(y);
+    }
+    if sxx == 0.0 {
+        return Err(EstimationError::SingularDesign {
+            what: WHAT,
+            condition: f64::INFINITY,
+            reason: "every displacement is zero: the slope is undetermined",
+        });
     }
     let sigma0 = sxy / sxx;
     if !(sigma0.is_finite() && sigma0 > 0.0) {
@@ -458,6 +465,25 @@ pub struct SteadyStateParams {
     pub stribeck_velocity: f64,
     /// Viscous coefficient `σ2`.
     pub viscous: f64,
+}
+
+/// `ss` must be a Stribeck curve: `fc > 0`, `fs ≥ fc`, `vs > 0`, `σ2 ≥ 0`, all finite.
+fn check_steady_state(ss: &SteadyStateParams) -> Result<()> {
+    crate::error::positive("coulomb", ss.coulomb)?;
+    crate::error::positive("stribeck_velocity", ss.stribeck_velocity)?;
+    for (name, value, ok) in [
+        ("stiction", ss.stiction, ss.stiction >= ss.coulomb),
+        ("viscous", ss.viscous, ss.viscous >= 0.0),
+    ] {
+        if !(value.is_finite() && ok) {
+            return Err(EstimationError::InvalidParameter {
+                name,
+                value,
+                reason: "the steady state needs fs ≥ fc and σ2 ≥ 0, finite",
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Predicted LuGre friction along a measured velocity record sampled every `h`, starting from
@@ -544,8 +570,11 @@ impl LeastSquaresProblem<f64, Dyn, U2> for DynamicProblem<'_> {
 ///
 /// # Errors
 /// [`EstimationError::LengthMismatch`], [`EstimationError::InsufficientData`] (fewer than 10
-/// samples), [`EstimationError::NonFiniteData`], [`EstimationError::InvalidParameter`],
-/// [`EstimationError::FitFailed`].
+/// samples), [`EstimationError::NonFiniteData`], [`EstimationError::InvalidParameter`] (also
+/// for an `ss` that is not a Stribeck curve), [`EstimationError::NotIdentifiable`] for a
+/// record without motion, [`EstimationError::FitFailed`], [`EstimationError::Unphysical`] for
+/// a non-finite result, [`EstimationError::SingularDesign`] when the record does not separate
+/// `σ0` and `σ1` (condition number ≥ [`MAX_CONDITION`]).
 pub fn fit_lugre_dynamics(
     ss: &SteadyStateParams,
     velocities: &[f64],
@@ -557,6 +586,13 @@ pub fn fit_lugre_dynamics(
     check_pairs(WHAT, velocities, forces, 10)?;
     crate::error::positive("h", h)?;
     crate::error::positive("sigma0_start", sigma0_start)?;
+    check_steady_state(ss)?;
+    if velocities.iter().all(|&v| v == 0.0) {
+        return Err(EstimationError::NotIdentifiable {
+            what: WHAT,
+            reason: "the velocity record never moves: the bristle is never loaded".into(),
+        });
+    }
     let mut problem = DynamicProblem {
         ss: *ss,
         v: velocities,
@@ -597,6 +633,23 @@ pub fn fit_lugre_dynamics(
         &r,
         report.number_of_evaluations,
     );
+    for (name, value) in [("sigma0", sigma0), ("sigma1", sigma1)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(EstimationError::Unphysical {
+                name,
+                value,
+                reason: "the dynamic fit left the positive finite range",
+            });
+        }
+    }
+    let condition = rep.condition_number();
+    if condition.is_nan() || condition >= MAX_CONDITION {
+        return Err(EstimationError::SingularDesign {
+            what: WHAT,
+            condition,
+            reason: "the record does not separate σ0 and σ1 (no presliding content?)",
+        });
+    }
     Ok((sigma0, sigma1, rep))
 }
 
@@ -715,6 +768,49 @@ mod tests {
             fit_stribeck(&v, &f),
             Err(EstimationError::Unphysical { name: "stiction", .. })
         ));
+    }
+
+    #[test]
+    fn dynamic_and_presliding_fits_refuse_what_the_record_cannot_determine() {
+        let ss = SteadyStateParams {
+            coulomb: 0.1,
+            stiction: 0.15,
+            stribeck_velocity: 0.1,
+            viscous: 0.04,
+        };
+        let h = 1e-3;
+        let f = vec![0.0; 50];
+        // No motion: nothing loads the bristle.
+        let e = fit_lugre_dynamics(&ss, &[0.0; 50], &f, h, 10.0).unwrap_err();
+        assert!(matches!(e, EstimationError::NotIdentifiable { .. }), "{e}");
+        // Steady sliding far above vs: σ0 and σ1 do not change the predicted force.
+        let v = vec![5.0; 400];
+        let mut forces = Vec::new();
+        lugre_force_along(&ss, 1e4, 10.0, &v, h, &mut forces);
+        let e = fit_lugre_dynamics(&ss, &v, &forces, h, 1e4).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                EstimationError::SingularDesign { .. }
+                    | EstimationError::FitFailed { .. }
+                    | EstimationError::Unphysical { .. }
+            ),
+            "{e}"
+        );
+        // A steady state that is not a Stribeck curve.
+        let moving: Vec<f64> = (0..50).map(|k| 1e-3 * f64::from(k)).collect();
+        for bad in [
+            SteadyStateParams { stribeck_velocity: 0.0, ..ss },
+            SteadyStateParams { stiction: 0.05, ..ss },
+            SteadyStateParams { viscous: f64::NAN, ..ss },
+            SteadyStateParams { coulomb: -0.1, ..ss },
+        ] {
+            let e = fit_lugre_dynamics(&bad, &moving, &f, h, 10.0).unwrap_err();
+            assert!(matches!(e, EstimationError::InvalidParameter { .. }), "{bad:?}: {e}");
+        }
+        // Presliding data without displacement.
+        let e = fit_presliding_stiffness(&[0.0; 5], &[0.0; 5], 0.15).unwrap_err();
+        assert!(matches!(e, EstimationError::SingularDesign { .. }), "{e}");
     }
 
     #[test]

@@ -216,6 +216,44 @@ fn bad_logs_name_their_line() {
         &[],
     );
     assert!(err.contains("repeat.csv:102:1:") && err.contains("repeats"), "{err}");
+    // Time that goes back, an infinite command, a row with a missing field.
+    let err = run(
+        "back.csv",
+        "t,u,x,v",
+        &|i, c| {
+            if i == 100 {
+                c[0] = format!("{:e}", 50.0 * H);
+            }
+        },
+        &[],
+    );
+    assert!(err.contains("back.csv:102:1:") && err.contains("goes back"), "{err}");
+    let err = run(
+        "inf.csv",
+        "t,u,x,v",
+        &|i, c| {
+            if i == 100 {
+                c[1] = "inf".into();
+            }
+        },
+        &[],
+    );
+    assert!(err.contains("inf.csv:102:2:") && err.contains("not a finite"), "{err}");
+    let ragged = dir.join("ragged.csv");
+    write_csv(&ragged, "t,u,x,v", &rows, |_, _| {});
+    let text = std::fs::read_to_string(&ragged).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    lines[101] = lines[101].rsplit_once(',').unwrap().0.to_owned();
+    std::fs::write(&ragged, lines.join("\n") + "\n").unwrap();
+    let (code, _, err) = furuta(&["identify", ragged.to_str().unwrap(), "--model", "dahl"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("ragged.csv:102:") && err.contains("unreadable row"), "{err}");
+    // A header without rows.
+    let empty = dir.join("empty.csv");
+    std::fs::write(&empty, "t,u,x,v\n").unwrap();
+    let (code, _, err) = furuta(&["identify", empty.to_str().unwrap(), "--model", "dahl"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("empty.csv:") && err.contains("need at least"), "{err}");
     // A velocity in degrees per second: not the derivative of the angle.
     let err = run(
         "deg.csv",
