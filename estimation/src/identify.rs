@@ -11,7 +11,7 @@
 //!
 //! | model | stage | parameters |
 //! | --- | --- | --- |
-//! | coulomb-viscous | linear least squares on block means, symmetric and per direction | `coulomb`, `viscous` (and, as comments, `positive.coulomb`, `positive.viscous`, `negative.coulomb`, `negative.viscous`) |
+//! | coulomb-viscous | linear least squares on block means, symmetric and per direction | `coulomb`, `viscous` (with two speed levels in each direction: the means of the two directions' levels), and, as comments, `positive.coulomb`, `positive.viscous`, `negative.coulomb`, `negative.viscous` |
 //! | stribeck | variable-projection start, Levenberg–Marquardt on block means | `coulomb`, `stiction`, `stribeck_velocity`, `viscous` |
 //! | dahl | Coulomb–viscous start on block means, then output error on every interval (model driven by the measured velocity) | `sigma0`, `coulomb`, `viscous` |
 //! | lugre | Stribeck stage, then output error on every interval for the dynamics | `sigma0`, `sigma1`, `coulomb`, `stiction`, `stribeck_velocity`, `viscous` |
@@ -60,6 +60,7 @@ use friction_models::{DahlParams, FrictionModel, LuGreParams, MicroDamping};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, storage::Owned};
 
+use crate::axis_estimate::AxisFrictionEstimator;
 use crate::axis_log::AxisLog;
 use crate::error::{EstimationError, Result};
 
@@ -232,7 +233,7 @@ impl FrictionIdentification {
         let p = LuGreParams {
             sigma0: get("sigma0")?,
             sigma1: get("sigma1")?,
-            sigma2: get("viscous")?,
+            viscous: get("viscous")?,
             coulomb: get("coulomb")?,
             stiction: get("stiction")?,
             stribeck_velocity: get("stribeck_velocity")?,
@@ -489,9 +490,6 @@ impl Gap {
     fn velocity(&self) -> f64 {
         f64::midpoint(self.v0, self.v1)
     }
-    fn acceleration(&self) -> f64 {
-        (self.v1 - self.v0) / self.d
-    }
 }
 
 /// The intervals of the log. With a velocity column the nodes are the samples and the
@@ -526,6 +524,22 @@ fn intervals(log: &AxisLog<'_>) -> Vec<Gap> {
             Gap { d, v0: w[k - 1], v1: w[k], u: (u[k - 1] * h0 + u[k] * h1) / (h0 + h1) }
         })
         .collect()
+}
+
+/// `F̂ = u − J â` on every interval: the library's single-axis estimate
+/// ([`AxisFrictionEstimator`], unfiltered) stepped over the intervals' nodes (contiguous: each
+/// interval starts at the previous one's end velocity).
+fn friction_estimates(gaps: &[Gap], j: f64) -> Result<DVector<f64>> {
+    let mut est = AxisFrictionEstimator::new(j)?;
+    let mut out = Vec::with_capacity(gaps.len());
+    for (i, g) in gaps.iter().enumerate() {
+        if i == 0 {
+            est.update_after(g.d, g.v0, 0.0)?;
+        }
+        let f = est.update_after(g.d, g.v1, g.u)?;
+        out.push(f.ok_or(EstimationError::NumericalBreakdown { what: "friction estimate" })?);
+    }
+    Ok(DVector::from_vec(out))
 }
 
 /// Robust standard deviation of a signal's white noise: from the median absolute second
@@ -643,14 +657,14 @@ pub(crate) fn linear_ls(
     })?;
     let r = &scaled * &y - b;
     let rss = r.norm_squared();
-    let sigma2 = rss / (m - n) as f64;
+    let noise_variance = rss / (m - n) as f64;
     let vt = svd.v_t.as_ref().ok_or(EstimationError::NumericalBreakdown { what })?;
     let mut x = DVector::zeros(n);
     let mut std = DVector::zeros(n);
     for j in 0..n {
         x[j] = y[j] / norms[j];
         let var: f64 = (0..n).map(|i| (vt[(i, j)] / svd.singular_values[i]).powi(2)).sum();
-        std[j] = (sigma2 * var).sqrt() / norms[j];
+        std[j] = (noise_variance * var).sqrt() / norms[j];
     }
     if x.iter().any(|v| !v.is_finite()) {
         return Err(EstimationError::NumericalBreakdown { what });
@@ -714,7 +728,16 @@ fn coulomb_viscous(
             ),
         });
     }
-    // Symmetric: columns (sgn v, v [, ā]).
+    // Symmetric: columns (sgn v, v [, ā]) when one direction cannot carry a line of its own.
+    // With two levels in each direction, (sgn v, v, 1, |v| [, ā]): the per-direction lines
+    // `±fc± + fv± v` written as a symmetric part `fc sgn v + fv v` (the means of the two
+    // directions' levels) plus an asymmetric part `Δc + Δv |v|`. Without it, directional
+    // friction (fc± = 0.12/0.08, fv± = 0.05/0.03) fitted by the symmetric line alone gave
+    // fc = 0.243: the line's least-squares compromise between two lines of different slopes
+    // over different speed ranges, which depends on where the log dwells, not on the friction.
+    let directional = [1.0, -1.0]
+        .into_iter()
+        .all(|s| levels(blocks.iter().filter(|b| sgn(b.v) == s).map(|b| b.v)) >= 2);
     let with_j = inertia == Inertia::Identify;
     let j_known = if let Inertia::Known(j) = inertia { j } else { 0.0 };
     let design = |rows: &[&Block], columns: &dyn Fn(&Block) -> Vec<f64>| {
@@ -734,10 +757,15 @@ fn coulomb_viscous(
         (a, y)
     };
     let all: Vec<&Block> = blocks.iter().collect();
-    let (a, y) = design(&all, &|b| vec![sgn(b.v), b.v]);
+    let (a, y) = if directional {
+        design(&all, &|b| vec![sgn(b.v), b.v, 1.0, b.v.abs()])
+    } else {
+        design(&all, &|b| vec![sgn(b.v), b.v])
+    };
     let fit = linear_ls(WHAT, &a, &y)?;
+    let jcol = a.ncols() - 1;
     let j = if with_j {
-        identified_inertia(ctx, fit.x[2], fit.std[2])?
+        identified_inertia(ctx, fit.x[jcol], fit.std[jcol])?
     } else {
         known_inertia(j_known)
     };
@@ -1090,8 +1118,7 @@ fn dahl(
     if fc0.is_nan() || fc0 <= 0.0 {
         return Err(unphysical("coulomb", fc0, "the Coulomb level must be positive"));
     }
-    let measured =
-        DVector::from_iterator(gaps.len(), gaps.iter().map(|g| g.u - jv * g.acceleration()));
+    let measured = friction_estimates(gaps, jv)?;
     let predict = |s0: f64, fc: f64, fv: f64| {
         DahlParams { sigma0: s0, coulomb: fc, viscous: fv.max(0.0) }
             .check()
@@ -1131,13 +1158,12 @@ fn lugre(
     let (stat, j) = stribeck_stage(ctx, blocks, inertia)?;
     let (fc, fs, vs, fv) = (stat.values[0], stat.values[1], stat.values[2], stat.values[3]);
     let jv = j.value.unwrap_or(0.0);
-    let measured =
-        DVector::from_iterator(gaps.len(), gaps.iter().map(|g| g.u - jv * g.acceleration()));
+    let measured = friction_estimates(gaps, jv)?;
     let predict = |s0: f64, s1: f64| {
         LuGreParams {
             sigma0: s0,
             sigma1: s1,
-            sigma2: fv,
+            viscous: fv,
             coulomb: fc,
             stiction: fs,
             stribeck_velocity: vs,
