@@ -14,7 +14,7 @@
 //! | 0 errors and plain output | [`error`] (with [`error::sweep`]), [`output`], [`outdir`], [`progress`] | nothing of the crate (the others: `error`) |
 //! | 1 components | [`spec`] (with the rig's plain data [`spec::RigSpec`]), [`result`], [`metric`], [`sim`] (the loop), [`compensation`], [`observer`], [`modes`], [`trace`], [`lab`] (rig, sensors, the family's member → parts, the calibrated member) | layer 0 |
 //! | 2 the pipeline | [`build`] → [`identify`] → [`design`] → [`scenario`] (run, evaluate) | layers 0–1, earlier stages |
-//! | 3 applications | [`runs`] (run sets), [`lugre_track`], [`registry`] (the scenario tables), [`config`], [`calibration`] (the lab's calibration, evidence, margins), [`sweep`], [`study`] (with the ensemble and factor-2 studies), `plot`, `report` | layers 0–2 and the applications before them |
+//! | 3 applications | [`runs`] (run sets), [`lugre_track`], [`registry`] (the scenario tables), [`config`], [`calibration`] (the lab's calibration, evidence, margins), [`sweep`], [`study`] (`cell` ← `design` ← `results` ← `wiring` ← `factor2` ← `run` ← `analysis` ← `output`; with the ensemble and factor-2 studies), `plot`, `report` (with `report::figures`, the thesis figures, and `report::lab`, the lab over seeds and the static map's flag) | layers 0–2 and the applications before them |
 //! | 4 the CLI | `cli` (with `cli::sweep`) | everything |
 //!
 //! The data flows one way through the pipeline:

@@ -18,7 +18,6 @@ use crate::error::{ExperimentError, Result};
 use crate::output::{TimeSeries, ensure_dir, write_atomic};
 use crate::plot::{Figure, LineStyle, Panel, Series};
 use crate::result::{ScenarioResult, ScenarioSummary, Status, Summary};
-use crate::spec::CompensatorSpec;
 
 /// The workspace root: the parent of this crate's manifest folder.
 pub fn workspace_root() -> PathBuf {
@@ -33,266 +32,15 @@ pub fn run_all_dir() -> PathBuf {
 
 pub use crate::runs::{run_specs, run_specs_with_progress};
 
-fn col(ts: &TimeSeries, name: &str) -> Vec<f64> {
-    ts.column(name).map(<[f64]>::to_vec).unwrap_or_default()
-}
+mod figures;
+pub mod lab;
 
-/// The time-response panel of one run: position mode shows the arm angle (solid) and the
-/// pendulum angle (dashed), velocity mode the arm speed (solid) and its reference (dashed),
-/// as the thesis's figures do.
-pub fn response_panel(result: &ScenarioResult, title: &str) -> Panel {
-    let ts = &result.trace;
-    let t = col(ts, "t");
-    let velocity = result.summary.mode == crate::result::ModeKind::Velocity;
-    let (a, b, la, lb, y) = if velocity {
-        (col(ts, "phi_dot"), col(ts, "reference"), "arm speed", "reference", "rad/s")
-    } else {
-        (col(ts, "phi"), col(ts, "theta"), "arm angle", "pendulum angle", "rad")
-    };
-    Panel {
-        title: title.to_owned(),
-        x_label: "t (s)".into(),
-        y_label: y.into(),
-        series: vec![
-            Series { label: la.into(), x: t.clone(), y: a, style: LineStyle::Solid },
-            Series { label: lb.into(), x: t, y: b, style: LineStyle::Dashed },
-        ],
-    }
-}
-
-fn friction_panel(ts: &TimeSeries, title: &str, columns: &[(&str, &str, LineStyle)]) -> Panel {
-    let t = col(ts, "t");
-    Panel {
-        title: title.to_owned(),
-        x_label: "t (s)".into(),
-        y_label: "N·m".into(),
-        series: columns
-            .iter()
-            .map(|(c, label, style)| Series {
-                label: (*label).into(),
-                x: t.clone(),
-                y: col(ts, c),
-                style: *style,
-            })
-            .collect(),
-    }
-}
-
-/// ` — diverged at t s (run stopped)` for a run the divergence rule stopped, else empty: a
-/// figure of a diverged run says so instead of ending without a word.
-fn diverged_note(r: &ScenarioResult) -> String {
-    match (r.summary.status, r.summary.diverged_at) {
-        (Status::Ok, _) => String::new(),
-        (_, Some(t)) => format!(" — diverged at {t:.2} s (run stopped)"),
-        _ => " — diverged (run stopped)".to_owned(),
-    }
-}
-
-/// The §4.1 estimate against the true friction on one axis in one unit: the estimate is
-/// computed from the commanded torque, so it is in commanded-torque units; the plant's
-/// friction acts on the delivered torque (the actuator gain times the command), so it is
-/// drawn divided by the scenario's actuator gain.
-fn commanded_units_panel(r: &ScenarioResult) -> Panel {
-    let gain = crate::registry::find(&r.summary.id).map_or(1.0, |s| s.actuator.gain);
-    let ts = &r.trace;
-    let t = col(ts, "t");
-    let truth: Vec<f64> = col(ts, "friction").iter().map(|f| f / gain).collect();
-    Panel {
-        title: format!("{}{}", r.summary.id, diverged_note(r)),
-        x_label: "t (s)".into(),
-        y_label: "N·m of commanded torque".into(),
-        series: vec![
-            Series {
-                label: "estimated (§4.1, from the command)".into(),
-                x: t.clone(),
-                y: col(ts, "friction_estimate"),
-                style: LineStyle::Solid,
-            },
-            Series {
-                label: format!("true friction / actuator gain {gain:.3}"),
-                x: t,
-                y: truth,
-                style: LineStyle::Dashed,
-            },
-        ],
-    }
-}
-
-/// A thesis figure: number, caption, and how to draw it from the results.
-struct ThesisFigure {
-    number: u32,
-    caption: &'static str,
-    stem: &'static str,
-    kind: FigureKind,
-}
-
-enum FigureKind {
-    /// Responses of `<stem>-pos` (left) and `<stem>-vel` (right).
-    Responses,
-    /// Plant friction of `<stem>-pos` and `<stem>-vel`.
-    PlantFriction,
-    /// The §4.1 friction estimate of `<stem>-pos` and `<stem>-vel`.
-    EstimatedFriction,
-    /// Observer output and estimated friction of `<stem>-pos`: a run with compensation
-    /// inactive and the observer alongside (left), the evaluation run (right).
-    ObserverVersusEstimate,
-}
-
-const THESIS_FIGURES: [ThesisFigure; 16] = [
-    ThesisFigure {
-        number: 3,
-        caption: "Simulation without friction",
-        stem: "sim-nofric",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 4,
-        caption: "Simulation with static friction",
-        stem: "sim-static",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 5,
-        caption: "Static friction during the limit cycles",
-        stem: "sim-static",
-        kind: FigureKind::PlantFriction,
-    },
-    ThesisFigure {
-        number: 6,
-        caption: "Static friction compensated with the RLS-identified map",
-        stem: "sim-static-rls",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 7,
-        caption: "Simulation with Dahl friction",
-        stem: "sim-dahl",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 8,
-        caption: "Dahl friction during the limit cycles",
-        stem: "sim-dahl",
-        kind: FigureKind::PlantFriction,
-    },
-    ThesisFigure {
-        number: 10,
-        caption: "Dahl friction with observer compensation",
-        stem: "sim-dahl-observer",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 11,
-        caption: "Dahl friction with PI compensation",
-        stem: "sim-dahl-pi",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 12,
-        caption: "Dahl friction with friction feedback",
-        stem: "sim-dahl-ffb",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 13,
-        caption: "Virtual lab without friction compensation",
-        stem: "lab-none",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 14,
-        caption: "Estimated friction in the virtual lab",
-        stem: "lab-none",
-        kind: FigureKind::EstimatedFriction,
-    },
-    ThesisFigure {
-        number: 15,
-        caption: "Virtual lab with static friction compensation",
-        stem: "lab-static",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 16,
-        caption: "Virtual lab with PI control",
-        stem: "lab-pi",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 17,
-        caption: "Virtual lab with friction feedback",
-        stem: "lab-ffb",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 18,
-        caption: "Virtual lab with Dahl observer compensation",
-        stem: "lab-dahl-observer",
-        kind: FigureKind::Responses,
-    },
-    ThesisFigure {
-        number: 19,
-        caption: "Dahl observer output and estimated friction, position mode",
-        stem: "lab-dahl-observer",
-        kind: FigureKind::ObserverVersusEstimate,
-    },
-];
-
-fn find<'a>(results: &'a [ScenarioResult], id: &str) -> Option<&'a ScenarioResult> {
-    results.iter().find(|r| r.summary.id == id)
-}
-
-fn thesis_figure(f: &ThesisFigure, results: &[ScenarioResult]) -> Option<Figure> {
-    let pos = find(results, &format!("{}-pos", f.stem))?;
-    let vel = find(results, &format!("{}-vel", f.stem))?;
-    let panels = match f.kind {
-        FigureKind::Responses => vec![
-            response_panel(pos, &format!("{}: φ_ref = 0{}", pos.summary.id, diverged_note(pos))),
-            response_panel(
-                vel,
-                &format!("{}: φ̇_ref = sin(−πt/10){}", vel.summary.id, diverged_note(vel)),
-            ),
-        ],
-        FigureKind::PlantFriction => vec![
-            friction_panel(
-                &pos.trace,
-                &pos.summary.id,
-                &[("friction", "plant friction", LineStyle::Solid)],
-            ),
-            friction_panel(
-                &vel.trace,
-                &vel.summary.id,
-                &[("friction", "plant friction", LineStyle::Solid)],
-            ),
-        ],
-        FigureKind::EstimatedFriction => {
-            vec![commanded_units_panel(pos), commanded_units_panel(vel)]
-        }
-        FigureKind::ObserverVersusEstimate => {
-            // A third run: compensation off, the observer (identified parameters) alongside.
-            let spec = crate::registry::find(&pos.summary.id).ok()?;
-            let (_, passive) = crate::scenario::run_passive_observer(&spec).ok()?;
-            vec![
-                friction_panel(
-                    &passive,
-                    "compensation inactive",
-                    &[
-                        ("observer_estimate", "observer", LineStyle::Solid),
-                        ("friction_estimate", "estimated friction", LineStyle::Dashed),
-                    ],
-                ),
-                friction_panel(
-                    &pos.trace,
-                    "compensation active",
-                    &[
-                        ("observer_estimate", "observer", LineStyle::Solid),
-                        ("friction_estimate", "estimated friction", LineStyle::Dashed),
-                    ],
-                ),
-            ]
-        }
-    };
-    Some(Figure { title: format!("Figure {}: {}", f.number, f.caption), panels, columns: 2 })
-}
+pub use figures::response_panel;
+use figures::{THESIS_FIGURES, find, friction_panel, thesis_figure};
+pub use lab::{
+    held_out_markdown, lab_seeds_markdown, raw_ffb_run, raw_ffb_sentence, static_map_flag,
+    static_map_seeds_markdown, static_maps, static_maps_csv,
+};
 
 /// Writes the CSVs (those not streamed already), `summary.json` and (if `figures`) one
 /// response figure per scenario that ran.
@@ -543,140 +291,6 @@ pub fn write_golden(dir: &Path) -> Result<String> {
 
 fn thesis_lab_j(stem: &str) -> Option<f64> {
     crate::lab::THESIS_J.iter().find(|(s, _)| *s == stem).map(|(_, j)| *j)
-}
-
-/// The lab's five methods over noise seeds (the calibrated member on the calibration's
-/// report seeds, its observer gain `k`), beside the thesis: mean ± s.e., deviation, and the
-/// sentences of [`comparison_sentences`] on the means, then the §7 procedure `checks`.
-pub fn lab_seeds_markdown(
-    rep: &crate::calibration::Report,
-    checks: &[crate::calibration::ProcedureCheck],
-    k: f64,
-    seeds: usize,
-) -> String {
-    let mut md = String::new();
-    let _ = writeln!(
-        md,
-        "**Over {seeds} noise seeds** (the calibration's report seeds, none of which it was chosen on; observer gain k = {k}, tuned by the calibration):\n\n{}",
-        crate::calibration::j_table(&rep.j).trim_end()
-    );
-    let means: Vec<(&str, f64, f64)> =
-        rep.j.iter().map(|m| (m.method.as_str(), m.thesis, m.mean)).collect();
-    let _ = writeln!(md);
-    for sentence in comparison_sentences(&means) {
-        let _ = writeln!(md, "- Mean over the seeds: {sentence}");
-    }
-    let spread: Vec<String> = rep
-        .j
-        .iter()
-        .filter(|m| m.mean.is_finite() && m.se.is_finite() && m.mean != 0.0)
-        .map(|m| {
-            #[allow(clippy::cast_precision_loss)] // A seed count.
-            let sd = m.se * (seeds as f64).sqrt();
-            format!("{} {:.0} %", m.method, 100.0 * sd / m.mean)
-        })
-        .collect();
-    if !spread.is_empty() {
-        let _ = writeln!(
-            md,
-            "- Spread of a single run: the standard deviation of one run's J between these seeds (s.e. × √{seeds}), relative to the mean: {}.",
-            spread.join(", ")
-        );
-    }
-    let missed: Vec<&str> = rep.evidence.iter().filter(|i| !i.met).map(|i| i.id.as_str()).collect();
-    let _ = writeln!(
-        md,
-        "- §7 evidence items missed on these seeds: {} (the experiments README lists every item with its margin).",
-        if missed.is_empty() { "none".to_owned() } else { missed.join(", ") }
-    );
-    for c in checks {
-        let in_cost = rep.evidence.iter().any(|i| i.id == c.id && i.in_cost);
-        let _ = writeln!(
-            md,
-            "- §7 check `{}` ({} the calibration's cost): {}: expected: {}; fell: {}; {}.",
-            c.id,
-            if in_cost { "also in" } else { "not in" },
-            c.observation,
-            crate::calibration::expectation_words(c.expectation),
-            c.fell_text(),
-            if c.met() { "met" } else { "missed" }
-        );
-    }
-    md
-}
-
-/// The held-out predictions beside the fitted `J` (issue 25): every `J` of the table of means
-/// was in the calibration's cost, so its agreement with the thesis is a fit; the held-out
-/// column is the `J` of a member calibrated without that one number, a prediction.
-pub fn held_out_markdown(
-    rep: &crate::calibration::Report,
-    held: &[crate::calibration::HeldOut],
-) -> String {
-    let mut md = String::from(
-        "**Fitted and held-out** (the table above and the deviations below it are fit residuals: each J was in the calibration's cost; a held-out prediction is the J of the member calibrated without that number, on the report seeds):\n\n| method | thesis J | fitted J ± s.e. | deviation | held-out prediction ± s.e. | deviation |\n| --- | --- | --- | --- | --- | --- |\n",
-    );
-    for h in held {
-        let fit = rep.j.iter().find(|m| m.method == h.method);
-        let (f, fd) = fit.map_or(("-".to_owned(), "-".to_owned()), |m| {
-            (
-                format!("{:.3} ± {:.3}", m.mean, m.se),
-                format!("{:+.1} %", 100.0 * (m.mean - m.thesis) / m.thesis),
-            )
-        });
-        let _ = writeln!(
-            md,
-            "| {} | {} | {f} | {fd} | {:.3} ± {:.3} | {:+.1} % |",
-            h.method, h.thesis, h.predicted, h.se, h.error_pct
-        );
-    }
-    md
-}
-
-/// The flag on the static map's identified levels (issue 25): a Coulomb or viscous level
-/// below 0 is not friction. The thesis's procedure fits them unconstrained by RLS, and the
-/// lab keeps that procedure and its numbers; the report says which levels are negative and
-/// why instead of constraining the fit (which would change the method the thesis ran).
-pub fn static_map_flag(identified: &BTreeMap<String, f64>, scenario: &str) -> Option<String> {
-    let negative: Vec<String> = identified
-        .iter()
-        .filter(|(k, v)| (k.starts_with("coulomb") || k.starts_with("viscous")) && **v < 0.0)
-        .map(|(k, v)| format!("{k} = {v:.4}"))
-        .collect();
-    (!negative.is_empty()).then(|| {
-        format!(
-            "**Flag: non-physical static map.** `{scenario}` identified {} (negative Coulomb or viscous levels are not friction): on the lab the per-direction RLS fit absorbs the rig's constant torque and cogging, which a friction map cannot represent. The thesis's unconstrained procedure and its numbers are kept (constraining the fit would change the method being reproduced); read the static map's J as that of this fit, not of a friction model.",
-            negative.join(", ")
-        )
-    })
-}
-
-/// The thesis's §6.3.3 observation, that friction feedback without the saturation and the
-/// filter makes the simulated loop unstable, against our run of it: `raw` is `J` of
-/// `sim-dahl-ffb-pos` with neither (`None`: it diverged), `with` the registered scenario's.
-pub fn raw_ffb_sentence(raw: Option<f64>, with: Option<f64>) -> String {
-    let w = with.map_or("diverged".to_owned(), |j| format!("J = {j:.3}"));
-    match raw {
-        None => format!(
-            "Thesis §6.3.3: friction feedback without saturation and filter destabilises the simulated loop. Reproduced: `sim-dahl-ffb-pos` with neither diverges (with them: {w})."
-        ),
-        Some(j) => format!(
-            "Thesis §6.3.3: friction feedback without saturation and filter destabilises the simulated loop. Not reproduced: `sim-dahl-ffb-pos` with neither (a 1 ns low-pass and a 10⁹ N·m limit, which act on nothing) stays stable in our simulation, J = {j:.3} (with them: {w}); the instability the thesis saw needs something our model of its simulation lacks."
-        ),
-    }
-}
-
-/// Runs `sim-dahl-ffb-pos` without saturation and filter for [`raw_ffb_sentence`].
-///
-/// # Errors
-/// An unregistered scenario or a scenario error.
-pub fn raw_ffb_run() -> Result<Option<f64>> {
-    let mut spec = crate::registry::find("sim-dahl-ffb-pos")?;
-    "sim-dahl-ffb-raw-pos".clone_into(&mut spec.id);
-    spec.compensator =
-        // The compensator needs a positive time constant and a finite limit: 1 ns and 10⁹ N·m
-        // act on nothing (the filter passes every sample through, the limit is never met).
-        CompensatorSpec::FrictionFeedback { time_constant: 1e-9, saturation: 1e9 };
-    Ok(crate::scenario::run(&spec)?.summary.j)
 }
 
 /// The Markdown report: J tables beside the thesis, figures, golden experiments;
@@ -957,16 +571,77 @@ pub fn comparison_sentences_to(ours: &[(&str, f64, f64)], digits: usize) -> Vec<
 /// # Errors
 /// Scenario, I/O or plotting errors.
 pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioResult>> {
-    use crate::progress::{RunProgress, Show};
     // Checked and locked before anything runs; replaced as a whole at the end.
     let staged = crate::outdir::OutputDir::prepare(dir)?;
     let dir = staged.path();
+    let parallel = !serial;
+    // The sections are independent (each a deterministic function of the code, writing its
+    // own files), so they run side by side in the one rayon pool: no core idles on one
+    // section's tail. The bytes do not depend on it (tested, serial against parallel).
+    let (scenarios, (study, lab)) = both(
+        parallel,
+        || scenarios_section(dir, parallel, progress),
+        || {
+            both(
+                parallel,
+                // Issue 8: the observer study, in its own folder; its section closes the
+                // report.
+                || {
+                    crate::study::output::run_and_write(
+                        &dir.join("study-observer"),
+                        &crate::study::StudyDesign::full(),
+                        parallel,
+                        progress,
+                        "study-observer/",
+                    )
+                },
+                || lab_section(dir, parallel),
+            )
+        },
+    );
+    let (results, figures, golden) = scenarios?;
+    let (_, study) = study?;
+    let (lab_seeds, ensemble) = lab?;
+    let with = find(&results, "sim-dahl-ffb-pos").and_then(|r| r.summary.j);
+    let raw_ffb = raw_ffb_sentence(raw_ffb_run()?, with);
+    let mut md = report_markdown(&results, &figures, &golden, &lab_seeds, &raw_ffb);
+    md.push('\n');
+    md.push_str(&study);
+    md.push('\n');
+    md.push_str(&crate::study::ensemble::markdown(&ensemble));
+    write_atomic(&dir.join("report.md"), md.as_bytes())?;
+    staged.commit()?;
+    Ok(results)
+}
+
+/// `a` and `b`, side by side in the rayon pool when `parallel` (and the feature is on).
+fn both<A: Send, B: Send>(
+    parallel: bool,
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    #[cfg(feature = "parallel")]
+    if parallel {
+        return rayon::join(a, b);
+    }
+    let _ = parallel;
+    (a(), b())
+}
+
+/// What the scenario section gives the report: the results, the thesis figures drawn
+/// (number, caption, file) and the golden experiments' Markdown.
+type Scenarios = (Vec<ScenarioResult>, Vec<(u32, String, String)>, String);
+
+/// Every registered scenario into `dir` with a progress bar (CSVs, `summary.json`, figures
+/// 3–19), then the golden experiments.
+fn scenarios_section(dir: &Path, parallel: bool, progress: bool) -> Result<Scenarios> {
+    use crate::progress::{RunProgress, Show};
     let specs = crate::registry::all();
     // Progress in samples (it moves inside the long runs) and scenarios; it changes no byte.
     let show = if progress { Show::OnTerminal } else { Show::Hidden };
     let bar = RunProgress::new(crate::runs::sample_total(&specs), specs.len() as u64, show);
     let sink = crate::identify::TraceSink::files(dir).counting(bar.counter());
-    let results = crate::runs::run_specs_to(&specs, !serial, &|| bar.scenario_done(), &sink);
+    let results = crate::runs::run_specs_to(&specs, parallel, &|| bar.scenario_done(), &sink);
     bar.finish();
     let results = results?;
     write_results(dir, &results, false)?;
@@ -979,124 +654,70 @@ pub fn run_all(dir: &Path, serial: bool, progress: bool) -> Result<Vec<ScenarioR
         }
     }
     let golden = write_golden(dir)?;
-    // Issue 8: the observer study, in its own folder; its section closes the report.
-    let (_, study) = crate::study::output::run_and_write(
-        &dir.join("study-observer"),
-        &crate::study::StudyDesign::full(),
-        !serial,
-        progress,
-        "study-observer/",
-    )?;
-    // Issue 13: the lab over noise seeds, and the observer across the calibrated ensemble.
+    Ok((results, figures, golden))
+}
+
+/// Issue 13: the lab over the calibration's report seeds (its J beside the thesis, the §7
+/// checks, the held-out predictions, the static map's levels over the seeds, written to
+/// `lab-static-map.csv`), and the observer across the calibrated ensemble
+/// (`study-observer/ensemble.json`).
+fn lab_section(
+    dir: &Path,
+    parallel: bool,
+) -> Result<(String, crate::study::ensemble::EnsembleStudy)> {
     let cal = crate::calibration::parse(crate::calibration::STORED)?;
     let settings = crate::calibration::Settings::full(0);
-    let sim_amp = crate::calibration::sim_amplitude(settings.horizon)?;
-    let lab_rep = crate::calibration::report(
-        &crate::lab::calibrated(),
-        crate::lab::calibrated::OBSERVER_GAIN,
-        &settings,
-        sim_amp,
-        !serial,
-    )?;
-    let checks = crate::calibration::procedure_checks(
-        &crate::lab::calibrated(),
-        crate::lab::calibrated::OBSERVER_GAIN,
-        &settings.report_seeds,
-        settings.horizon,
-        !serial,
-    )?;
-    let mut lab_seeds = lab_seeds_markdown(
-        &lab_rep,
-        &checks,
-        crate::lab::calibrated::OBSERVER_GAIN,
-        settings.report_seeds.len(),
+    let member = crate::lab::calibrated();
+    let k = crate::lab::calibrated::OBSERVER_GAIN;
+    let seeds = &settings.report_seeds;
+    let ((lab_rep, checks), (maps, ensemble)) = both(
+        parallel,
+        || {
+            both(
+                parallel,
+                || -> Result<_> {
+                    let sim_amp = crate::calibration::sim_amplitude(settings.horizon)?;
+                    crate::calibration::report(&member, k, &settings, sim_amp, parallel)
+                },
+                || {
+                    crate::calibration::procedure_checks(
+                        &member,
+                        k,
+                        seeds,
+                        settings.horizon,
+                        parallel,
+                    )
+                },
+            )
+        },
+        || {
+            both(
+                parallel,
+                || static_maps(&member, seeds, settings.horizon, parallel),
+                || crate::study::ensemble::run(&cal, &settings, parallel),
+            )
+        },
     );
+    let (lab_rep, checks, maps, ensemble) = (lab_rep?, checks?, maps?, ensemble?);
+    let mut lab_seeds = lab_seeds_markdown(&lab_rep, &checks, k, seeds.len());
     lab_seeds.push('\n');
     lab_seeds.push_str(&held_out_markdown(&lab_rep, &cal.held_out));
-    let with = find(&results, "sim-dahl-ffb-pos").and_then(|r| r.summary.j);
-    let raw_ffb = raw_ffb_sentence(raw_ffb_run()?, with);
-    let ensemble = crate::study::ensemble::run(&cal, &settings, !serial)?;
+    lab_seeds.push('\n');
+    let only: Vec<BTreeMap<String, f64>> = maps.iter().map(|(_, m)| m.clone()).collect();
+    lab_seeds.push_str(&static_map_seeds_markdown(&only, seeds.len()));
+    write_atomic(&dir.join("lab-static-map.csv"), static_maps_csv(&maps).as_bytes())?;
     let mut json = serde_json::to_string_pretty(&ensemble)
         .map_err(|e| ExperimentError::Serialise { what: "ensemble.json", reason: e.to_string() })?;
     json.push('\n');
-    write_atomic(&dir.join("study-observer").join("ensemble.json"), json.as_bytes())?;
-    let mut md = report_markdown(&results, &figures, &golden, &lab_seeds, &raw_ffb);
-    md.push('\n');
-    md.push_str(&study);
-    md.push('\n');
-    md.push_str(&crate::study::ensemble::markdown(&ensemble));
-    write_atomic(&dir.join("report.md"), md.as_bytes())?;
-    staged.commit()?;
-    Ok(results)
+    let study_dir = dir.join("study-observer");
+    ensure_dir(&study_dir)?;
+    write_atomic(&study_dir.join("ensemble.json"), json.as_bytes())?;
+    Ok((lab_seeds, ensemble))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::calibration::{MethodJ, ProcedureCheck, Report};
-
-    #[test]
-    fn static_map_flag_names_exactly_the_negative_levels() {
-        let m: BTreeMap<String, f64> = [
-            ("coulomb_positive", -0.01),
-            ("viscous_positive", 0.02),
-            ("coulomb_negative", 0.03),
-            ("viscous_negative", -0.004),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_owned(), v))
-        .collect();
-        let f = static_map_flag(&m, "lab-static-pos").unwrap();
-        assert!(f.contains("coulomb_positive = -0.0100, viscous_negative = -0.0040"), "{f}");
-        assert!(!f.contains("viscous_positive") && !f.contains("coulomb_negative ="), "{f}");
-        let ok: BTreeMap<String, f64> = m.into_iter().map(|(k, v)| (k, v.abs())).collect();
-        assert!(static_map_flag(&ok, "lab-static-pos").is_none());
-    }
-
-    #[test]
-    fn raw_friction_feedback_sentence_follows_the_run() {
-        let s = raw_ffb_sentence(Some(0.5612), Some(0.4));
-        assert!(s.contains("Not reproduced") && s.contains("J = 0.561 (with them: J = 0.400)"));
-        let s = raw_ffb_sentence(None, Some(0.4));
-        assert!(s.contains("Reproduced: `sim-dahl-ffb-pos` with neither diverges"), "{s}");
-        // The run itself is accepted by the compensator's checks.
-        let r = raw_ffb_run();
-        assert!(r.is_ok(), "{r:?}");
-    }
-
-    #[test]
-    fn lab_seeds_markdown_states_the_single_run_spread_and_the_checks() {
-        let row = |method: &str, mean: f64, se: f64| MethodJ {
-            method: method.to_owned(),
-            thesis: 1.0,
-            mean,
-            se,
-            deviation: mean - 1.0,
-            deviation_pct: 100.0 * (mean - 1.0),
-        };
-        let rep = Report {
-            j: vec![row("lab-none", 1.0, 0.05), row("lab-static", 0.5, 0.1)],
-            pairs_in_order: 1,
-            evidence: Vec::new(),
-        };
-        let check = ProcedureCheck {
-            id: "pi-ramp".into(),
-            observation: "ramped".into(),
-            expectation: crate::calibration::Expectation::Falls,
-            fallen: 3,
-            runs: 4,
-            fallen_by_method: vec!["lab-pi-pos 3 of 4".into()],
-        };
-        let md = lab_seeds_markdown(&rep, &[check], 30.0, 4);
-        // sd = se × √4: 0.1 of 1.0 and 0.2 of 0.5.
-        assert!(md.contains("relative to the mean: lab-none 10 %, lab-static 40 %."), "{md}");
-        assert!(
-            md.contains(
-                "`pi-ramp` (not in the calibration's cost): ramped: expected: falls in at least half the runs; fell: 3 of 4 (lab-pi-pos 3 of 4); met."
-            ),
-            "{md}"
-        );
-    }
 
     #[test]
     fn comparison_sentences_follow_the_numbers() {

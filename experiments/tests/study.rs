@@ -27,10 +27,47 @@ fn files(dir: &std::path::Path) -> BTreeMap<String, Vec<u8>> {
 
 const HORIZON: f64 = 3.0;
 
+/// Runs the reduced study made (its progress ticks).
+static REDUCED_RUNS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
 /// The reduced study, run once per test binary (in parallel).
 fn reduced() -> &'static StudyResults {
     static R: std::sync::OnceLock<StudyResults> = std::sync::OnceLock::new();
-    R.get_or_init(|| run_study(&StudyDesign::reduced(HORIZON), true, &|| {}).unwrap())
+    R.get_or_init(|| {
+        let tick = || {
+            REDUCED_RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        };
+        run_study(&StudyDesign::reduced(HORIZON), true, &tick).unwrap()
+    })
+}
+
+#[test]
+fn the_study_makes_the_runs_it_counts_and_the_full_design_did_not_grow() {
+    let r = reduced();
+    let made = REDUCED_RUNS.load(std::sync::atomic::Ordering::Relaxed);
+    let d = &r.design;
+    assert_eq!(made, experiments::study::run_count_for(d, r.ideal.sample_period, r.ideal.gain));
+    assert!(made <= experiments::study::run_count(d));
+    // Shared runs: the factorial's cell with every factor at the lab's level is the
+    // baseline, and the factor-2 sweep's lab cells are the baseline cell's runs.
+    let base = &r.one_factor[0].1;
+    let mask0 = &r.factorial.iter().find(|(m, _)| *m == 0).unwrap().1;
+    assert_eq!(base.methods, mask0.methods);
+    let lab = r.factor2.lab_gain;
+    let methods = [
+        ("lab-none", Method::None),
+        ("lab-ffb", Method::FrictionFeedback),
+        ("lab-dahl-observer", Method::Observer),
+    ];
+    for (stem, m) in methods {
+        let c = r.factor2.cell(lab, 2.0, stem).unwrap();
+        assert_eq!(c.stats.j, base.methods[&m].j, "{stem}");
+    }
+    // Issue 25: the study may change shape, not grow (1401 runs before it).
+    let full = StudyDesign::full();
+    let n = experiments::study::run_count(&full);
+    assert!(n <= 1401, "{n}");
+    assert!(full.selection_seeds.iter().all(|s| !full.report_seeds.contains(s)));
 }
 
 /// The registered scenario of `method` in `mode` with noise seed index `seed` and the
@@ -517,10 +554,10 @@ fn torque_hypothesis_and_observer_wins_are_stated_from_their_numbers() {
 
 #[test]
 fn gain_is_chosen_on_position_j_of_the_selection_seeds_and_lost_levels_are_excluded() {
-    // Observer J_pos against the gain multiple: best at ×3 on the selection seeds, at ×9 on
-    // the report seeds; ×27 and ×81 leave the stability region in velocity mode (×27; its
-    // position mode is the best of all in velocity only, which must not matter) and in both
-    // modes (×81).
+    // Observer J_pos against the gain multiple: best at ×3 on the selection seeds, at ×1/3 on
+    // the report seeds; ×1/9 leaves the stability region in velocity mode only (its velocity
+    // mode is the best of all on the selection seeds, which must not matter), ×9 in both
+    // modes.
     let lab = |c: &Cell, m: Method, mode: Mode, s: u64| {
         let base = additive_lab(0.1, [0.0; 6], 0.01)(c, m, mode, s)?;
         if m != Method::Observer {
@@ -529,12 +566,12 @@ fn gain_is_chosen_on_position_j_of_the_selection_seeds_and_lost_levels_are_exclu
         let selection = s < 8;
         let bonus = match (c.gain, selection, mode) {
             (g, true, Mode::Position) if (g - 3.0).abs() < 1e-9 => -0.2,
-            (g, true, Mode::Velocity) if (g - 1.0 / 3.0).abs() < 1e-9 => -0.9,
-            (g, false, _) if (g - 9.0).abs() < 1e-9 => -0.2,
+            (g, true, Mode::Velocity) if (g - 1.0 / 9.0).abs() < 1e-9 => -0.9,
+            (g, false, _) if (g - 1.0 / 3.0).abs() < 1e-9 => -0.2,
             _ => 0.0,
         };
-        let unstable = (c.gain - 81.0).abs() < 1e-9
-            || ((c.gain - 27.0).abs() < 1e-9 && mode == Mode::Velocity);
+        let unstable = (c.gain - 9.0).abs() < 1e-9
+            || ((c.gain - 1.0 / 9.0).abs() < 1e-9 && mode == Mode::Velocity && !selection);
         Some(if unstable { 300.0 } else { base + bonus })
     };
     let r = synthetic(&lab);
@@ -548,13 +585,13 @@ fn gain_is_chosen_on_position_j_of_the_selection_seeds_and_lost_levels_are_exclu
     );
     assert!(
         text.contains("The observer was lost")
-            && text.contains("× 27 (0 of 8 seeds in position mode, 8 of 8 in velocity mode)")
-            && text.contains("× 81 (8 of 8"),
+            && text.contains("× 0.111 (0 of 8 seeds in position mode, 8 of 8 in velocity mode)")
+            && text.contains("× 9 (8 of 8"),
         "{text}"
     );
     let trailing = text.split("trails friction feedback significantly").nth(1).unwrap_or("");
     let trailing = &trailing[..trailing.find('.').unwrap_or(trailing.len())];
-    assert!(!trailing.contains("gain × 81"), "{text}");
+    assert!(!trailing.contains("gain × 9 "), "{text}");
     let figs = output::figures(&r);
     let (_, gain_fig) = figs.iter().find(|(s, _)| *s == "j-vs-gain").unwrap();
     for p in &gain_fig.panels {
@@ -568,7 +605,7 @@ fn gain_is_chosen_on_position_j_of_the_selection_seeds_and_lost_levels_are_exclu
         assert!(max < 10.0, "{max}");
         assert!(p.series.iter().any(|s| s.style == experiments::plot::LineStyle::OffScale));
     }
-    let level = a.gain.level(81.0).unwrap();
+    let level = a.gain.level(9.0).unwrap();
     assert!(level.position.is_none() && level.lost_position == 8);
 }
 

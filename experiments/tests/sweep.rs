@@ -77,7 +77,7 @@ fn every_sweep_file_in_the_repository_is_valid() {
                 "smoke" => 18,
                 "lab-methods" => 40,
                 "observer-study" => 3 * 2 * 56 * 2 * 16,
-                "observer-study-factor2" => 3 * 2 * 5 * 4,
+                "observer-study-factor2" => 2 * 2 * 5 * 4,
                 other => panic!("unexpected sweep {other}"),
             };
             assert_eq!(s.len(), expected, "{}", path.display());

@@ -112,6 +112,9 @@ const OBSERVER: usize = 4;
 enum Job {
     One(Box<ScenarioSpec>),
     Grid(Box<ScenarioSpec>),
+    /// A run the caller does not read (the friction-feedback variants of
+    /// [`run_member_methods`]).
+    Skip,
 }
 
 /// A method whose identification gives unphysical parameters failed on this member (as a
@@ -192,6 +195,35 @@ pub fn run_member_with(
     gain: ObserverGain,
     velocity: bool,
 ) -> Result<(Vec<SeedRuns>, f64)> {
+    run_member_runs(member, seeds, horizon, parallel, gain, velocity, true)
+}
+
+/// [`run_member`] without the three friction-feedback variants (their fields of
+/// [`SeedRuns`] are `None`): the five methods' runs alone, for a reader of their `J` (the
+/// ensemble study), at five eighths of the cost. The five methods' results are those of
+/// [`run_member`], bit for bit.
+///
+/// # Errors
+/// As [`run_member`].
+pub fn run_member_methods(
+    member: &Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+    gain: ObserverGain,
+) -> Result<(Vec<SeedRuns>, f64)> {
+    run_member_runs(member, seeds, horizon, parallel, gain, false, false)
+}
+
+fn run_member_runs(
+    member: &Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+    gain: ObserverGain,
+    velocity: bool,
+    variants: bool,
+) -> Result<(Vec<SeedRuns>, f64)> {
     let grid: Vec<f64> = match gain {
         ObserverGain::Tuned => OBSERVER_K_GRID.to_vec(),
         ObserverGain::Fixed(k) => vec![k],
@@ -200,7 +232,9 @@ pub fn run_member_with(
     for &s in seeds {
         let specs = member_specs(member, s, horizon, grid[0])?;
         for (i, spec) in specs.into_iter().enumerate() {
-            jobs.push(if i == OBSERVER {
+            jobs.push(if i >= THESIS_J.len() && !variants {
+                Job::Skip
+            } else if i == OBSERVER {
                 Job::Grid(Box::new(spec))
             } else {
                 Job::One(Box::new(spec))
@@ -210,6 +244,7 @@ pub fn run_member_with(
     let results = map_ordered(&jobs, parallel, |job| match job {
         Job::One(s) => Ok(vec![tolerate(crate::scenario::run(s))?]),
         Job::Grid(s) => observer_grid(s, &grid),
+        Job::Skip => Ok(Vec::new()),
     })?;
     let per_seed: Vec<&[Vec<Option<ScenarioResult>>]> = results.chunks(8).collect();
     let observer: Vec<&[Option<ScenarioResult>]> =

@@ -60,8 +60,8 @@ pub use markdown::{
     profile_classes, with_readme_section,
 };
 pub use member::{
-    OBSERVER_K_GRID, ObserverGain, apply, member_specs, run_member, run_member_with, sim_amplitude,
-    tune_observer, velocity_specs,
+    OBSERVER_K_GRID, ObserverGain, apply, member_specs, run_member, run_member_methods,
+    run_member_with, sim_amplitude, tune_observer, velocity_specs,
 };
 pub use numerics::{
     NUMERICS_CANDIDATES, NUMERICS_FINE_SUBSTEPS, NUMERICS_NEIGHBOURHOOD, NumericsCheck,

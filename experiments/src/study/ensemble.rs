@@ -78,7 +78,7 @@ pub fn run(cal: &Calibration, settings: &Settings, parallel: bool) -> Result<Ens
     for rank in spread_ranks(sorted.len(), MEMBERS) {
         let (member, cost) = sorted[rank];
         let k = calibrate::tune_observer(&member, &settings.seeds, settings.horizon, parallel)?;
-        let (runs, _) = calibrate::run_member(
+        let (runs, _) = calibrate::run_member_methods(
             &member,
             &settings.report_seeds,
             settings.horizon,

@@ -1,5 +1,5 @@
 //! The thesis's factor 2 on the state feedback (§7: "for reasons not fully understood"):
-//! every lab method (position mode) with the actuator gain {0.5, the lab's, 0.75, 1} × the
+//! every lab method (position mode) with the actuator gain {0.5, the lab's, 1} × the
 //! feedback factor {1, 2}, on the report seeds, and what the numbers say about it.
 //!
 //! The thesis needed the factor "to keep the pendulum upright at all", so the first question
@@ -17,11 +17,12 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::stats::Estimate;
-use super::{CellStats, RunStatus, StudyDesign, paired};
+use super::{CellStats, Method, Outcome, ParameterError, RunStatus, StudyDesign, paired};
 use crate::error::Result;
+use crate::spec::ScenarioSpec;
 
 /// Actuator gains of the sweep besides the lab's own (see [`actuator_gains`]).
-pub const ACTUATOR_GAINS: [f64; 3] = [0.5, 0.75, 1.0];
+pub const ACTUATOR_GAINS: [f64; 2] = [0.5, 1.0];
 /// Feedback factors of the sweep.
 pub const FACTORS: [f64; 2] = [1.0, 2.0];
 /// The lab methods, as registry stems, in the thesis's table order.
@@ -111,30 +112,17 @@ impl Factor2Results {
     }
 }
 
-/// Runs of the sweep (for the progress bar).
-pub fn run_count(design: &StudyDesign) -> u64 {
-    let gains = actuator_gains().map_or(ACTUATOR_GAINS.len() + 1, |g| g.len());
-    (gains * FACTORS.len() * METHODS.len() * design.report_seeds.len()) as u64
-}
+/// The sweep's cells and their runs (cells outer, then the report seeds).
+type Jobs = (Vec<(f64, f64, &'static str)>, Vec<ScenarioSpec>);
 
-/// Runs the sweep with the design's report seeds and horizon.
-///
-/// # Errors
-/// A scenario error.
-pub fn run(
-    design: &StudyDesign,
-    parallel: bool,
-    tick: &(dyn Fn() + Sync),
-) -> Result<Factor2Results> {
-    let gains = actuator_gains()?;
-    let seeds = &design.report_seeds;
+fn jobs(design: &StudyDesign, gains: &[f64]) -> Result<Jobs> {
     let mut keys = Vec::new();
     let mut jobs = Vec::new();
-    for &g in &gains {
+    for &g in gains {
         for &f in &FACTORS {
             for m in METHODS {
                 keys.push((g, f, m));
-                for &s in seeds {
+                for &s in &design.report_seeds {
                     let mut spec = crate::registry::find(&format!("{m}-pos"))?;
                     spec.id = format!("factor2-{m}-g{g}-f{f}-s{s}");
                     spec.actuator.gain = g;
@@ -142,12 +130,73 @@ pub fn run(
                     spec.seed = crate::lab::SEED + s;
                     spec.horizon = design.horizon;
                     spec.identification_horizon = design.horizon;
-                    jobs.push(Some(spec));
+                    jobs.push(spec);
                 }
             }
         }
     }
-    let j = super::run_jobs(&jobs, parallel, tick)?;
+    Ok((keys, jobs))
+}
+
+/// The hashes of the study's baseline-cell runs (position mode, report seeds) that the
+/// sweep's cells at the lab's actuator gain and factor repeat: no compensation, friction
+/// feedback and, if its parameters are identified, the observer.
+fn baseline_hashes(design: &StudyDesign) -> Result<Vec<[u8; 32]>> {
+    let mut out = Vec::new();
+    for m in Method::ALL {
+        if m == Method::Observer && design.baseline.parameters != ParameterError::Identified {
+            continue;
+        }
+        for &s in &design.report_seeds {
+            let spec = super::wiring::cell_spec(&design.baseline, m, s, design.horizon)?;
+            out.push(crate::runs::spec_hash(&spec)?);
+        }
+    }
+    Ok(out)
+}
+
+/// Runs of the sweep: every (gain, factor, method) cell on every report seed, less those
+/// that are the study's baseline-cell runs (computed once, [`super::StudyCache`]).
+pub fn run_count(design: &StudyDesign) -> u64 {
+    let count = || -> Result<u64> {
+        let (_, specs) = jobs(design, &actuator_gains()?)?;
+        let base = baseline_hashes(design)?;
+        let mut n = 0;
+        for s in &specs {
+            if !base.contains(&crate::runs::spec_hash(s)?) {
+                n += 1;
+            }
+        }
+        Ok(n)
+    };
+    count().unwrap_or_else(|_| {
+        let gains = actuator_gains().map_or(ACTUATOR_GAINS.len() + 1, |g| g.len());
+        (gains * FACTORS.len() * METHODS.len() * design.report_seeds.len()) as u64
+    })
+}
+
+/// Runs the sweep with the design's report seeds and horizon, each run through `cache`
+/// (where the study's baseline cell left its runs).
+///
+/// # Errors
+/// A scenario error.
+pub(crate) fn run(
+    design: &StudyDesign,
+    parallel: bool,
+    tick: &(dyn Fn() + Sync),
+    cache: &super::StudyCache,
+) -> Result<Factor2Results> {
+    let gains = actuator_gains()?;
+    let seeds = &design.report_seeds;
+    let (keys, jobs) = jobs(design, &gains)?;
+    let j = crate::runs::map_ordered(&jobs, parallel, |spec| {
+        let out = cache.get_or_compute(spec, || {
+            let r = crate::scenario::run(spec).map(|r| Outcome::run(r.summary.j));
+            tick();
+            r
+        })?;
+        Ok(out.j)
+    })?;
     let n = seeds.len().max(1);
     let runs: Vec<Vec<Option<f64>>> = j.chunks(n).map(<[_]>::to_vec).collect();
     let mut cells = Vec::with_capacity(keys.len());

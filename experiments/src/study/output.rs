@@ -427,11 +427,11 @@ pub fn markdown(results: &StudyResults, analysis: &Analysis, link_prefix: &str) 
     );
     let _ = writeln!(
         md,
-        "Designed experiment on the calibrated virtual lab (`experiments::study`): every cell is a registered `lab-*` scenario with only the cell's factors changed (the baseline cell is `lab-none-pos`, `lab-ffb-pos` and `lab-dahl-observer-pos` themselves, per noise seed). One factor at a time around the lab baseline ({}), then the 2⁶⁻¹ half fraction (I = ABCDEF, resolution VI) of the six factors h, sensors, plant, parameters, gain and torques at their baseline and ideal levels ({}); {} s runs, position mode (the gain sweep also in velocity mode); {} runs in all. Gap = J(Dahl observer) − J(friction feedback), paired by seed. The sample period is varied with the velocity quantum 2π/(N h) held (N·h fixed, plant sub-step 1 ms). An identified observer uses k = gain × {} (the lab's k); one with given parameters k = gain × κ_lab/σ̂0, κ_lab = {:.2} 1/s (lab k × the baseline identification's σ̂0 = {:.3}).\n",
+        "Designed experiment on the calibrated virtual lab (`experiments::study`): every cell is a registered `lab-*` scenario with only the cell's factors changed (the baseline cell is `lab-none-pos`, `lab-ffb-pos` and `lab-dahl-observer-pos` themselves, per noise seed). One factor at a time around the lab baseline ({}), then the 2⁶⁻¹ half fraction (I = ABCDEF, resolution VI) of the six factors h, sensors, plant, parameters, gain and torques at their baseline and ideal levels ({}); {} s runs, position mode (the gain sweep also in velocity mode); {} runs in all (identifications included; a run two sections ask for, such as the baseline cell's in the factor-2 sweep, is run once). Gap = J(Dahl observer) − J(friction feedback), paired by seed. The sample period is varied with the velocity quantum 2π/(N h) held (N·h fixed, plant sub-step 1 ms). An identified observer uses k = gain × {} (the lab's k); one with given parameters k = gain × κ_lab/σ̂0, κ_lab = {:.2} 1/s (lab k × the baseline identification's σ̂0 = {:.3}).\n",
         describe_cell(&d.baseline),
         describe_cell(&results.ideal),
         d.horizon,
-        super::run_count(d),
+        super::run_count_for(d, results.ideal.sample_period, results.ideal.gain),
         crate::registry::LAB_OBSERVER_GAIN,
         results.lab_integral_rate,
         results.lab_sigma0
