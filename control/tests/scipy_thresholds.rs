@@ -1,21 +1,25 @@
 //! SciPy's own CAREX / DAREX tests (`scipy/linalg/tests/test_solvers.py`) at SciPy's
 //! thresholds: the largest absolute entry of the residual matrix, computed as SciPy
 //! computes it, must stay below `1.5·10^(−d)` with SciPy's `min_decimal` `d` (or SciPy's
-//! `max_tol` for the discrete cases). The 31 real cases SciPy checks (it marks CAREX 7,
-//! 12, 17, 19, 20 as known failures and the first three DAREX cases are complex): 30 of
-//! them meet SciPy's threshold; CAREX 14 does not (see `carex_at_scipy_thresholds`).
+//! `max_tol` for the discrete cases). All 31 real cases SciPy checks (it marks CAREX 7,
+//! 12, 17, 19, 20 as known failures and the first three DAREX cases are complex) meet
+//! SciPy's threshold. CAREX 14, whose closed-loop poles are −5·10⁻¹³ ± i, gets there by
+//! the ordered Schur form (`Method::OrderedSchur`); the sign function with Newton
+//! refinement stalled at 4.8e-13 against SciPy's 1.5e-14.
 //!
 //! CAREX 11 is SciPy's with ε = 0: the Hamiltonian has the double eigenvalues ±i, so no
 //! stabilising solution exists; `X = [[2, 1], [1, 1]]` is the maximal (almost
-//! stabilising) solution with closed-loop poles ±i. The default options refuse it (tested
-//! in `riccati_benchmarks`); with `require_stabilising: false` it is returned.
+//! stabilising) solution with closed-loop poles ±i. The default options refuse it; with
+//! `require_stabilising: false` it is returned to SciPy's threshold (both below). SciPy's
+//! own answer is that maximal solution perturbed by about √ε (its closed-loop poles
+//! −3.8e-8 ± i; `python/tests/test_control.py` compares it).
 #![allow(clippy::unwrap_used, clippy::cast_precision_loss)]
 
 #[path = "common/riccati_problems.rs"]
 mod riccati_problems;
 
-use control::Equation;
-use control::riccati::{RiccatiOptions, RiccatiSolution, solve_care, solve_dare};
+use control::riccati::{Method, RiccatiOptions, RiccatiSolution, solve_care, solve_dare};
+use control::{ControlError, Equation, NoSolutionReason};
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 use riccati_problems::{Benchmark, carex, carex11, darex};
@@ -106,25 +110,69 @@ fn carex_at_scipy_thresholds() {
         .zip(min_decimal)
         .filter(|(bm, _)| bm.name != "CAREX 11")
         .filter_map(|(bm, d)| d.map(|d| (bm, decimal(d))))
-        // CAREX 14 misses SciPy's 1.5e-14 (absolute residual 4.8e-13): its closed-loop
-        // pole at −5e-13 makes the Newton steps' Lyapunov operator singular to 1e-12, so
-        // the refinement stops at a relative residual of 1.2e-13, and the sign function
-        // is not backward stable there as SciPy's Schur method is. Held to what it reaches.
-        .map(|(bm, tol)| if bm.name == "CAREX 14" { (bm, 5e-13) } else { (bm, tol) })
         .collect();
     assert_eq!(cases.len(), 14);
     check(&cases, &RiccatiOptions::default());
 }
 
-/// CAREX 11 (ε = 0, no stabilising solution): the maximal solution to 14 decimals, its
-/// closed-loop poles ±i.
+/// CAREX 14 (closed-loop poles −5·10⁻¹³ ± i, where the sign function's candidate stalls
+/// under Newton refinement) is answered by the ordered Schur form. Over its parameter,
+/// the closed-loop pole nearest the axis is −ε²/2 (to first order): every ε is solved to
+/// SciPy's threshold with that pole; below ε ≈ 4·10⁻⁷ the pole is inside the default
+/// stability margin (`1e-14·‖A_cl‖_F`), and the answer is refused by default but given
+/// with `stability_margin: 0`.
+#[test]
+fn carex14_by_the_ordered_schur_form() {
+    let bm = carex().into_iter().find(|bm| bm.name == "CAREX 14").unwrap();
+    assert_eq!(solve(&bm, &RiccatiOptions::default()).method, Method::OrderedSchur);
+    let no_margin = RiccatiOptions { stability_margin: 0.0, ..RiccatiOptions::default() };
+    for (eps, refused_by_default) in
+        [(1e-2, false), (1e-4, false), (1e-5, false), (1e-6, false), (3e-7, true), (1e-7, true)]
+    {
+        let bm = riccati_problems::carex14(eps);
+        let by_default = solve_care(&bm.problem(), &RiccatiOptions::default());
+        assert_eq!(
+            matches!(
+                by_default,
+                Err(ControlError::NoStabilisingSolution {
+                    reason: NoSolutionReason::UnstableClosedLoop { .. },
+                    ..
+                })
+            ),
+            refused_by_default,
+            "ε = {eps:e}: {by_default:?}"
+        );
+        let sol = solve(&bm, &no_margin);
+        let res = scipy_residual(&bm, &sol.x);
+        let bound = sol.l.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+        let expected = -0.5 * eps * eps;
+        assert!(res < decimal(14), "ε = {eps:e}: residual {res:e}");
+        assert!(((bound - expected) / expected).abs() < 0.15, "ε = {eps:e}: pole {bound:e}");
+    }
+}
+
+/// CAREX 11 (ε = 0, no stabilising solution): refused by default; with
+/// `require_stabilising: false`, the maximal solution to 14 decimals, its closed-loop
+/// poles ±i.
 #[test]
 fn carex11_maximal_solution_at_scipy_threshold() {
     let bm = carex11(0.0);
+    // Exactly (small integers): X₊ = [[2, 1], [1, 1]] solves the equation with the closed
+    // loop A − BBᵀX₊ = [[0, −1], [1, 0]], poles ±i. The Hamiltonian's eigenvalues are the
+    // closed-loop poles of any solution and their negatives, so they are ±i twice and no
+    // solution has its closed loop in the open left half plane.
+    let exact = bm.solution.as_ref().unwrap();
+    assert_eq!(scipy_residual(&bm, exact), 0.0);
+    let acl = &bm.a - &bm.b * (bm.b.transpose() * exact);
+    assert_eq!([acl[(0, 0)], acl[(0, 1)], acl[(1, 0)], acl[(1, 1)]], [0.0, -1.0, 1.0, 0.0]);
+    assert!(matches!(
+        solve_care(&bm.problem(), &RiccatiOptions::default()),
+        Err(ControlError::NoStabilisingSolution { .. })
+    ));
     let opts = RiccatiOptions { require_stabilising: false, ..RiccatiOptions::default() };
     check(&[(carex11(0.0), decimal(14))], &opts);
     let sol = solve(&bm, &opts);
-    let exact = bm.solution.as_ref().unwrap();
+    assert_eq!(sol.method, Method::NewtonMaximal);
     let err = (&sol.x - exact).norm_l2() / exact.norm_l2();
     // At a double eigenvalue on the axis the residual is quadratic in the error.
     assert!(err < 1e-6, "relative error {err:e}");

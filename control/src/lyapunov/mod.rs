@@ -68,7 +68,7 @@ use faer::{Mat, MatRef, c64};
 use nalgebra::DMatrix;
 
 use crate::error::{ControlError, MatrixEquation};
-mod schur;
+pub(crate) mod schur;
 mod stable;
 
 use crate::check::{expect_finite, expect_shape};

@@ -9,7 +9,7 @@
 //! [`solve_care`] / [`solve_dare`] take a [`RiccatiProblem`] with optional `E` and `S`, a
 //! symmetric indefinite `Q`, and for the DARE any symmetric `R` with `R + BᵀXB ≻ 0`.
 //!
-//! Method (all on faer's LU / Cholesky / QR, since faer 0.24 has no public Schur form):
+//! Method (on faer's LU / Cholesky / QR, and nalgebra's real Schur form in step 4):
 //!
 //! 0. Standard single-input problems with at most [`FIXED_SIZE_MAX_STATES`] states first
 //!    go to the fixed-size path on stack matrices (the doubling of module `stack`); the
@@ -31,7 +31,16 @@
 //!    accepted only while the residual decreases; continuous steps take the exact line
 //!    search of Benner & Byers 1998 (the step length `t ∈ (0, 2]` that minimises the
 //!    residual along the Newton direction).
-//! 4. Only with [`RiccatiOptions::require_stabilising`] `= false`: a CARE without a
+//! 4. Continuous, when the closed loop of that answer has poles within `√ε` of the
+//!    imaginary axis (relative to its largest), or when the sign function settled but its
+//!    refined candidate misses the residual tolerance: Laub's (1979) Schur-vector method
+//!    on the Hamiltonian's real Schur form, reordered by swaps of adjacent blocks (Bai &
+//!    Demmel 1993), refined and checked in the same way ([`Method::OrderedSchur`]); the
+//!    smaller residual wins. It is backward stable where the sign iterate passes through
+//!    a nearly singular matrix and Newton's Lyapunov operator is singular to the same
+//!    order (CAREX 14, poles −5·10⁻¹³ ± i). A sign iteration that cycles (eigenvalues on
+//!    the axis, CAREX 11) is refused, not handed to it.
+//! 5. Only with [`RiccatiOptions::require_stabilising`] `= false`: a CARE without a
 //!    stabilising solution (Hamiltonian eigenvalues on the imaginary axis) gets its maximal
 //!    solution by Newton steps with line search from a stabilising start
 //!    ([`Method::NewtonMaximal`]).
@@ -48,6 +57,7 @@ mod fixed;
 pub(crate) mod options;
 mod problem;
 mod reference;
+mod schur;
 
 use crate::error::{ControlError, Equation};
 use crate::matrix::AsMatRef;

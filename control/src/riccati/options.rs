@@ -110,6 +110,12 @@ pub enum Method {
     /// at most [`FIXED_SIZE_MAX_STATES`](crate::riccati::FIXED_SIZE_MAX_STATES) states). Such discrete problems report
     /// [`Method::Doubling`].
     CayleyDoubling,
+    /// Laub's (1979) Schur-vector method: the stable invariant subspace of the Hamiltonian
+    /// from its real Schur form reordered by swaps of adjacent blocks (Bai & Demmel 1993),
+    /// then Newton refinement (continuous; the second opinion where the sign function's
+    /// answer has closed-loop poles within `√ε` of the imaginary axis, and returned when
+    /// its residual is smaller, as on CAREX 14).
+    OrderedSchur,
     /// Newton–Kleinman steps with exact line search (Benner & Byers 1998) from the
     /// stabilising solution of the same problem with `Q = I`, converging to the maximal
     /// solution when the Hamiltonian has eigenvalues on the imaginary axis (only with

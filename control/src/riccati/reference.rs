@@ -13,6 +13,7 @@ use crate::riccati::problem::{
     RiccatiProblem, care_residual_with_g, check_problem, closed_loop_check, condition_from_norms,
     dare_residual_parts, general_residual, norm_1, singular, symmetric_eigenvalues, validate,
 };
+use crate::riccati::schur::schur_subspace;
 
 /// The standard problem that a generalised one is reduced to: CARE
 /// `ĀᵀY + YĀ − YGY + Q̄ = 0`, DARE `Y = ĀᵀYĀ − ĀᵀYB̂(R₀ + B̂ᵀYB̂)⁻¹B̂ᵀYĀ + Q̄`, with
@@ -503,14 +504,8 @@ pub(crate) fn solve_validated(
     let red = reduce(equation, p, n, m)?;
     let (candidate, method) = match equation {
         Equation::Continuous => {
-            let (a, g, q) = (&red.a_bar, &red.g, &red.q_bar);
-            let hamiltonian = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-                (true, true) => a[(i, j)],
-                (true, false) => -g[(i, j - n)],
-                (false, true) => -q[(i - n, j)],
-                (false, false) => -a[(j - n, i - n)],
-            });
-            match sign_subspace(hamiltonian, n, options, equation, "matrix sign function") {
+            match sign_subspace(hamiltonian(&red, n), n, options, equation, "matrix sign function")
+            {
                 Ok(c) => (c, Method::SignFunction),
                 Err(e) if !options.require_stabilising => {
                     return maximal_solution(p, &red, n, options).map_err(|_| e);
@@ -528,6 +523,13 @@ pub(crate) fn solve_validated(
         finish(equation, p, &red, c.x, c.iterations, method, n, options)
             .map_err(|e| unsettled.unwrap_or(e))
     };
+    // The ordered Schur form, refined and checked like every candidate.
+    let schur = || {
+        schur_subspace(&hamiltonian(&red, n), n)
+            .and_then(|x| finish(equation, p, &red, x, 0, Method::OrderedSchur, n, options))
+    };
+    let continuous = equation == Equation::Continuous;
+    let settled = candidate.unsettled.is_none();
     match attempt(candidate, method) {
         // Doubling can converge to a poor answer on indefinite data; the Cayley sign
         // function is the second opinion before giving up.
@@ -535,11 +537,63 @@ pub(crate) fn solve_validated(
             Ok(c) => attempt(c, Method::CayleySignFunction).map_err(|_| e),
             Err(_) => Err(e),
         },
-        Err(e) if equation == Equation::Continuous && !options.require_stabilising => {
+        // The sign function settled, so the Hamiltonian's eigenvalues are off the axis
+        // (where it cycles, as on CAREX 11, the problem stays refused), but its refined
+        // candidate misses the residual tolerance: poles so near the axis that the iterate
+        // passed through a nearly singular matrix (CAREX 14 with ε = 3·10⁻⁷). The ordered
+        // Schur form is backward stable there.
+        Err(
+            e @ ControlError::NoStabilisingSolution {
+                reason: NoSolutionReason::ResidualTooLarge { .. },
+                ..
+            },
+        ) if continuous && settled => schur().or_else(|schur_error| {
+            // A Schur answer that passed the residual check but not the stability margin
+            // is the sharper verdict (poles on the axis to within the margin).
+            let e = match schur_error {
+                ControlError::NoStabilisingSolution {
+                    reason: NoSolutionReason::UnstableClosedLoop { .. },
+                    ..
+                } => schur_error,
+                _ => e,
+            };
+            if options.require_stabilising {
+                Err(e)
+            } else {
+                maximal_solution(p, &red, n, options).map_err(|_| e)
+            }
+        }),
+        Err(e) if continuous && !options.require_stabilising => {
             maximal_solution(p, &red, n, options).map_err(|_| e)
         }
+        // Closed-loop poles within √ε of the axis (relative to the largest): Newton's
+        // Lyapunov operator is singular to that order, so the residual may have stalled
+        // above the rounding level (CAREX 14: 4.8e-13 against SciPy's 1.5e-14). The
+        // smaller residual wins.
+        Ok(sol) if continuous && near_axis(&sol) => match schur() {
+            Ok(better) if better.residual < sol.residual => Ok(better),
+            _ => Ok(sol),
+        },
         other => other,
     }
+}
+
+/// The Hamiltonian `[[Ā, −G], [−Q̄, −Āᵀ]]` of the standard continuous problem.
+fn hamiltonian(red: &Reduced, n: usize) -> Mat<f64> {
+    let (a, g, q) = (&red.a_bar, &red.g, &red.q_bar);
+    Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => a[(i, j)],
+        (true, false) => -g[(i, j - n)],
+        (false, true) => -q[(i - n, j)],
+        (false, false) => -a[(j - n, i - n)],
+    })
+}
+
+/// Whether the closed loop has a pole within `√ε·max|λ|` of the imaginary axis.
+fn near_axis(sol: &RiccatiSolution) -> bool {
+    let scale = sol.l.iter().map(|p| p.norm()).fold(0.0_f64, f64::max);
+    let bound = sol.l.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+    bound >= -f64::EPSILON.sqrt() * scale
 }
 
 /// The maximal solution of a continuous problem without a stabilising one (see
