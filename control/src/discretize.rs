@@ -11,7 +11,7 @@
 //!   `‖Aτ‖₁ ≤ ½` and doubled back with `E(2τ) = E(τ)²`, `Γ(2τ) = (I + E(τ)) Γ(τ)` — exactly
 //!   what squaring the augmented matrix does to its blocks.
 
-use faer::linalg::solvers::Solve;
+use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef};
 use nalgebra::{DMatrix, SMatrix};
 
@@ -173,6 +173,219 @@ pub fn c2d(
     h: f64,
 ) -> Result<(Mat<f64>, Mat<f64>), ControlError> {
     zoh(a, b, h)
+}
+
+/// How a continuous state-space model is discretised (SciPy's `cont2discrete` methods,
+/// MATLAB's / python-control's `c2d` names in brackets).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Discretisation {
+    /// Zero-order hold (`'zoh'`): the input is held over each period.
+    Zoh,
+    /// First-order hold (`'foh'`, triangle hold): the input is interpolated linearly
+    /// between samples (Franklin, Powell & Workman 1998, §6.3.2).
+    Foh,
+    /// Impulse invariance (`'impulse'`): `A_d = e^{Ah}`, `B_d = e^{Ah}Bh`, `D_d = CBh`.
+    Impulse,
+    /// The generalised bilinear transform with weight `α ∈ [0, 1]` (`'gbt'`, Zhang, Chen &
+    /// Zhang 2007): `A_d = (I − αhA)⁻¹(I + (1 − α)hA)`, `B_d = (I − αhA)⁻¹hB`,
+    /// `C_d = C(I − αhA)⁻¹`, `D_d = D + αCB_d`.
+    Gbt(f64),
+    /// The bilinear (Tustin) transform (`'bilinear'`, `'tustin'`): [`Discretisation::Gbt`]
+    /// with `α = ½`.
+    Bilinear,
+    /// Forward Euler (`'euler'`, `'forward_diff'`): `α = 0`, `A_d = I + hA`, `B_d = hB`.
+    Euler,
+    /// Backward difference (`'backward_diff'`): `α = 1`.
+    BackwardDiff,
+}
+
+impl Discretisation {
+    /// The method named as SciPy's `cont2discrete` / python-control's `c2d` name it
+    /// (`"zoh"`, `"foh"`, `"impulse"`, `"bilinear"` or `"tustin"`, `"euler"` or
+    /// `"forward_diff"`, `"backward_diff"`, `"gbt"` with `alpha`). `None` for other names,
+    /// or `"gbt"` without `alpha`.
+    #[must_use]
+    pub fn from_name(name: &str, alpha: Option<f64>) -> Option<Self> {
+        Some(match name {
+            "zoh" => Self::Zoh,
+            "foh" => Self::Foh,
+            "impulse" => Self::Impulse,
+            "bilinear" | "tustin" => Self::Bilinear,
+            "euler" | "forward_diff" => Self::Euler,
+            "backward_diff" => Self::BackwardDiff,
+            "gbt" => Self::Gbt(alpha?),
+            _ => return None,
+        })
+    }
+}
+
+/// A discrete state-space model `x_{k+1} = A x_k + B u_k`, `y_k = C x_k + D u_k`
+/// (the result of [`c2d_state_space`]).
+#[derive(Debug, Clone)]
+pub struct DiscreteStateSpace {
+    /// `A_d` (n × n).
+    pub a: Mat<f64>,
+    /// `B_d` (n × m).
+    pub b: Mat<f64>,
+    /// `C_d` (p × n).
+    pub c: Mat<f64>,
+    /// `D_d` (p × m).
+    pub d: Mat<f64>,
+}
+
+fn shape(
+    name: &'static str,
+    m: MatRef<'_, f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), ControlError> {
+    if m.nrows() == rows && m.ncols() == cols {
+        Ok(())
+    } else {
+        Err(ControlError::DimensionMismatch {
+            name,
+            expected_rows: rows,
+            expected_cols: cols,
+            rows: m.nrows(),
+            cols: m.ncols(),
+        })
+    }
+}
+
+/// Discretises `ẋ = Ax + Bu`, `y = Cx + Du` at sample period `h` by `method`: SciPy's
+/// `cont2discrete((A, B, C, D), h, method, alpha)` and python-control's
+/// `c2d(sys, h, method)`, with the same formulas, so the results agree to rounding.
+///
+/// # Errors
+/// [`ControlError::DimensionMismatch`] for inconsistent shapes (`A` n × n, `B` n × m,
+/// `C` p × n, `D` p × m), [`ControlError::NonFinite`] for non-finite data,
+/// [`ControlError::InvalidParameter`] unless `h` is finite and positive or for a
+/// [`Discretisation::Gbt`] weight outside `[0, 1]`,
+/// [`ControlError::SingularDiscretisation`] when `I − αhA` is numerically singular.
+///
+/// # Example
+/// ```
+/// use control::discretize::{Discretisation, c2d_state_space};
+/// use faer::mat;
+/// // ẋ = −x + u, y = x, Tustin at h = 0.1: A_d = (1 − 0.05)/(1 + 0.05), B_d = 0.1/1.05.
+/// let one = mat![[1.0]];
+/// let sys = c2d_state_space(&mat![[-1.0]], &one, &one, &mat![[0.0]], 0.1, Discretisation::Bilinear)?;
+/// assert!((sys.a[(0, 0)] - 0.95 / 1.05).abs() < 1e-15);
+/// assert!((sys.b[(0, 0)] - 0.1 / 1.05).abs() < 1e-15);
+/// assert!((sys.d[(0, 0)] - 0.05 / 1.05).abs() < 1e-15);
+/// # Ok::<(), control::ControlError>(())
+/// ```
+#[allow(clippy::many_single_char_names)]
+pub fn c2d_state_space(
+    a: impl AsMatRef,
+    b: impl AsMatRef,
+    c: impl AsMatRef,
+    d: impl AsMatRef,
+    h: f64,
+    method: Discretisation,
+) -> Result<DiscreteStateSpace, ControlError> {
+    let (a, b, c, d) = (a.as_mat_ref(), b.as_mat_ref(), c.as_mat_ref(), d.as_mat_ref());
+    let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
+    shape("A", a, n, n)?;
+    shape("B", b, n, m)?;
+    shape("C", c, p, n)?;
+    shape("D", d, p, m)?;
+    check_step(h)?;
+    for (name, x) in [("A", a), ("B", b), ("C", c), ("D", d)] {
+        check_finite(name, x)?;
+    }
+    let alpha = match method {
+        Discretisation::Gbt(alpha) => {
+            if !(0.0..=1.0).contains(&alpha) {
+                return Err(ControlError::InvalidParameter {
+                    name: "alpha",
+                    value: alpha,
+                    reason: "the weight of the generalised bilinear transform must be in [0, 1]",
+                });
+            }
+            Some(alpha)
+        }
+        Discretisation::Bilinear => Some(0.5),
+        Discretisation::Euler => Some(0.0),
+        Discretisation::BackwardDiff => Some(1.0),
+        Discretisation::Zoh | Discretisation::Foh | Discretisation::Impulse => None,
+    };
+    if let Some(alpha) = alpha {
+        return gbt(a, b, c, d, h, alpha);
+    }
+    let (ad, bd, cd, dd) = match method {
+        Discretisation::Foh => {
+            // e^{Mh}, M = [[A, B, 0], [0, 0, I/h], [0, 0, 0]] (SciPy's block layout):
+            // Φ = e^{Ah}, Γ₁ = ∫₀ʰ e^{As}ds B, Γ₂ = ∫₀ʰ e^{As}(h − s)/h ds B, and
+            // B_d = Γ₁ − Γ₂ + ΦΓ₂, D_d = D + CΓ₂.
+            let size = n + 2 * m;
+            let em = Mat::from_fn(size, size, |i, j| {
+                if i < n && j < n {
+                    a[(i, j)] * h
+                } else if i < n && j < n + m {
+                    b[(i, j - n)] * h
+                } else if (n..n + m).contains(&i) && j >= n + m && j - n - m == i - n {
+                    1.0
+                } else {
+                    0.0
+                }
+            });
+            let e = expm(em.as_ref())?;
+            let phi = Mat::from_fn(n, n, |i, j| e[(i, j)]);
+            let g1 = Mat::from_fn(n, m, |i, j| e[(i, n + j)]);
+            let g2 = Mat::from_fn(n, m, |i, j| e[(i, n + m + j)]);
+            let bd = &g1 - &g2 + &phi * &g2;
+            let dd = d + c * &g2;
+            (phi, bd, c.to_owned(), dd)
+        }
+        Discretisation::Impulse => {
+            let ah = Mat::from_fn(n, n, |i, j| a[(i, j)] * h);
+            let phi = expm(ah.as_ref())?;
+            let bd = faer::Scale(h) * (&phi * b);
+            let dd = faer::Scale(h) * (c * b);
+            (phi, bd, c.to_owned(), dd)
+        }
+        _ => {
+            let (ad, bd) = zoh(a, b, h)?;
+            (ad, bd, c.to_owned(), d.to_owned())
+        }
+    };
+    for (name, x) in [("A_d", &ad), ("B_d", &bd), ("D_d", &dd)] {
+        check_finite(name, x.as_ref())?;
+    }
+    Ok(DiscreteStateSpace { a: ad, b: bd, c: cd, d: dd })
+}
+
+/// The generalised bilinear transform (see [`Discretisation::Gbt`]).
+#[allow(clippy::many_single_char_names)]
+fn gbt(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    d: MatRef<'_, f64>,
+    h: f64,
+    alpha: f64,
+) -> Result<DiscreteStateSpace, ControlError> {
+    let n = a.nrows();
+    let identity = Mat::<f64>::identity(n, n);
+    let ima = Mat::from_fn(n, n, |i, j| identity[(i, j)] - alpha * h * a[(i, j)]);
+    let ipa = Mat::from_fn(n, n, |i, j| identity[(i, j)] + (1.0 - alpha) * h * a[(i, j)]);
+    let lu = ima.partial_piv_lu();
+    let inv = lu.inverse();
+    let rcond = 1.0 / (norm_one(ima.as_ref()) * norm_one(inv.as_ref()));
+    if !(rcond.is_finite() && rcond > f64::EPSILON * (n.max(1) as f64)) {
+        return Err(ControlError::SingularDiscretisation { alpha, h, rcond: rcond.max(0.0) });
+    }
+    let ad = lu.solve(&ipa);
+    let bd = lu.solve(faer::Scale(h) * b);
+    // C_d = C(I − αhA)⁻¹, i.e. (I − αhA)ᵀC_dᵀ = Cᵀ.
+    let cd = ima.transpose().partial_piv_lu().solve(c.transpose()).transpose().to_owned();
+    let dd = d + faer::Scale(alpha) * (c * &bd);
+    for (name, x) in [("A_d", &ad), ("B_d", &bd), ("C_d", &cd), ("D_d", &dd)] {
+        check_finite(name, x.as_ref())?;
+    }
+    Ok(DiscreteStateSpace { a: ad, b: bd, c: cd, d: dd })
 }
 
 /// [`zoh`] on nalgebra dynamic matrices.

@@ -253,6 +253,20 @@ pub enum ControlError {
         /// What in the data causes it.
         cause: &'static str,
     },
+    /// The matrix `I − αhA` of a generalised bilinear discretisation (Tustin, backward
+    /// difference) is numerically singular: `αhλ ≈ 1` for an eigenvalue `λ` of `A`.
+    #[error(
+        "I − αhA is numerically singular (α = {alpha}, h = {h}, reciprocal condition \
+         {rcond:e}): αh·λ = 1 for an eigenvalue λ of A"
+    )]
+    SingularDiscretisation {
+        /// The weight `α` of the transform.
+        alpha: f64,
+        /// The sample period.
+        h: f64,
+        /// Estimated reciprocal 1-norm condition number of `I − αhA`.
+        rcond: f64,
+    },
     /// The descriptor matrix `E` of a generalised Riccati problem is numerically singular.
     #[error("the descriptor matrix E is numerically singular (reciprocal condition {rcond:e})")]
     SingularDescriptor {

@@ -12,7 +12,9 @@
 //! | `X, L, G = care(A, B, Q, R, S, E)` (MATLAB `icare`) | [`care`]; [`riccati::solve_care`] with `S`, `E` | [`RiccatiSolution`] `{ x, l, g, .. }` |
 //! | `X, L, G = dare(A, B, Q, R, S, E)` (MATLAB `idare`) | [`dare`]; [`riccati::solve_dare`] | [`RiccatiSolution`] |
 //! | `X = lyap(A, Q)`, `X = dlyap(A, Q)` | [`lyap`], [`dlyap`] (and Sylvester, Stein, Gramians in [`lyapunov`]) | [`lyapunov::LyapunovSolution`] `{ x, .. }` |
+//! | `lyap(A, Q, None, E)`, `dlyap(A, Q, None, E)` | [`lyapunov::lyap_descriptor`], [`lyapunov::dlyap_descriptor`] | [`lyapunov::LyapunovSolution`] |
 //! | `c2d(sys, h, 'zoh')` | [`c2d`] on `(A, B)` | `(A_d, B_d)` |
+//! | `c2d(sys, h, method)`, SciPy `cont2discrete` (`zoh`, `foh`, `impulse`, `bilinear`/`tustin`, `euler`, `backward_diff`, `gbt`) | [`discretize::c2d_state_space`] with [`discretize::Discretisation`] | [`discretize::DiscreteStateSpace`] `{ a, b, c, d }` |
 //!
 //! Matrices go in through [`AsMatRef`]: faer `Mat`/`MatRef`, nalgebra `DMatrix`/`SMatrix`
 //! or an `f64` (a scalar `R` for one input), borrowed without copying; they come out as

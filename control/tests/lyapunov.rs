@@ -8,9 +8,9 @@
 
 use control::lyapunov::{
     LyapunovOptions, LyapunovSolution, controllability_gramian, discrete_controllability_gramian,
-    discrete_observability_gramian, dlyap_with, lyap_with, observability_gramian,
-    solve_continuous_lyapunov, solve_discrete_lyapunov, solve_stein, solve_sylvester,
-    workspace_bytes,
+    discrete_observability_gramian, dlyap_descriptor, dlyap_with, lyap_descriptor, lyap_with,
+    observability_gramian, solve_continuous_lyapunov, solve_discrete_lyapunov, solve_stein,
+    solve_sylvester, workspace_bytes,
 };
 use control::{ControlError, MatrixEquation};
 use faer::linalg::solvers::Solve;
@@ -841,4 +841,45 @@ proptest! {
             prop_assert_eq!(singular_equation(&r), Some(MatrixEquation::Sylvester));
         }
     }
+}
+
+/// The generalised forms against closed forms: diagonal `A`, `E` give
+/// `x_ij = −q_ij / (a_i e_j + e_i a_j)` and `x_ij = −q_ij / (a_i a_j − e_i e_j)`; a random
+/// `E` passes its residual check on the original equation; a singular `E` is an error.
+#[test]
+fn descriptor_lyapunov_equations() {
+    let (ad, ed) = ([-1.0, -3.0, 0.5], [2.0, 0.5, -1.5]);
+    let diag = |d: [f64; 3]| Mat::from_fn(3, 3, |i, j| if i == j { d[i] } else { 0.0 });
+    let q = Mat::from_fn(3, 3, |i, j| 1.0 + (i + j) as f64 * 0.25);
+    let c = lyap_descriptor(diag(ad).as_ref(), q.as_ref(), diag(ed).as_ref(), &opts()).unwrap();
+    let d = dlyap_descriptor(diag(ad).as_ref(), q.as_ref(), diag(ed).as_ref(), &opts()).unwrap();
+    for i in 0..3 {
+        for j in 0..3 {
+            let xc = -q[(i, j)] / (ad[i] * ed[j] + ed[i] * ad[j]);
+            let xd = -q[(i, j)] / (ad[i] * ad[j] - ed[i] * ed[j]);
+            assert!((c.x[(i, j)] - xc).abs() < 1e-14 * xc.abs().max(1.0), "{i}{j}");
+            assert!((d.x[(i, j)] - xd).abs() < 1e-14 * xd.abs().max(1.0), "{i}{j}");
+        }
+    }
+    assert_eq!(c.x[(0, 2)], c.x[(2, 0)]);
+    let a =
+        Mat::from_fn(3, 3, |i, j| [[-2.0, 1.0, 0.3], [0.4, -1.0, 0.2], [0.1, -0.5, -3.0]][i][j]);
+    let e = Mat::from_fn(3, 3, |i, j| [[1.0, 0.2, 0.0], [0.3, 2.0, 0.1], [0.0, 0.4, 0.7]][i][j]);
+    let sol = lyap_descriptor(a.as_ref(), q.as_ref(), e.as_ref(), &opts()).unwrap();
+    let axe = &a * &sol.x * e.transpose();
+    let res = (&axe + axe.transpose() + &q).norm_l2() / q.norm_l2();
+    assert!(res < 1e-14 && sol.residual < 1e-15, "{res:e} {:e}", sol.residual);
+    let sol = dlyap_descriptor(faer::Scale(0.3) * &a, q.as_ref(), e.as_ref(), &opts()).unwrap();
+    let a3 = faer::Scale(0.3) * &a;
+    let res = (&a3 * &sol.x * a3.transpose() - &e * &sol.x * e.transpose() + &q).norm_l2();
+    assert!(res < 1e-13 * q.norm_l2(), "{res:e}");
+    let singular = Mat::from_fn(3, 3, |i, j| if i == j && i < 2 { 1.0 } else { 0.0 });
+    assert!(matches!(
+        lyap_descriptor(a.as_ref(), q.as_ref(), singular.as_ref(), &opts()),
+        Err(ControlError::SingularDescriptor { .. })
+    ));
+    assert!(matches!(
+        dlyap_descriptor(a.as_ref(), q.as_ref(), Mat::<f64>::identity(2, 2).as_ref(), &opts()),
+        Err(ControlError::DimensionMismatch { name: "E", .. })
+    ));
 }

@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)]
 
 use control::ControlError;
-use control::discretize::{expm, zoh, zoh_dynamic, zoh_static};
+use control::discretize::{Discretisation, c2d_state_space, expm, zoh, zoh_dynamic, zoh_static};
 use faer::mat;
 use nalgebra::{DMatrix, Matrix2, Matrix4, SMatrix, Vector2, Vector4};
 use proptest::prelude::*;
@@ -100,5 +100,119 @@ fn invalid_input_is_rejected() {
     assert!(matches!(
         zoh(mat![[f64::NAN]].as_ref(), mat![[1.0]].as_ref(), 0.1),
         Err(ControlError::NonFinite { name: "A", .. })
+    ));
+}
+
+/// `c2d_state_space` on a scalar system, every method against its closed form.
+fn scalar(a: f64, h: f64, method: Discretisation) -> [f64; 4] {
+    let (b, c, d) = (0.7, 1.3, 0.2);
+    let sys = c2d_state_space(&mat![[a]], &mat![[b]], &mat![[c]], &mat![[d]], h, method).unwrap();
+    [sys.a[(0, 0)], sys.b[(0, 0)], sys.c[(0, 0)], sys.d[(0, 0)]]
+}
+
+fn close(x: [f64; 4], y: [f64; 4], tol: f64) -> bool {
+    x.iter().zip(y).all(|(u, v)| (u - v).abs() <= tol * (1.0 + v.abs()))
+}
+
+proptest! {
+    /// Scalar closed forms: FOH `Γ₁ = (e^{ah} − 1)b/a`, `Γ₂ = (e^{ah} − 1 − ah)b/(a²h)`,
+    /// `B_d = Γ₁ − Γ₂ + e^{ah}Γ₂`, `D_d = D + CΓ₂`; impulse `B_d = e^{ah}bh`,
+    /// `D_d = cbh`; the bilinear family `(1 + (1 − α)ah)/(1 − αah)`.
+    #[test]
+    fn scalar_methods_closed_form(a in -5.0..5.0f64, h in 1e-3..0.5f64, alpha in 0.0..=1.0f64) {
+        prop_assume!(a.abs() > 1e-3 && (1.0 - alpha * a * h).abs() > 0.1);
+        let (b, c, d) = (0.7, 1.3, 0.2);
+        let e = (a * h).exp();
+        let g1 = (e - 1.0) * b / a;
+        let g2 = (e - 1.0 - a * h) * b / (a * a * h);
+        let foh = [e, g1 - g2 + e * g2, c, d + c * g2];
+        prop_assert!(close(scalar(a, h, Discretisation::Foh), foh, 1e-9));
+        prop_assert!(close(scalar(a, h, Discretisation::Impulse), [e, e * b * h, c, c * b * h], 1e-12));
+        prop_assert!(close(scalar(a, h, Discretisation::Zoh), [e, g1, c, d], 1e-12));
+        let ima = 1.0 - alpha * a * h;
+        let bd = h * b / ima;
+        let gbt = [(1.0 + (1.0 - alpha) * a * h) / ima, bd, c / ima, d + alpha * c * bd];
+        prop_assert!(close(scalar(a, h, Discretisation::Gbt(alpha)), gbt, 1e-13));
+    }
+}
+
+#[test]
+fn named_methods_are_the_bilinear_family() {
+    for (name, alpha) in [
+        ("bilinear", 0.5),
+        ("tustin", 0.5),
+        ("euler", 0.0),
+        ("forward_diff", 0.0),
+        ("backward_diff", 1.0),
+    ] {
+        let method = Discretisation::from_name(name, None).unwrap();
+        assert_eq!(
+            scalar(-2.0, 0.1, method),
+            scalar(-2.0, 0.1, Discretisation::Gbt(alpha)),
+            "{name}"
+        );
+    }
+    assert_eq!(Discretisation::from_name("gbt", Some(0.3)), Some(Discretisation::Gbt(0.3)));
+    assert_eq!(Discretisation::from_name("gbt", None), None);
+    assert_eq!(Discretisation::from_name("matched", None), None);
+    // Forward Euler is exactly I + hA, hB.
+    let sys = c2d_state_space(
+        &mat![[0.0, 1.0], [-4.0, -0.4]],
+        &mat![[0.0], [1.0]],
+        &mat![[1.0, 0.0]],
+        &mat![[0.0]],
+        0.1,
+        Discretisation::Euler,
+    )
+    .unwrap();
+    assert_eq!(
+        [sys.a[(0, 1)], sys.a[(1, 0)], sys.a[(1, 1)], sys.b[(1, 0)]],
+        [0.1, -0.4, 1.0 - 0.04, 0.1]
+    );
+}
+
+#[test]
+fn double_integrator_tustin_and_foh() {
+    // Tustin: A_d = [[1, h], [0, 1]], B_d = [h²/2, h], C_d = C(I − hA/2)⁻¹ = [1, h/2],
+    // D_d = ½CB_d = h²/4. FOH: Γ₁ = [h²/2, h], Γ₂ = [h²/6, h/2], so
+    // B_d = Γ₁ + (Φ − I)Γ₂ = [h², h] and D_d = CΓ₂ = h²/6.
+    let h = 0.2;
+    let (a, b, c, d) =
+        (mat![[0.0, 1.0], [0.0, 0.0]], mat![[0.0], [1.0]], mat![[1.0, 0.0]], mat![[0.0]]);
+    let t = c2d_state_space(&a, &b, &c, &d, h, Discretisation::Bilinear).unwrap();
+    let got = [t.a[(0, 1)], t.b[(0, 0)], t.b[(1, 0)], t.c[(0, 1)], t.d[(0, 0)]];
+    let want = [h, h * h / 2.0, h, h / 2.0, h * h / 4.0];
+    assert!(got.iter().zip(want).all(|(x, y)| (x - y).abs() < 1e-15), "{got:?}");
+    let f = c2d_state_space(&a, &b, &c, &d, h, Discretisation::Foh).unwrap();
+    let got = [f.a[(0, 1)], f.b[(0, 0)], f.b[(1, 0)], f.c[(0, 0)], f.d[(0, 0)]];
+    let want = [h, h * h, h, 1.0, h * h / 6.0];
+    assert!(got.iter().zip(want).all(|(x, y)| (x - y).abs() < 1e-15), "{got:?}");
+}
+
+#[test]
+fn bad_discretisations_are_errors() {
+    let one = mat![[1.0]];
+    // I − αhA = 1 − 1·0.5·2 = 0.
+    assert!(matches!(
+        c2d_state_space(&mat![[2.0]], &one, &one, &one, 0.5, Discretisation::BackwardDiff),
+        Err(ControlError::SingularDiscretisation { .. })
+    ));
+    for alpha in [-0.1, 1.5, f64::NAN] {
+        assert!(matches!(
+            c2d_state_space(&one, &one, &one, &one, 0.1, Discretisation::Gbt(alpha)),
+            Err(ControlError::InvalidParameter { name: "alpha", .. })
+        ));
+    }
+    assert!(matches!(
+        c2d_state_space(&one, &one, &mat![[1.0, 2.0]], &one, 0.1, Discretisation::Foh),
+        Err(ControlError::DimensionMismatch { name: "C", .. })
+    ));
+    assert!(matches!(
+        c2d_state_space(&one, &one, &one, &mat![[f64::NAN]], 0.1, Discretisation::Zoh),
+        Err(ControlError::NonFinite { name: "D", .. })
+    ));
+    assert!(matches!(
+        c2d_state_space(&one, &one, &one, &one, -0.1, Discretisation::Zoh),
+        Err(ControlError::InvalidParameter { name: "h", .. })
     ));
 }

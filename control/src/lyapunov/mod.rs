@@ -200,6 +200,102 @@ pub fn lyap_with(
         .map(|s| s.0)
 }
 
+/// Solves the generalised continuous Lyapunov equation `AXEᵀ + EXAᵀ + Q = 0`
+/// (python-control's `lyap(A, Q, None, E)`, SLICOT `SG03AD`) for nonsingular `E`: with
+/// `Ã = E⁻¹A` and `Q̃ = E⁻¹QE⁻ᵀ` it is `ÃX + XÃᵀ + Q̃ = 0`, solved by [`lyap_with`]; the
+/// residual reported and checked is that of the original equation,
+/// `‖AXEᵀ + EXAᵀ + Q‖ / (2‖A‖‖X‖‖E‖ + ‖Q‖)`.
+///
+/// # Errors
+/// As [`lyap`]; [`ControlError::DimensionMismatch`] if `E` is not n × n,
+/// [`ControlError::SingularDescriptor`] if `E` is numerically singular.
+pub fn lyap_descriptor(
+    a: impl AsMatRef,
+    q: impl AsMatRef,
+    e: impl AsMatRef,
+    options: &LyapunovOptions,
+) -> Result<LyapunovSolution, ControlError> {
+    descriptor(false, a.as_mat_ref(), q.as_mat_ref(), e.as_mat_ref(), options)
+}
+
+/// Solves the generalised discrete Lyapunov equation `AXAᵀ − EXEᵀ + Q = 0`
+/// (python-control's `dlyap(A, Q, None, E)`) for nonsingular `E`, as
+/// `ÃXÃᵀ − X + Q̃ = 0` with `Ã = E⁻¹A`, `Q̃ = E⁻¹QE⁻ᵀ` ([`dlyap_with`]); residual
+/// `‖AXAᵀ − EXEᵀ + Q‖ / (‖A‖²‖X‖ + ‖E‖²‖X‖ + ‖Q‖)`.
+///
+/// # Errors
+/// As [`lyap_descriptor`].
+pub fn dlyap_descriptor(
+    a: impl AsMatRef,
+    q: impl AsMatRef,
+    e: impl AsMatRef,
+    options: &LyapunovOptions,
+) -> Result<LyapunovSolution, ControlError> {
+    descriptor(true, a.as_mat_ref(), q.as_mat_ref(), e.as_mat_ref(), options)
+}
+
+fn descriptor(
+    discrete: bool,
+    a: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    e: MatRef<'_, f64>,
+    options: &LyapunovOptions,
+) -> Result<LyapunovSolution, ControlError> {
+    use faer::linalg::solvers::DenseSolveCore;
+    let equation = if discrete {
+        MatrixEquation::DiscreteLyapunov
+    } else {
+        MatrixEquation::ContinuousLyapunov
+    };
+    let n = a.nrows();
+    expect_shape("E", e, n, n)?;
+    expect_finite("E", e)?;
+    let e_inv = e.partial_piv_lu().inverse();
+    let norm_1 = |m: MatRef<'_, f64>| {
+        (0..m.ncols())
+            .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let rcond = 1.0 / (norm_1(e) * norm_1(e_inv.as_ref()));
+    if !(rcond.is_finite() && rcond > (n.max(1) as f64) * f64::EPSILON) {
+        return Err(ControlError::SingularDescriptor { rcond: rcond.max(0.0) });
+    }
+    // Shapes and finiteness of A and Q are checked by the standard solver; E⁻¹ needs A
+    // square with n rows and Q n × n first.
+    expect_shape("A", a, n, n)?;
+    expect_shape("Q", q, n, n)?;
+    let a_t = &e_inv * a;
+    let mut q_t = &e_inv * q * e_inv.transpose();
+    // A symmetric Q keeps Q̃ (and so X) exactly symmetric despite the rounding of E⁻¹QE⁻ᵀ.
+    if (0..n).all(|i| (0..i).all(|j| q[(i, j)] == q[(j, i)])) {
+        q_t = Mat::from_fn(n, n, |i, j| 0.5 * (q_t[(i, j)] + q_t[(j, i)]));
+    }
+    let mut sol =
+        if discrete { dlyap_with(&a_t, &q_t, options)? } else { lyap_with(&a_t, &q_t, options)? };
+    let (a, q, e, x) =
+        (to_nalgebra(a), to_nalgebra(q), to_nalgebra(e), to_nalgebra(sol.x.as_ref()));
+    let (na, nq, ne, nx) = (frobenius(&a), frobenius(&q), frobenius(&e), frobenius(&x));
+    let (res, denom) = if discrete {
+        (
+            frobenius(&(&a * &x * a.transpose() - &e * &x * e.transpose() + &q)),
+            (na * na + ne * ne) * nx + nq,
+        )
+    } else {
+        let axe = &a * &x * e.transpose();
+        (frobenius(&(&axe + axe.transpose() + &q)), 2.0 * na * nx * ne + nq)
+    };
+    let residual = if res == 0.0 { 0.0 } else { res / denom };
+    if residual.is_nan() || residual > options.residual_tolerance {
+        return Err(ControlError::MatrixEquationResidual {
+            equation,
+            residual,
+            tolerance: options.residual_tolerance,
+        });
+    }
+    sol.residual = residual;
+    Ok(sol)
+}
+
 /// Solves `AX + XAᵀ = Q` (SciPy's `solve_continuous_lyapunov(a, q)` for real data; note
 /// the sign: this is [`lyap`] with `−Q`). Reported as
 /// [`MatrixEquation::ContinuousLyapunov`]; the residual is sign-independent.
