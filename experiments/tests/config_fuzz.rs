@@ -145,8 +145,9 @@ fn mutated_configs_are_refused_or_run_never_panic() {
             let Ok(mut spec) = parsed else { return Ok(()) };
             accepted.set(accepted.get() + 1);
             // Run the accepted ones over a few samples (the staged LuGre identification has
-            // its own, fixed experiments: parse and validation only for those).
-            if needed(&spec) == Some(IdentificationKind::LuGre) || ran.get() >= 400 {
+            // its own, fixed experiments: parse and validation only for those). The first 200
+            // (was 400: each run writes and syncs its files, the suite's time was that I/O).
+            if needed(&spec) == Some(IdentificationKind::LuGre) || ran.get() >= 200 {
                 return Ok(());
             }
             spec.horizon = 5.0 * spec.sample_period;
@@ -234,11 +235,13 @@ fn long_runs_stream_with_bounded_memory() {
 #[test]
 #[ignore = "run alone in a child process by long_runs_stream_with_bounded_memory"]
 fn long_run_in_its_own_process() {
-    // A 20 000 s run: 2e6 trace rows streamed to CSV; the thinned copy in memory stays small.
+    // A 10 000 s run: 1e6 trace rows (13 columns, 104 MB as f64) streamed to CSV; the thinned
+    // copy in memory stays small: RSS grows by less than half of what the rows would take.
+    // (Was 2e6 rows and 100 MiB: the same ratio at half the bytes written and synced.)
     let mut spec = experiments::registry::find("sim-nofric-pos").unwrap();
     spec.id = "long".into();
     spec.sample_period = 0.01;
-    spec.horizon = 20_000.0;
+    spec.horizon = 10_000.0;
     spec.substeps = Some(1);
     let dir = std::env::temp_dir().join(format!("furuta-long-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -249,11 +252,11 @@ fn long_run_in_its_own_process() {
     let peak = peak_rss_kib();
     assert!(r[0].trace.len() <= 2 * experiments::trace::FIGURE_ROWS, "{}", r[0].trace.len());
     let bytes = std::fs::metadata(dir.join("long.csv")).unwrap().len();
-    assert!(bytes > 2_000_000 * 50, "{bytes}");
+    assert!(bytes > 1_000_000 * 50, "{bytes}");
     // The in-memory library path refuses the same run before allocating.
     assert!(experiments::scenario::run(&spec).is_err());
     if let (Some(before), Some(peak)) = (before, peak) {
-        assert!(peak.saturating_sub(before) < 100 * 1024, "RSS grew {} KiB", peak - before);
+        assert!(peak.saturating_sub(before) < 50 * 1024, "RSS grew {} KiB", peak - before);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

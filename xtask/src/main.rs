@@ -446,7 +446,10 @@ mod tests {
             let mut files: Vec<String> = std::fs::read_dir(&tests)
                 .unwrap()
                 .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-                .filter(|f| f.ends_with(".rs") && f != "integration.rs")
+                .filter(|f| {
+                    std::path::Path::new(f).extension().is_some_and(|e| e == "rs")
+                        && f != "integration.rs"
+                })
                 .collect();
             files.sort();
             for f in &files {
