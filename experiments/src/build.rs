@@ -94,7 +94,7 @@ pub fn friction(spec: &FrictionSpec) -> Result<AnyFriction> {
                 LuGreParams {
                     sigma0,
                     sigma1,
-                    viscous: viscous,
+                    viscous,
                     coulomb,
                     stiction,
                     stribeck_velocity,

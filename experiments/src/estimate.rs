@@ -60,13 +60,13 @@ impl LoopEstimator {
     pub fn update(&mut self, y: &Measurement, u_prev: f64) -> Option<f64> {
         match self {
             Self::Pendulum(e) => e.update(&y.as_vector(), u_prev),
-            Self::Axis { estimator, h } => match estimator.update_after(*h, y.phi_dot, u_prev) {
-                Ok(f) => f,
-                Err(_) => {
+            Self::Axis { estimator, h } => {
+                let estimate = estimator.update_after(*h, y.phi_dot, u_prev);
+                estimate.unwrap_or_else(|_| {
                     estimator.restart();
                     None
-                }
-            },
+                })
+            }
         }
     }
 
