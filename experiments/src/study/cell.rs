@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlantFriction {
-    /// The Dahl model closest to the member's friction ([`dahl_equivalent`]).
+    /// The Dahl model closest to the member's friction ([`super::dahl_equivalent`]).
     Dahl,
     /// The member's asymmetric LuGre friction with Stribeck effect.
     Lugre,
@@ -55,7 +55,7 @@ pub struct Cell {
     /// Velocity-noise level, a multiple of the member's standard deviations.
     pub noise: f64,
     /// Encoder resolution: counts per revolution at the lab's 10 ms (at `h` the encoders have
-    /// `N·h_lab/h`, [`wiring::counts_at`]).
+    /// `N·h_lab/h`, [`super::wiring::counts_at`]).
     pub encoder_counts: u32,
     /// Plant friction.
     pub plant: PlantFriction,

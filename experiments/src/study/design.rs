@@ -106,7 +106,7 @@ impl StudyDesign {
         }
     }
 
-    /// This design restricted to what the study's sweep file can express ([`sweep`]): a
+    /// This design restricted to what the study's sweep file can express ([`super::sweep`]): a
     /// sweep is a full factorial of independent fields, while the study's `h` factor moves
     /// the sample period and the encoder counts together and the torques factor three fields
     /// of two tables, whose products would far exceed a sweep's size limit. The sweepable

@@ -156,7 +156,7 @@ fn baseline_hashes(design: &StudyDesign) -> Result<Vec<[u8; 32]>> {
 }
 
 /// Runs of the sweep: every (gain, factor, method) cell on every report seed, less those
-/// that are the study's baseline-cell runs (computed once, [`super::StudyCache`]).
+/// that are the study's baseline-cell runs (computed once).
 pub fn run_count(design: &StudyDesign) -> u64 {
     let count = || -> Result<u64> {
         let (_, specs) = jobs(design, &actuator_gains()?)?;

@@ -75,7 +75,7 @@
 //! factorial cells on the report seeds are one set, so a factorial cell that is a one-factor
 //! cell (the baseline; with the lab's gain chosen, each cell two factors from the baseline
 //! with one of them the gain) and the plant keys they share run once; the factor-2 sweep's
-//! cells at the lab's actuator gain and factor are the baseline cell's runs ([`StudyCache`]).
+//! cells at the lab's actuator gain and factor are the baseline cell's runs (a run cache local to the study).
 //!
 //! # Why these levels (the cost: 1353 runs at most, 1401 before issue 25, 1801 in its first
 //! design)

@@ -1,6 +1,6 @@
 //! Running the study: each distinct cell once on its seeds, the plant-key runs and the
 //! identifications shared ([`run_study`]), the count of its runs ([`run_count`]), and the
-//! steps from cell results to [`StudyResults`] ([`assemble`]), which a merged sweep feeds too.
+//! steps from cell results to [`StudyResults`] (`assemble`), which a merged sweep feeds too.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -133,7 +133,7 @@ pub fn effects_sentence(a: &Analysis) -> String {
 }
 
 /// The interaction sentences: the largest interaction, and each main effect that an
-/// interaction of comparable size (≥ [`COMPARABLE`] × it) qualifies, read within the
+/// interaction of comparable size (≥ [`super::COMPARABLE`] × it) qualifies, read within the
 /// interacting factor's levels.
 pub fn interaction_sentence(a: &Analysis) -> String {
     let Some(i) = a.largest_interaction else { return String::new() };
