@@ -77,8 +77,8 @@
 //! with one of them the gain) and the plant keys they share run once; the factor-2 sweep's
 //! cells at the lab's actuator gain and factor are the baseline cell's runs (a run cache local to the study).
 //!
-//! # Why these levels (the cost: 1353 runs at most, 1401 before issue 25, 1801 in its first
-//! design)
+//! # Why these levels (the cost: 1353 runs with this lab's choices, at most 1385 —
+//! [`run_count`]; 1401 before issue 25, 1801 in its first design)
 //!
 //! - Gain: the levels 3^−4 … 3^4 of the first design showed `J_obs` falling monotonically up
 //!   to the lab's gain and the loop lost from × 3 on (× 9, 27, 81 lost on every seed): the
