@@ -76,7 +76,7 @@ fn every_sweep_file_in_the_repository_is_valid() {
             let expected = match s.name.as_str() {
                 "smoke" => 18,
                 "lab-methods" => 40,
-                "observer-study" => 3 * 2 * 56 * 2 * 16,
+                "observer-study" => 3 * 2 * 22 * 2 * 12,
                 "observer-study-factor2" => 2 * 2 * 5 * 4,
                 other => panic!("unexpected sweep {other}"),
             };
