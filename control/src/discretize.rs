@@ -185,7 +185,8 @@ pub enum Discretisation {
     /// First-order hold (`'foh'`, triangle hold): the input is interpolated linearly
     /// between samples (Franklin, Powell & Workman 1998, §6.3.2).
     Foh,
-    /// Impulse invariance (`'impulse'`): `A_d = e^{Ah}`, `B_d = e^{Ah}Bh`, `D_d = CBh`.
+    /// Impulse invariance (`'impulse'`): `A_d = e^{Ah}`, `B_d = e^{Ah}Bh`, `D_d = CBh`;
+    /// only for strictly proper systems (`D = 0`), as in SciPy.
     Impulse,
     /// The generalised bilinear transform with weight `α ∈ [0, 1]` (`'gbt'`, Zhang, Chen &
     /// Zhang 2007): `A_d = (I − αhA)⁻¹(I + (1 − α)hA)`, `B_d = (I − αhA)⁻¹hB`,
@@ -260,8 +261,9 @@ fn shape(
 /// # Errors
 /// [`ControlError::DimensionMismatch`] for inconsistent shapes (`A` n × n, `B` n × m,
 /// `C` p × n, `D` p × m), [`ControlError::NonFinite`] for non-finite data,
-/// [`ControlError::InvalidParameter`] unless `h` is finite and positive or for a
-/// [`Discretisation::Gbt`] weight outside `[0, 1]`,
+/// [`ControlError::InvalidParameter`] unless `h` is finite and positive, for a
+/// [`Discretisation::Gbt`] weight outside `[0, 1]`, or for [`Discretisation::Impulse`] with
+/// `D ≠ 0`,
 /// [`ControlError::SingularDiscretisation`] when `I − αhA` is numerically singular.
 ///
 /// # Example
@@ -340,6 +342,18 @@ pub fn c2d_state_space(
             (phi, bd, c.to_owned(), dd)
         }
         Discretisation::Impulse => {
+            // As SciPy: the impulse response of a system with a feedthrough has a Dirac
+            // term that no discrete D_d represents.
+            let feedthrough = (0..m)
+                .flat_map(|j| (0..p).map(move |i| (i, j)))
+                .fold(0.0_f64, |acc, (i, j)| acc.max(d[(i, j)].abs()));
+            if feedthrough > 0.0 {
+                return Err(ControlError::InvalidParameter {
+                    name: "D",
+                    value: feedthrough,
+                    reason: "impulse invariance needs a strictly proper system (D = 0)",
+                });
+            }
             let ah = Mat::from_fn(n, n, |i, j| a[(i, j)] * h);
             let phi = expm(ah.as_ref())?;
             let bd = faer::Scale(h) * (&phi * b);

@@ -105,7 +105,8 @@ fn invalid_input_is_rejected() {
 
 /// `c2d_state_space` on a scalar system, every method against its closed form.
 fn scalar(a: f64, h: f64, method: Discretisation) -> [f64; 4] {
-    let (b, c, d) = (0.7, 1.3, 0.2);
+    let (b, c) = (0.7, 1.3);
+    let d = if method == Discretisation::Impulse { 0.0 } else { 0.2 };
     let sys = c2d_state_space(&mat![[a]], &mat![[b]], &mat![[c]], &mat![[d]], h, method).unwrap();
     [sys.a[(0, 0)], sys.b[(0, 0)], sys.c[(0, 0)], sys.d[(0, 0)]]
 }
@@ -128,6 +129,9 @@ proptest! {
         let foh = [e, g1 - g2 + e * g2, c, d + c * g2];
         prop_assert!(close(scalar(a, h, Discretisation::Foh), foh, 1e-9));
         prop_assert!(close(scalar(a, h, Discretisation::Impulse), [e, e * b * h, c, c * b * h], 1e-12));
+        let with_d = c2d_state_space(&mat![[a]], &mat![[b]], &mat![[c]], &mat![[d]], h, Discretisation::Impulse);
+        let refused = matches!(with_d, Err(ControlError::InvalidParameter { name: "D", .. }));
+        prop_assert!(refused, "impulse with D = {}", d);
         prop_assert!(close(scalar(a, h, Discretisation::Zoh), [e, g1, c, d], 1e-12));
         let ima = 1.0 - alpha * a * h;
         let bd = h * b / ima;

@@ -20,7 +20,7 @@ import numpy as np
 from ._native import control as _c
 from .errors import ArgumentError, ControlInputError
 
-__all__ = ["care", "dare", "lqr", "dlqr", "lyap", "dlyap", "c2d"]
+__all__ = ["care", "dare", "lqr", "dlqr", "lyap", "dlyap", "c2d", "cont2discrete"]
 
 
 def _mat(name: str, x: Any) -> np.ndarray:
@@ -47,8 +47,13 @@ def _r_or_identity(R: Any, B: np.ndarray) -> np.ndarray:
 
 
 def _only_stabilizing(stabilizing: bool, method: Optional[str]) -> None:
+    # python-control's stabilizing=False asks Slycot for the anti-stabilising solution
+    # (sort='U'); with its SciPy back end it raises ControlArgument, as this does.
     if not stabilizing:
-        raise ArgumentError("only the stabilising solution is computed (stabilizing=True)")
+        raise ArgumentError(
+            "stabilizing=False (python-control: the anti-stabilising solution, Slycot only) "
+            "is not provided: only the stabilising solution is computed"
+        )
     if method is not None:
         raise ArgumentError(
             f"method = {method!r}: the solver is friction-toolkit's own (leave method=None)"
@@ -139,29 +144,73 @@ def dlqr(*args: Any, **kwargs: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]
     return K, S, E
 
 
-def lyap(A: Any, Q: Any, C: Any = None, E: Any = None) -> np.ndarray:
-    """Continuous Lyapunov equation ``AX + XA' + Q = 0``, python-control's ``lyap(A, Q)``
-    (Bartels–Stewart, checked residual). The Sylvester (``C``) and generalised (``E``)
-    forms of python-control are not wrapped and raise ``ArgumentError``."""
-    if C is not None or E is not None:
-        raise ArgumentError("lyap: only lyap(A, Q) is wrapped (no C or E)")
-    X, _ = _c.lyap(_mat("A", A), _mat("Q", Q))
+def lyap(A: Any, Q: Any, C: Any = None, E: Any = None, method: Optional[str] = None) -> np.ndarray:
+    """Continuous Lyapunov equation, python-control's ``lyap``.
+
+    ``lyap(A, Q)`` solves ``AX + XA' + Q = 0``; ``lyap(A, Q, C)`` the Sylvester equation
+    ``AX + XQ + C = 0`` (``A`` n x n, ``Q`` m x m, ``C`` n x m); ``lyap(A, Q, None, E)`` the
+    generalised equation ``AXE' + EXA' + Q = 0`` (``E`` nonsingular). Bartels–Stewart on
+    real Schur forms, residual checked."""
+    _no_method("lyap", method)
+    A, Q = _mat("A", A), _mat("Q", Q)
+    if C is not None and E is not None:
+        raise ArgumentError("lyap: give C (Sylvester) or E (generalised), not both")
+    if C is not None:
+        X, _ = _c.sylvester(A, Q, _mat("C", C))
+    elif E is not None:
+        X, _ = _c.lyap_descriptor(A, Q, _mat("E", E), False)
+    else:
+        X, _ = _c.lyap(A, Q)
     return X
 
 
-def dlyap(A: Any, Q: Any, C: Any = None, E: Any = None) -> np.ndarray:
-    """Discrete Lyapunov (Stein) equation ``AXA' - X + Q = 0``, python-control's
-    ``dlyap(A, Q)``. ``C`` and ``E`` are not wrapped and raise ``ArgumentError``."""
-    if C is not None or E is not None:
-        raise ArgumentError("dlyap: only dlyap(A, Q) is wrapped (no C or E)")
-    X, _ = _c.dlyap(_mat("A", A), _mat("Q", Q))
+def dlyap(A: Any, Q: Any, C: Any = None, E: Any = None, method: Optional[str] = None) -> np.ndarray:
+    """Discrete Lyapunov equation, python-control's ``dlyap``.
+
+    ``dlyap(A, Q)`` solves ``AXA' - X + Q = 0``; ``dlyap(A, Q, C)`` the Stein (discrete
+    Sylvester) equation ``AXQ' - X + C = 0``; ``dlyap(A, Q, None, E)`` the generalised
+    equation ``AXA' - EXE' + Q = 0`` (``E`` nonsingular)."""
+    _no_method("dlyap", method)
+    A, Q = _mat("A", A), _mat("Q", Q)
+    if C is not None and E is not None:
+        raise ArgumentError("dlyap: give C (Sylvester) or E (generalised), not both")
+    if C is not None:
+        X, _ = _c.stein(A, Q, _mat("C", C))
+    elif E is not None:
+        X, _ = _c.lyap_descriptor(A, Q, _mat("E", E), True)
+    else:
+        X, _ = _c.dlyap(A, Q)
     return X
+
+
+def _no_method(name: str, method: Optional[str]) -> None:
+    if method is not None:
+        raise ArgumentError(f"{name}: method = {method!r}: the solver is friction-toolkit's own (leave method=None)")
+
+
+def cont2discrete(
+    system: Tuple[Any, Any, Any, Any], dt: float, method: str = "zoh", alpha: Optional[float] = None
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """SciPy's ``cont2discrete((A, B, C, D), dt, method, alpha)`` on a state-space tuple.
+
+    ``method``: ``'zoh'``, ``'foh'``, ``'impulse'``, ``'bilinear'`` (``'tustin'``),
+    ``'euler'`` (``'forward_diff'``), ``'backward_diff'`` or ``'gbt'`` with ``alpha`` in
+    [0, 1]. Returns ``(Ad, Bd, Cd, Dd, dt)`` as SciPy does."""
+    if len(system) != 4:
+        raise ArgumentError("cont2discrete: only the state-space form (A, B, C, D) is wrapped")
+    A, B, C, D = (_mat(n, x) for n, x in zip("ABCD", system))
+    Ad, Bd, Cd, Dd = _c.cont2discrete(A, B, C, D, float(dt), method, alpha)
+    return Ad, Bd, Cd, Dd, float(dt)
 
 
 def c2d(A: Any, B: Any, Ts: float, method: str = "zoh") -> Tuple[np.ndarray, np.ndarray]:
-    """Zero-order-hold discretisation ``Ad, Bd = c2d(A, B, Ts)`` of ``x' = Ax + Bu``
-    (python-control's ``c2d(sys, Ts, 'zoh')`` on the state matrices; ``C`` and ``D`` are
-    unchanged by a ZOH). Only ``method='zoh'``."""
-    if method != "zoh":
-        raise ArgumentError(f"c2d: method = {method!r}: only 'zoh' is wrapped")
-    return _c.zoh(_mat("A", A), _mat("B", B), float(Ts))
+    """Discretisation ``Ad, Bd = c2d(A, B, Ts, method)`` of ``x' = Ax + Bu`` (python-control's
+    ``c2d(sys, Ts, method)`` on the state matrices). ``method`` as in :func:`cont2discrete`;
+    only ``'zoh'`` leaves ``C`` and ``D`` unchanged, so for the others use
+    :func:`cont2discrete` to get ``Cd`` and ``Dd`` too."""
+    A, B = _mat("A", A), _mat("B", B)
+    if method == "zoh":
+        return _c.zoh(A, B, float(Ts))
+    n, m = A.shape[0], B.shape[1]
+    Ad, Bd, _, _, _ = cont2discrete((A, B, np.zeros((1, n)), np.zeros((1, m))), Ts, method)
+    return Ad, Bd

@@ -2,6 +2,10 @@
 //! zero-order-hold routines on NumPy arrays. The Python module `friction_toolkit.control`
 //! gives them python-control's signatures and return order.
 
+use control::discretize::{Discretisation, c2d_state_space};
+use control::lyapunov::{
+    LyapunovOptions, dlyap_descriptor, lyap_descriptor, solve_stein, solve_sylvester,
+};
 use control::riccati::{RiccatiOptions, RiccatiProblem, solve_care, solve_dare};
 use control::{RiccatiSolution, c2d, dlyap, lyap};
 use faer::Mat;
@@ -139,6 +143,94 @@ fn zoh_py<'py>(
     Ok((from_mat(py, &ad), from_mat(py, &bd)))
 }
 
+/// `X` of python-control's `lyap(A, Q, C)`, the Sylvester equation `AX + XQ + C = 0`
+/// (`A` n × n, `Q` m × m, `C` n × m), and its relative residual.
+#[pyfunction]
+fn sylvester<'py>(
+    py: Python<'py>,
+    a: Matrix<'py>,
+    q: Matrix<'py>,
+    c: Matrix<'py>,
+) -> PyResult<(Out2<'py>, f64)> {
+    let (a, q, minus_c) = (to_mat(&a), to_mat(&q), faer::Scale(-1.0) * to_mat(&c));
+    let sol = py
+        .detach(|| {
+            solve_sylvester(a.as_ref(), q.as_ref(), minus_c.as_ref(), &LyapunovOptions::default())
+        })
+        .map_err(|e| errors::control(&e))?;
+    Ok((from_mat(py, &sol.x), sol.residual))
+}
+
+/// `X` of python-control's `dlyap(A, Q, C)`, the Stein equation `AXQᵀ − X + C = 0`, and
+/// its relative residual.
+#[pyfunction]
+fn stein<'py>(
+    py: Python<'py>,
+    a: Matrix<'py>,
+    q: Matrix<'py>,
+    c: Matrix<'py>,
+) -> PyResult<(Out2<'py>, f64)> {
+    let (a, qt, c) = (to_mat(&a), to_mat(&q).transpose().to_owned(), to_mat(&c));
+    let sol = py
+        .detach(|| solve_stein(a.as_ref(), qt.as_ref(), c.as_ref(), &LyapunovOptions::default()))
+        .map_err(|e| errors::control(&e))?;
+    Ok((from_mat(py, &sol.x), sol.residual))
+}
+
+/// `X` of the generalised Lyapunov equation `AXEᵀ + EXAᵀ + Q = 0` (`discrete = False`)
+/// or `AXAᵀ − EXEᵀ + Q = 0` (`discrete = True`), and its relative residual.
+#[pyfunction]
+#[pyo3(name = "lyap_descriptor")]
+fn lyap_descriptor_py<'py>(
+    py: Python<'py>,
+    a: Matrix<'py>,
+    q: Matrix<'py>,
+    e: Matrix<'py>,
+    discrete: bool,
+) -> PyResult<(Out2<'py>, f64)> {
+    let (a, q, e) = (to_mat(&a), to_mat(&q), to_mat(&e));
+    let options = LyapunovOptions::default();
+    let sol = py
+        .detach(|| {
+            if discrete {
+                dlyap_descriptor(&a, &q, &e, &options)
+            } else {
+                lyap_descriptor(&a, &q, &e, &options)
+            }
+        })
+        .map_err(|e| errors::control(&e))?;
+    Ok((from_mat(py, &sol.x), sol.residual))
+}
+
+/// `(A_d, B_d, C_d, D_d)` of SciPy's `cont2discrete((A, B, C, D), dt, method, alpha)`:
+/// `method` one of zoh, foh, impulse, bilinear (tustin), euler (forward_diff),
+/// backward_diff, gbt (with `alpha`).
+#[pyfunction]
+#[pyo3(signature = (a, b, c, d, dt, method, alpha=None))]
+#[allow(clippy::too_many_arguments, clippy::many_single_char_names)]
+fn cont2discrete<'py>(
+    py: Python<'py>,
+    a: Matrix<'py>,
+    b: Matrix<'py>,
+    c: Matrix<'py>,
+    d: Matrix<'py>,
+    dt: f64,
+    method: &str,
+    alpha: Option<f64>,
+) -> PyResult<(Out2<'py>, Out2<'py>, Out2<'py>, Out2<'py>)> {
+    let Some(method) = Discretisation::from_name(method, alpha) else {
+        return Err(errors::argument(format!(
+            "unknown discretisation method {method:?} (zoh, foh, impulse, bilinear, tustin, \
+             euler, forward_diff, backward_diff, or gbt with alpha)"
+        )));
+    };
+    let (a, b, c, d) = (to_mat(&a), to_mat(&b), to_mat(&c), to_mat(&d));
+    let sys = py
+        .detach(|| c2d_state_space(&a, &b, &c, &d, dt, method))
+        .map_err(|e| errors::control(&e))?;
+    Ok((from_mat(py, &sys.a), from_mat(py, &sys.b), from_mat(py, &sys.c), from_mat(py, &sys.d)))
+}
+
 /// Registers the functions on the `control` submodule.
 ///
 /// # Errors
@@ -149,5 +241,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lyap_py, m)?)?;
     m.add_function(wrap_pyfunction!(dlyap_py, m)?)?;
     m.add_function(wrap_pyfunction!(zoh_py, m)?)?;
+    m.add_function(wrap_pyfunction!(sylvester, m)?)?;
+    m.add_function(wrap_pyfunction!(stein, m)?)?;
+    m.add_function(wrap_pyfunction!(lyap_descriptor_py, m)?)?;
+    m.add_function(wrap_pyfunction!(cont2discrete, m)?)?;
     Ok(())
 }

@@ -152,12 +152,93 @@ def test_bad_input_raises_control_input_error(call):
 
 
 def test_unwrapped_options_are_refused():
+    # python-control's stabilizing=False is Slycot's anti-stabilising solution; with its
+    # SciPy back end python-control refuses it too.
     with pytest.raises(ArgumentError):
         ft.care(-np.eye(1), [[1]], [[1]], stabilizing=False)
+    with pytest.raises(ct.ControlArgument):
+        ct.care(-np.eye(1), [[1]], [[1]], stabilizing=False, method="scipy")
     with pytest.raises(ArgumentError):
-        ft.c2d(-np.eye(1), [[1]], 0.1, method="tustin")
+        ft.c2d(-np.eye(1), [[1]], 0.1, method="matched")
+    with pytest.raises(ArgumentError):
+        ft.cont2discrete((-np.eye(1), [[1]], [[1]], [[0]]), 0.1, method="gbt")  # no alpha
+    with pytest.raises(ArgumentError):
+        ft.lyap(-np.eye(2), np.eye(2), C=np.eye(2), E=np.eye(2))
     with pytest.raises(ArgumentError):
         ft.lqr(np.eye(1), [[1]])
+
+
+def test_lyap_dlyap_sylvester_and_generalised_forms():
+    rng = np.random.default_rng(12)
+    a = rng.standard_normal((4, 4)) - 3 * np.eye(4)
+    q = rng.standard_normal((3, 3)) - 3 * np.eye(3)
+    c = rng.standard_normal((4, 3))
+    # lyap(A, Q, C): AX + XQ + C = 0, python-control's SciPy route.
+    x = ft.lyap(a, q, c)
+    np.testing.assert_allclose(x, ct.lyap(a, q, c, method="scipy"), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(a @ x + x @ q + c, 0, atol=1e-12)
+    # dlyap(A, Q, C): AXQᵀ − X + C = 0 (python-control needs Slycot for it).
+    ad, qd = a / 8, q / 8
+    x = ft.dlyap(ad, qd, c)
+    np.testing.assert_allclose(ad @ x @ qd.T - x + c, 0, atol=1e-13)
+    # Generalised forms (python-control needs Slycot): against SciPy on E⁻¹A, E⁻¹QE⁻ᵀ.
+    e = np.eye(4) + 0.3 * rng.standard_normal((4, 4))
+    w = rng.standard_normal((4, 4))
+    w = w + w.T
+    ei = np.linalg.inv(e)
+    x = ft.lyap(a, w, E=e)
+    ref = scipy_linalg.solve_continuous_lyapunov(ei @ a, -ei @ w @ ei.T)
+    np.testing.assert_allclose(x, ref, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(a @ x @ e.T + e @ x @ a.T + w, 0, atol=1e-12)
+    np.testing.assert_array_equal(x, x.T)
+    x = ft.dlyap(ad, w, E=e)
+    np.testing.assert_allclose(ad @ x @ ad.T - e @ x @ e.T + w, 0, atol=1e-12)
+    with pytest.raises(ControlInputError):
+        ft.lyap(a, w, E=np.diag([1.0, 1.0, 1.0, 0.0]))
+
+
+@pytest.mark.parametrize(
+    "method, alpha",
+    [("zoh", None), ("foh", None), ("impulse", None), ("bilinear", None), ("tustin", None),
+     ("euler", None), ("backward_diff", None), ("gbt", 0.3)],
+)
+def test_cont2discrete_matches_scipy(method, alpha):
+    signal = pytest.importorskip("scipy.signal")
+    rng = np.random.default_rng(13)
+    a = rng.standard_normal((4, 4)) - 2 * np.eye(4)
+    b, c, d = rng.standard_normal((4, 2)), rng.standard_normal((3, 4)), rng.standard_normal((3, 2))
+    if method == "impulse":
+        # Strictly proper systems only, in SciPy as here.
+        with pytest.raises(ControlInputError):
+            ft.cont2discrete((a, b, c, d), 0.05, method=method)
+        d = np.zeros((3, 2))
+    ref = signal.cont2discrete((a, b, c, d), 0.05, method=method, alpha=alpha)
+    got = ft.cont2discrete((a, b, c, d), 0.05, method=method, alpha=alpha)
+    for x, y in zip(got[:4], ref[:4]):
+        np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-14)
+    assert got[4] == 0.05
+    if method in ("zoh", "foh", "impulse", "tustin", "euler", "backward_diff"):
+        # python-control's c2d names; Ad and Bd as ours.
+        sysd = ct.c2d(ct.ss(a, b, c, d), 0.05, method)
+        ad, bd = ft.c2d(a, b, 0.05, method)
+        np.testing.assert_allclose(ad, sysd.A, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(bd, sysd.B, rtol=1e-12, atol=1e-14)
+
+
+def test_carex11_scipy_answer_is_not_stabilising():
+    """CAREX #11 (SciPy's case with ε = 0): the Hamiltonian has ±i twice, so no stabilising
+    solution exists. SciPy returns the maximal solution X₊ = [[2, 1], [1, 1]] (closed loop ±i)
+    perturbed by about √ε, its closed-loop poles within 1e-7 of the axis; ours refuses by
+    default (the Rust tests give X₊ to SciPy's threshold with require_stabilising = false)."""
+    a, b = np.array([[3, 1.0], [4, 2]]), np.array([[1.0], [1]])
+    q, r = np.array([[-11, -5.0], [-5, -2]]), np.array([[1.0]])
+    x_sp = scipy_linalg.solve_continuous_are(a, b, q, r)
+    x_max = np.array([[2.0, 1], [1, 1]])
+    bound = np.real(np.linalg.eigvals(a - b @ b.T @ x_sp)).max()
+    assert -1e-7 < bound < 0, bound
+    assert 0 < np.linalg.norm(x_sp - x_max) / np.linalg.norm(x_max) < 1e-6
+    with pytest.raises(NoStabilizingSolutionError):
+        ft.care(a, b, q, r)
 
 
 SLOW = os.environ.get("FT_SLOW_TESTS") == "1"
@@ -234,7 +315,8 @@ def test_scipy_carex_cases(j, case):
         return
     res, rel = _care_residual(a, b, q, r, x)
     assert np.real(poles).max() < 0 and rel <= 1e-10, (j, rel)
-    if dec is not None and not sp_marginal:
+    # SciPy's own test wherever we answer, CAREX #14 (poles −5e-13 ± i) included.
+    if dec is not None:
         np.testing.assert_array_almost_equal(res, np.zeros_like(res), decimal=dec)
 
 
