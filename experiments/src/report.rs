@@ -39,7 +39,7 @@ pub use figures::response_panel;
 use figures::{THESIS_FIGURES, find, friction_panel, thesis_figure};
 pub use lab::{
     held_out_markdown, lab_seeds_markdown, raw_ffb_run, raw_ffb_sentence, static_map_flag,
-    static_map_seeds_markdown, static_maps, static_maps_csv,
+    static_map_seeds_markdown, static_maps, static_maps_csv, static_maps_in,
 };
 
 /// Writes the CSVs (those not streamed already), `summary.json` and (if `figures`) one
@@ -670,6 +670,8 @@ fn lab_section(
     let member = crate::lab::calibrated();
     let k = crate::lab::calibrated::OBSERVER_GAIN;
     let seeds = &settings.report_seeds;
+    // The sections' runs by spec: each distinct run of the section made once.
+    let runs = crate::calibration::LabRuns::new();
     let ((lab_rep, checks), (maps, ensemble)) = both(
         parallel,
         || {
@@ -677,15 +679,16 @@ fn lab_section(
                 parallel,
                 || -> Result<_> {
                     let sim_amp = crate::calibration::sim_amplitude(settings.horizon)?;
-                    crate::calibration::report(&member, k, &settings, sim_amp, parallel)
+                    crate::calibration::report_in(&member, k, &settings, sim_amp, parallel, &runs)
                 },
                 || {
-                    crate::calibration::procedure_checks(
+                    crate::calibration::procedure_checks_in(
                         &member,
                         k,
                         seeds,
                         settings.horizon,
                         parallel,
+                        &runs,
                     )
                 },
             )
@@ -693,8 +696,8 @@ fn lab_section(
         || {
             both(
                 parallel,
-                || static_maps(&member, seeds, settings.horizon, parallel),
-                || crate::study::ensemble::run(&cal, &settings, parallel),
+                || static_maps_in(&member, seeds, settings.horizon, parallel, Some(&runs)),
+                || crate::study::ensemble::run_in(&cal, &settings, parallel, &runs),
             )
         },
     );

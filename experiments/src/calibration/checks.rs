@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::calibration::member::{falls, member_spec, set_observer_gain};
+use crate::calibration::member::{LabRuns, falls, member_spec, set_observer_gain};
 use crate::error::Result;
 use crate::lab::family::Member;
 use crate::runs::map_ordered;
@@ -88,6 +88,22 @@ pub fn procedure_checks(
     horizon: f64,
     parallel: bool,
 ) -> Result<Vec<ProcedureCheck>> {
+    procedure_checks_in(member, observer_k, seeds, horizon, parallel, &LabRuns::new())
+}
+
+/// [`procedure_checks`] through `runs`: a run already in `runs` is not made again (the same
+/// bytes).
+///
+/// # Errors
+/// As [`procedure_checks`].
+pub fn procedure_checks_in(
+    member: &Member,
+    observer_k: f64,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+    runs: &LabRuns,
+) -> Result<Vec<ProcedureCheck>> {
     let defs = [
         CheckDef {
             id: "pi-ramp",
@@ -132,7 +148,7 @@ pub fn procedure_checks(
             }
         }
     }
-    let fell = map_ordered(&jobs, parallel, falls)?;
+    let fell = map_ordered(&jobs, parallel, |s| falls(s, runs))?;
     let n = seeds.len();
     let mut at = 0;
     let mut out = Vec::with_capacity(defs.len());

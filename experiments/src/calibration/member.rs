@@ -7,8 +7,53 @@ use crate::error::{ExperimentError, Result};
 use crate::lab::THESIS_J;
 use crate::lab::family::Member;
 use crate::result::ScenarioResult;
-use crate::runs::map_ordered;
+use crate::runs::{RunCache, map_ordered};
 use crate::spec::{CompensatorSpec, ScenarioSpec};
+
+/// What the calibration's readers keep of one lab run: its `J`, its position trace's
+/// statistics and the identified parameters (not the trace itself, so that a cache of them
+/// stays small). `None` in a [`LabRuns`] entry: the method's identification failed on the
+/// member ([`tolerate`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeptRun {
+    /// The run's `J` (`None`: the pendulum fell).
+    pub j: Option<f64>,
+    /// [`TraceStats::of`] the run's trace.
+    pub stats: Option<TraceStats>,
+    /// The parameters identified in the identification run.
+    pub identified: std::collections::BTreeMap<String, f64>,
+}
+
+impl KeptRun {
+    fn of(r: &ScenarioResult) -> Self {
+        Self {
+            j: r.summary.j,
+            stats: TraceStats::of(&r.trace),
+            identified: r.summary.identified.clone(),
+        }
+    }
+}
+
+/// The lab runs of one report (run-all's lab section) by spec ([`RunCache`]): the sections
+/// that run the same member on the same seeds (the report's five methods and the ensemble's
+/// member of the same vector, the report's velocity runs and the `velocity-upright` check)
+/// compute each run once. Every entry is a deterministic function of its spec, so sharing one
+/// changes no byte of any section.
+pub type LabRuns = RunCache<Option<KeptRun>>;
+
+/// The run of `spec` (tolerating a failed identification) through `runs`.
+///
+/// # Errors
+/// As [`crate::scenario::run`], except a failed identification (`None`).
+pub fn kept_run(runs: &LabRuns, spec: &ScenarioSpec) -> Result<Option<KeptRun>> {
+    kept(runs, spec)
+}
+
+fn kept(runs: &LabRuns, spec: &ScenarioSpec) -> Result<Option<KeptRun>> {
+    runs.get_or_compute(spec, || {
+        tolerate(crate::scenario::run(spec)).map(|r| r.as_ref().map(KeptRun::of))
+    })
+}
 
 /// The grid of the Dahl observer's gain `k` (rad/(s·N·m)) over which every member's
 /// observer is tuned, as the thesis tuned its correction term ("the optimal correction term
@@ -80,12 +125,7 @@ pub fn velocity_specs(
 ///
 /// # Errors
 /// `id` is not registered.
-pub(super) fn member_spec(
-    member: &Member,
-    id: &str,
-    seed: u64,
-    horizon: f64,
-) -> Result<ScenarioSpec> {
+pub fn member_spec(member: &Member, id: &str, seed: u64, horizon: f64) -> Result<ScenarioSpec> {
     let mut s = crate::registry::find(id)?;
     apply(member, &mut s);
     s.seed = crate::lab::SEED + seed;
@@ -96,8 +136,8 @@ pub(super) fn member_spec(
 
 /// Whether the pendulum fell in the run of `spec` (SPEC §6); a method whose identification
 /// fails on this member counts as fallen: the run does not exist.
-pub(super) fn falls(spec: &ScenarioSpec) -> Result<bool> {
-    tolerate(crate::scenario::run(spec)).map(|r| r.is_none_or(|r| r.summary.j.is_none()))
+pub(super) fn falls(spec: &ScenarioSpec, runs: &LabRuns) -> Result<bool> {
+    kept(runs, spec).map(|r| r.is_none_or(|r| r.j.is_none()))
 }
 
 /// Puts `member`'s friction, sensors, actuator and rig into `spec` (defined in the lab
@@ -138,28 +178,47 @@ pub(super) fn set_observer_gain(spec: &mut ScenarioSpec, k: f64) {
     }
 }
 
-/// The observer scenario `spec` at every gain of `grid`, all from one identification run.
-fn observer_grid(spec: &ScenarioSpec, grid: &[f64]) -> Result<Vec<Option<ScenarioResult>>> {
-    let id = match crate::identify::identify(spec) {
-        Ok(id) => id,
-        Err(e) => return tolerate(Err(e)).map(|_| vec![None; grid.len()]),
-    };
-    grid.iter()
-        .map(|&k| {
-            let mut g = spec.clone();
-            set_observer_gain(&mut g, k);
-            tolerate(crate::scenario::run_identified(&g, id.clone()))
-        })
-        .collect()
+/// The observer scenario `spec` at every gain of `grid`, all from one identification run
+/// (made only if a gain is not in `runs` yet; the run of a gain is that of
+/// [`crate::scenario::run`] on its spec, so the cache holds the same values either way).
+fn observer_grid(
+    spec: &ScenarioSpec,
+    grid: &[f64],
+    runs: &LabRuns,
+) -> Result<Vec<Option<KeptRun>>> {
+    // `None`: not identified yet; `Some(None)`: the identification failed (tolerated).
+    let mut id: Option<Option<Option<crate::identify::Identification>>> = None;
+    let mut out = Vec::with_capacity(grid.len());
+    for &k in grid {
+        let mut g = spec.clone();
+        set_observer_gain(&mut g, k);
+        out.push(runs.get_or_compute(&g, || {
+            let found = match &id {
+                Some(found) => found.clone(),
+                None => {
+                    let found = match crate::identify::identify(spec) {
+                        Ok(found) => Some(found),
+                        Err(e) => tolerate(Err(e)).map(|_| None)?,
+                    };
+                    id = Some(found.clone());
+                    found
+                }
+            };
+            let Some(found) = found else { return Ok(None) };
+            tolerate(crate::scenario::run_identified(&g, found))
+                .map(|r| r.as_ref().map(KeptRun::of))
+        })?);
+    }
+    Ok(out)
 }
 
 /// Index of the gain of lowest mean position-mode `J` over the seeds, from each seed's runs
 /// at every gain of the grid (a diverged or failed run counts as infinite).
-fn lowest_mean(grid_len: usize, per_seed: &[&[Option<ScenarioResult>]]) -> usize {
+fn lowest_mean(grid_len: usize, per_seed: &[&[Option<KeptRun>]]) -> usize {
     let mean = |g: usize| {
         let js: Vec<f64> = per_seed
             .iter()
-            .map(|v| v.get(g).and_then(Option::as_ref).and_then(|x| x.summary.j))
+            .map(|v| v.get(g).and_then(Option::as_ref).and_then(|x| x.j))
             .map(|j| j.unwrap_or(f64::INFINITY))
             .collect();
         js.iter().sum::<f64>() / js.len().max(1) as f64
@@ -195,7 +254,24 @@ pub fn run_member_with(
     gain: ObserverGain,
     velocity: bool,
 ) -> Result<(Vec<SeedRuns>, f64)> {
-    run_member_runs(member, seeds, horizon, parallel, gain, velocity, true)
+    run_member_in(member, seeds, horizon, parallel, gain, velocity, &LabRuns::new())
+}
+
+/// [`run_member_with`] through `runs`: a run already in `runs` is not made again (the
+/// results are the same bytes).
+///
+/// # Errors
+/// As [`run_member`].
+pub fn run_member_in(
+    member: &Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+    gain: ObserverGain,
+    velocity: bool,
+    runs: &LabRuns,
+) -> Result<(Vec<SeedRuns>, f64)> {
+    run_member_runs(member, seeds, horizon, parallel, gain, (velocity, true), runs)
 }
 
 /// [`run_member`] without the three friction-feedback variants (their fields of
@@ -212,17 +288,33 @@ pub fn run_member_methods(
     parallel: bool,
     gain: ObserverGain,
 ) -> Result<(Vec<SeedRuns>, f64)> {
-    run_member_runs(member, seeds, horizon, parallel, gain, false, false)
+    run_member_methods_in(member, seeds, horizon, parallel, gain, &LabRuns::new())
 }
 
+/// [`run_member_methods`] through `runs` (as [`run_member_in`]).
+///
+/// # Errors
+/// As [`run_member`].
+pub fn run_member_methods_in(
+    member: &Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+    gain: ObserverGain,
+    runs: &LabRuns,
+) -> Result<(Vec<SeedRuns>, f64)> {
+    run_member_runs(member, seeds, horizon, parallel, gain, (false, false), runs)
+}
+
+/// `(velocity, variants)`: the velocity-mode runs, the friction-feedback variants.
 fn run_member_runs(
     member: &Member,
     seeds: &[u64],
     horizon: f64,
     parallel: bool,
     gain: ObserverGain,
-    velocity: bool,
-    variants: bool,
+    (velocity, variants): (bool, bool),
+    cache: &LabRuns,
 ) -> Result<(Vec<SeedRuns>, f64)> {
     let grid: Vec<f64> = match gain {
         ObserverGain::Tuned => OBSERVER_K_GRID.to_vec(),
@@ -242,12 +334,12 @@ fn run_member_runs(
         }
     }
     let results = map_ordered(&jobs, parallel, |job| match job {
-        Job::One(s) => Ok(vec![tolerate(crate::scenario::run(s))?]),
-        Job::Grid(s) => observer_grid(s, &grid),
+        Job::One(s) => Ok(vec![kept(cache, s)?]),
+        Job::Grid(s) => observer_grid(s, &grid, cache),
         Job::Skip => Ok(Vec::new()),
     })?;
-    let per_seed: Vec<&[Vec<Option<ScenarioResult>>]> = results.chunks(8).collect();
-    let observer: Vec<&[Option<ScenarioResult>]> =
+    let per_seed: Vec<&[Vec<Option<KeptRun>>]> = results.chunks(8).collect();
+    let observer: Vec<&[Option<KeptRun>]> =
         per_seed.iter().map(|r| r.get(OBSERVER).map_or(&[][..], Vec::as_slice)).collect();
     let chosen = lowest_mean(grid.len(), &observer);
     let mut runs: Vec<SeedRuns> = per_seed
@@ -257,14 +349,12 @@ fn run_member_runs(
                 let g = if i == OBSERVER { chosen } else { 0 };
                 r.get(i).and_then(|v| v.get(g)).and_then(Option::as_ref)
             };
-            let j = |i: usize| get(i).and_then(|x| x.summary.j);
-            let st = |i: usize| {
-                get(i).filter(|x| x.summary.j.is_some()).and_then(|x| TraceStats::of(&x.trace))
-            };
+            let j = |i: usize| get(i).and_then(|x| x.j);
+            let st = |i: usize| get(i).filter(|x| x.j.is_some()).and_then(|x| x.stats);
             SeedRuns {
                 j: [j(0), j(1), j(2), j(3), j(4)],
                 stats: [st(0), st(1), st(2), st(3), st(4)],
-                dahl: get(OBSERVER).map(|x| x.summary.identified.clone()).unwrap_or_default(),
+                dahl: get(OBSERVER).map(|x| x.identified.clone()).unwrap_or_default(),
                 ffb_fast_amplitude: if j(5).is_some() {
                     st(5).map(|s| s.phi_amplitude)
                 } else {
@@ -281,7 +371,7 @@ fn run_member_runs(
         for &s in seeds {
             jobs.extend(velocity_specs(member, s, horizon, k)?);
         }
-        let fell = map_ordered(&jobs, parallel, falls)?;
+        let fell = map_ordered(&jobs, parallel, |s| falls(s, cache))?;
         for (r, f) in runs.iter_mut().zip(fell.chunks(THESIS_J.len())) {
             r.velocity_fell = Some(f.iter().filter(|&&x| x).count());
         }
@@ -296,14 +386,28 @@ fn run_member_runs(
 /// # Errors
 /// As [`run_member`].
 pub fn tune_observer(member: &Member, seeds: &[u64], horizon: f64, parallel: bool) -> Result<f64> {
+    tune_observer_in(member, seeds, horizon, parallel, &LabRuns::new())
+}
+
+/// [`tune_observer`] through `runs` (as [`run_member_in`]).
+///
+/// # Errors
+/// As [`run_member`].
+pub fn tune_observer_in(
+    member: &Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+    runs: &LabRuns,
+) -> Result<f64> {
     let mut jobs = Vec::new();
     for &s in seeds {
         if let Some(spec) = member_specs(member, s, horizon, OBSERVER_K_GRID[0])?.get(OBSERVER) {
             jobs.push(spec.clone());
         }
     }
-    let results = map_ordered(&jobs, parallel, |spec| observer_grid(spec, &OBSERVER_K_GRID))?;
-    let per_seed: Vec<&[Option<ScenarioResult>]> = results.iter().map(Vec::as_slice).collect();
+    let results = map_ordered(&jobs, parallel, |spec| observer_grid(spec, &OBSERVER_K_GRID, runs))?;
+    let per_seed: Vec<&[Option<KeptRun>]> = results.iter().map(Vec::as_slice).collect();
     let best = lowest_mean(OBSERVER_K_GRID.len(), &per_seed);
     Ok(OBSERVER_K_GRID[best])
 }
@@ -332,7 +436,9 @@ pub(super) fn settings_runs(
     parallel: bool,
     gain: ObserverGain,
     velocity: bool,
+    cache: &LabRuns,
 ) -> Result<(Vec<SeedRuns>, f64)> {
-    let (runs, k) = run_member_with(member, seeds, settings.horizon, parallel, gain, velocity)?;
+    let (runs, k) =
+        run_member_in(member, seeds, settings.horizon, parallel, gain, velocity, cache)?;
     Ok((evidence::with_identification_share(runs, settings.identification_share), k))
 }

@@ -54,14 +54,15 @@ mod report;
 mod settings;
 mod stored;
 
-pub use checks::{Expectation, ProcedureCheck, procedure_checks};
+pub use checks::{Expectation, ProcedureCheck, procedure_checks, procedure_checks_in};
 pub use markdown::{
     PINNED, README_MARKERS, distinct_ensemble, expectation_words, j_table, markdown,
     profile_classes, with_readme_section,
 };
 pub use member::{
-    OBSERVER_K_GRID, ObserverGain, apply, member_specs, run_member, run_member_methods,
-    run_member_with, sim_amplitude, tune_observer, velocity_specs,
+    KeptRun, LabRuns, OBSERVER_K_GRID, ObserverGain, apply, kept_run, member_spec, member_specs,
+    run_member, run_member_in, run_member_methods, run_member_methods_in, run_member_with,
+    sim_amplitude, tune_observer, tune_observer_in, velocity_specs,
 };
 pub use numerics::{
     NUMERICS_CANDIDATES, NUMERICS_FINE_SUBSTEPS, NUMERICS_NEIGHBOURHOOD, NumericsCheck,
@@ -69,6 +70,7 @@ pub use numerics::{
 };
 pub use report::{
     BranchBest, Calibration, HeldOut, MethodJ, Report, Spread, fingerprint, observer_drift, report,
+    report_in,
 };
 pub use settings::{Evaluated, FORMAT_VERSION, MAX_BUDGET, NEAR_BEST, Settings};
 pub use stored::{STORED, calibrated_source, parse, stored, to_json, write};
@@ -104,6 +106,7 @@ impl Evaluator<'_> {
             parallel,
             ObserverGain::Tuned,
             s.velocity_upright_in_cost,
+            &LabRuns::new(),
         )?;
         let items = evidence::evaluate(&runs, self.sim_amplitude, Held::None);
         let mut held_costs = [0.0; 5];
@@ -317,7 +320,9 @@ pub fn calibrate(
         .collect();
     // 6. Report seeds.
     progress("report seeds");
-    let rep = report(&best.member, best.observer_k, settings, sim_amp, parallel)?;
+    // The report's velocity runs are the `velocity-upright` check's: run once.
+    let best_runs = LabRuns::new();
+    let rep = report_in(&best.member, best.observer_k, settings, sim_amp, parallel, &best_runs)?;
     let mut held_out = Vec::new();
     for (i, m) in held_out_members.iter().enumerate() {
         let (runs, _) = settings_runs(
@@ -327,6 +332,7 @@ pub fn calibrate(
             parallel,
             ObserverGain::Fixed(m.1),
             false,
+            &LabRuns::new(),
         )?;
         let (mean, se) = evidence::mean_j(&runs)[i];
         let (stem, thesis) = THESIS_J[i];
@@ -346,12 +352,13 @@ pub fn calibrate(
         settings.horizon,
         parallel,
     )?;
-    let checks = procedure_checks(
+    let checks = procedure_checks_in(
         &best.member,
         best.observer_k,
         &settings.report_seeds,
         settings.horizon,
         parallel,
+        &best_runs,
     )?;
     progress("best of each velocity source");
     let mut branches = Vec::new();

@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::calibration::checks::ProcedureCheck;
 use crate::calibration::evidence::{self, Held, ItemOutcome};
-use crate::calibration::member::{ObserverGain, member_spec, set_observer_gain, settings_runs};
+use crate::calibration::member::{
+    LabRuns, ObserverGain, member_spec, set_observer_gain, settings_runs,
+};
 use crate::calibration::numerics::NumericsCheck;
 use crate::calibration::settings::Settings;
 use crate::error::{ExperimentError, Result};
@@ -168,6 +170,21 @@ pub fn report(
     sim_amp: f64,
     parallel: bool,
 ) -> Result<Report> {
+    report_in(member, observer_k, settings, sim_amp, parallel, &LabRuns::new())
+}
+
+/// [`report`] through `runs`: a run already in `runs` is not made again (the same bytes).
+///
+/// # Errors
+/// As [`report`].
+pub fn report_in(
+    member: &Member,
+    observer_k: f64,
+    settings: &Settings,
+    sim_amp: f64,
+    parallel: bool,
+    cache: &LabRuns,
+) -> Result<Report> {
     let (runs, _) = settings_runs(
         member,
         &settings.report_seeds,
@@ -175,6 +192,7 @@ pub fn report(
         parallel,
         ObserverGain::Fixed(observer_k),
         settings.velocity_upright_in_cost,
+        cache,
     )?;
     let items = evidence::evaluate(&runs, sim_amp, Held::None);
     let js = evidence::mean_j(&runs);

@@ -228,7 +228,29 @@ pub fn static_maps(
     horizon: f64,
     parallel: bool,
 ) -> Result<Vec<(u64, BTreeMap<String, f64>)>> {
+    static_maps_in(member, seeds, horizon, parallel, None)
+}
+
+/// [`static_maps`], with `runs` from the whole runs of `lab-static-pos` in it (computed there
+/// if missing): the map identified in a run is the one its identification alone gives, so a
+/// report that also runs `lab-static-pos` on these seeds makes each identification once. A
+/// run whose identification diverged has no identified parameters (an empty map: none).
+///
+/// # Errors
+/// As [`static_maps`].
+pub fn static_maps_in(
+    member: &crate::lab::family::Member,
+    seeds: &[u64],
+    horizon: f64,
+    parallel: bool,
+    runs: Option<&crate::calibration::LabRuns>,
+) -> Result<Vec<(u64, BTreeMap<String, f64>)>> {
     let found = crate::runs::map_ordered(seeds, parallel, |&s| {
+        if let Some(runs) = runs {
+            let spec = crate::calibration::member_spec(member, "lab-static-pos", s, horizon)?;
+            let kept = crate::calibration::kept_run(runs, &spec)?;
+            return Ok(kept.map(|k| k.identified).filter(|m| !m.is_empty()).map(|m| (s, m)));
+        }
         let mut spec = crate::registry::find("lab-static-pos")?;
         crate::lab::apply(member, &mut spec);
         spec.seed = crate::lab::SEED + s;
@@ -373,5 +395,42 @@ mod tests {
             csv,
             "seed,coulomb_positive,viscous_positive,coulomb_negative,viscous_negative\n100,-1e-2,1e-2,2e-2,5e-1\n"
         );
+    }
+
+    /// The lab section's shared runs change no byte: the calibrated member's report, its
+    /// checks and its static maps through one cache equal each computed alone, and the
+    /// cache answers the runs they share (the five velocity runs per seed of the report and
+    /// `velocity-upright`, the `lab-static-pos` run per seed of the report and the maps).
+    #[test]
+    fn shared_lab_runs_change_no_byte_and_are_hit() {
+        use crate::calibration::{self, LabRuns, Settings};
+        let member = crate::lab::calibrated();
+        let k = crate::lab::calibrated::OBSERVER_GAIN;
+        let s = Settings::reduced();
+        let seeds = &s.report_seeds;
+        fn json<T: serde::Serialize>(v: &T) -> String {
+            serde_json::to_string(v).unwrap()
+        }
+        let runs = LabRuns::new();
+        let shared = (
+            calibration::report_in(&member, k, &s, 1.0, false, &runs).unwrap(),
+            calibration::procedure_checks_in(&member, k, seeds, s.horizon, false, &runs).unwrap(),
+            static_maps_in(&member, seeds, s.horizon, false, Some(&runs)).unwrap(),
+        );
+        let alone = (
+            calibration::report(&member, k, &s, 1.0, false).unwrap(),
+            calibration::procedure_checks(&member, k, seeds, s.horizon, false).unwrap(),
+            static_maps(&member, seeds, s.horizon, false).unwrap(),
+        );
+        assert_eq!(json(&shared.0), json(&alone.0));
+        assert_eq!(json(&shared.1), json(&alone.1));
+        assert_eq!(json(&shared.2), json(&alone.2));
+        assert!(!shared.2.is_empty(), "the static map was identified");
+        // Per seed, answered from the cache: the report's `lab-ffb-vel` run (its own
+        // friction-feedback variant at the registry's time constant 0.05 s), the checks' five
+        // velocity runs and the maps' `lab-static-pos` run.
+        assert_eq!(runs.hits(), 7 * seeds.len() as u64);
+        // The report's 8 + 5 runs less the shared one, and the checks' 2 position-mode runs.
+        assert_eq!(runs.len(), 14 * seeds.len());
     }
 }

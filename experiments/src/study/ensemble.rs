@@ -73,17 +73,38 @@ pub fn spread_ranks(len: usize, n: usize) -> Vec<usize> {
 /// # Errors
 /// As [`calibrate::run_member`].
 pub fn run(cal: &Calibration, settings: &Settings, parallel: bool) -> Result<EnsembleStudy> {
+    run_in(cal, settings, parallel, &calibrate::LabRuns::new())
+}
+
+/// [`run`] through `runs`: a member's run already in `runs` (the calibrated report's, for
+/// the member of the same vector) is not made again (the same bytes).
+///
+/// # Errors
+/// As [`calibrate::run_member`].
+pub fn run_in(
+    cal: &Calibration,
+    settings: &Settings,
+    parallel: bool,
+    cache: &calibrate::LabRuns,
+) -> Result<EnsembleStudy> {
     let sorted = calibrate::distinct_ensemble(&cal.ensemble);
     let mut members = Vec::new();
     for rank in spread_ranks(sorted.len(), MEMBERS) {
         let (member, cost) = sorted[rank];
-        let k = calibrate::tune_observer(&member, &settings.seeds, settings.horizon, parallel)?;
-        let (runs, _) = calibrate::run_member_methods(
+        let k = calibrate::tune_observer_in(
+            &member,
+            &settings.seeds,
+            settings.horizon,
+            parallel,
+            cache,
+        )?;
+        let (runs, _) = calibrate::run_member_methods_in(
             &member,
             &settings.report_seeds,
             settings.horizon,
             parallel,
             ObserverGain::Fixed(k),
+            cache,
         )?;
         let per_method =
             |i: usize| -> Vec<f64> { runs.iter().map(|r| r.j[i].unwrap_or(f64::NAN)).collect() };
