@@ -193,16 +193,15 @@ fn observer_grid(
         let mut g = spec.clone();
         set_observer_gain(&mut g, k);
         out.push(runs.get_or_compute(&g, || {
-            let found = match &id {
-                Some(found) => found.clone(),
-                None => {
-                    let found = match crate::identify::identify(spec) {
-                        Ok(found) => Some(found),
-                        Err(e) => tolerate(Err(e)).map(|_| None)?,
-                    };
-                    id = Some(found.clone());
-                    found
-                }
+            let found = if let Some(found) = &id {
+                found.clone()
+            } else {
+                let found = match crate::identify::identify(spec) {
+                    Ok(found) => Some(found),
+                    Err(e) => tolerate(Err(e)).map(|_| None)?,
+                };
+                id = Some(found.clone());
+                found
             };
             let Some(found) = found else { return Ok(None) };
             tolerate(crate::scenario::run_identified(&g, found))

@@ -404,13 +404,13 @@ mod tests {
     #[test]
     fn shared_lab_runs_change_no_byte_and_are_hit() {
         use crate::calibration::{self, LabRuns, Settings};
+        fn json<T: serde::Serialize>(v: &T) -> String {
+            serde_json::to_string(v).unwrap()
+        }
         let member = crate::lab::calibrated();
         let k = crate::lab::calibrated::OBSERVER_GAIN;
         let s = Settings::reduced();
         let seeds = &s.report_seeds;
-        fn json<T: serde::Serialize>(v: &T) -> String {
-            serde_json::to_string(v).unwrap()
-        }
         let runs = LabRuns::new();
         let shared = (
             calibration::report_in(&member, k, &s, 1.0, false, &runs).unwrap(),
