@@ -13,7 +13,7 @@ use crate::spec::{CompensatorSpec, ScenarioSpec};
 /// What the calibration's readers keep of one lab run: its `J`, its position trace's
 /// statistics and the identified parameters (not the trace itself, so that a cache of them
 /// stays small). `None` in a [`LabRuns`] entry: the method's identification failed on the
-/// member ([`tolerate`]).
+/// member (an estimation, observer or friction error of its identification).
 #[derive(Debug, Clone, PartialEq)]
 pub struct KeptRun {
     /// The run's `J` (`None`: the pendulum fell).
