@@ -444,7 +444,9 @@ pub(crate) fn probe<F: FrictionModel>(
     let eps = STIFFNESS_PROBE * (1.0 + v0.abs());
     let f = |v: f64| held_force(fr, v, z0, dt, applied);
     let at_v0 = f(v0);
-    let mut slope = (f(v0 + eps) - at_v0) / eps;
+    // Kept for the slope beside the origin below (the same force, not evaluated twice).
+    let at_eps = f(v0 + eps);
+    let mut slope = (at_eps - at_v0) / eps;
     if v0 <= 0.0 && v0 + eps > 0.0 {
         // The probe straddles v = 0. A jump of the force itself (Coulomb, Karnopp) is
         // sticking, handled as infinite stiffness. A jump of the state update only (a
@@ -452,7 +454,7 @@ pub(crate) fn probe<F: FrictionModel>(
         let instant =
             fr.force_with_applied(v0 + eps, z0, applied) - fr.force_with_applied(v0, z0, applied);
         if instant.abs() <= 0.5 * (slope * eps).abs() {
-            slope = (f(v0 + 2.0 * eps) - f(v0 + eps)) / eps;
+            slope = (f(v0 + 2.0 * eps) - at_eps) / eps;
         }
     }
     (weight(dt * b * slope), slope, at_v0)
