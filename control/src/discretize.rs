@@ -15,6 +15,7 @@ use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, MatRef};
 use nalgebra::{DMatrix, SMatrix};
 
+use crate::check::expect_shape;
 use crate::error::ControlError;
 use crate::matrix::AsMatRef;
 
@@ -235,25 +236,6 @@ pub struct DiscreteStateSpace {
     pub d: Mat<f64>,
 }
 
-fn shape(
-    name: &'static str,
-    m: MatRef<'_, f64>,
-    rows: usize,
-    cols: usize,
-) -> Result<(), ControlError> {
-    if m.nrows() == rows && m.ncols() == cols {
-        Ok(())
-    } else {
-        Err(ControlError::DimensionMismatch {
-            name,
-            expected_rows: rows,
-            expected_cols: cols,
-            rows: m.nrows(),
-            cols: m.ncols(),
-        })
-    }
-}
-
 /// Discretises `ẋ = Ax + Bu`, `y = Cx + Du` at sample period `h` by `method`: SciPy's
 /// `cont2discrete((A, B, C, D), h, method, alpha)` and python-control's
 /// `c2d(sys, h, method)`, with the same formulas, so the results agree to rounding.
@@ -289,10 +271,10 @@ pub fn c2d_state_space(
 ) -> Result<DiscreteStateSpace, ControlError> {
     let (a, b, c, d) = (a.as_mat_ref(), b.as_mat_ref(), c.as_mat_ref(), d.as_mat_ref());
     let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
-    shape("A", a, n, n)?;
-    shape("B", b, n, m)?;
-    shape("C", c, p, n)?;
-    shape("D", d, p, m)?;
+    expect_shape("A", a, n, n)?;
+    expect_shape("B", b, n, m)?;
+    expect_shape("C", c, p, n)?;
+    expect_shape("D", d, p, m)?;
     check_step(h)?;
     for (name, x) in [("A", a), ("B", b), ("C", c), ("D", d)] {
         check_finite(name, x)?;

@@ -31,7 +31,8 @@
 //! structure-preserving doubling with Newton refinement and exact line search; descriptor
 //! and cross term; the maximal solution on request), [`lq`] (LQ design, and the
 //! allocation-light fixed-size path `lqr_static` / `lqr_warm_static` on stack matrices for
-//! per-sample designs), [`discretize`] (`expm`, ZOH), [`controller`] (the [`Controller`]
+//! per-sample designs), [`discretize`] (`expm`, ZOH and
+//! SciPy's other `cont2discrete` methods), [`controller`] (the [`Controller`]
 //! trait, state feedback), [`compensator`] (the [`Compensator`] trait, PI, static maps,
 //! low pass, saturation, dead zone). The thesis's own weights, controllers and friction
 //! feedback are in [`thesis`]. Benchmarks and their log: `control/benches/README.md`.
