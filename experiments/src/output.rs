@@ -55,17 +55,7 @@ pub(crate) fn temp_in(dir: &Path, name: &str) -> Result<tempfile::NamedTempFile>
 /// # Errors
 /// [`ExperimentError::Io`] naming the file that failed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    ensure_dir(&dir)?;
-    let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    // Dropped on an error: the temporary is removed.
-    let mut tmp = temp_in(&dir, &name)?;
-    tmp.write_all(bytes).map_err(io_error(tmp.path()))?;
-    tmp.as_file().sync_all().map_err(io_error(tmp.path()))?;
-    tmp.persist(path).map_err(|e| io_error(path)(e.error))?;
+    synced_temp_beside(path, bytes)?.persist(path).map_err(|e| io_error(path)(e.error))?;
     Ok(())
 }
 
@@ -76,6 +66,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// # Errors
 /// [`ExperimentError::Io`] naming the file, also when `path` already exists.
 pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
+    synced_temp_beside(path, bytes)?
+        .persist_noclobber(path)
+        .map_err(|e| io_error(path)(e.error))?;
+    Ok(())
+}
+
+/// `bytes` in a temporary created exclusively in `path`'s folder (made if missing), flushed
+/// and synced: what [`write_atomic`] and [`write_new`] then link in. Dropped on an error,
+/// the temporary is removed.
+fn synced_temp_beside(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -85,8 +85,7 @@ pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
     let mut tmp = temp_in(&dir, &name)?;
     tmp.write_all(bytes).map_err(io_error(tmp.path()))?;
     tmp.as_file().sync_all().map_err(io_error(tmp.path()))?;
-    tmp.persist_noclobber(path).map_err(|e| io_error(path)(e.error))?;
-    Ok(())
+    Ok(tmp)
 }
 
 /// A sampled time series with named columns of equal length, written as CSV.
