@@ -109,7 +109,7 @@
 //! (run status, statistics over seeds, a cell's result, the selection rules) ← [`wiring`]
 //! (a cell's scenario, from the registered one) ← [`factor2`] ← [`run`] (running the study,
 //! counting its runs, [`StudyResults`]) ← [`analysis`] (effects, tests and the generated
-//! sentences) ← [`output`] (files, figures, `study.md`); [`stats`] is below them all;
+//! sentences) ← `output` (files, figures, `study.md`; with the `plot` feature); [`stats`] is below them all;
 //! [`ensemble`], [`sweep`] and [`cells`] use the study from the side (the calibrated
 //! ensemble, the study as a sweep file, the study from a merged sweep).
 //!
